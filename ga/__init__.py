@@ -1,0 +1,63 @@
+"""mogaslam's genetic-algorithm core: a pure library (numpy, pydantic, moocore) with an ask/tell seam.
+
+    from ga import MogaConfig, ParameterSpace, start, ask, tell
+    state = start(MogaConfig(space=ParameterSpace.preset("rtabmap"), objectives=["n_c", "n_e", "eta"]))
+    while not state.finished:
+        state = tell(state, [my_evaluate(request) for request in ask(state)])
+"""
+
+from ga.dominance import dominance_count, dominance_counts, dominance_rank, nondominated
+from ga.engine import ask, run_to_end, start, tell
+from ga.ranking import NSGA2, RANKERS, DominanceCount, DominanceRank, Ranker, Ranking, SwitchingFitness, make_ranker
+from ga.seeds import evaluation_seed
+from ga.space import GMAPPING, PRESETS, RTABMAP, Gene, Params, ParameterSpace
+from ga.state import (
+    Candidate,
+    Evaluation,
+    EvaluationPolicy,
+    EvaluationRequest,
+    GenerationRecord,
+    MogaConfig,
+    PoolMember,
+    StudyState,
+)
+from ga.summary import hypervolume
+from ga.variation import make_children, mutate_one_gene, uniform_crossover
+
+__all__ = [
+    "GMAPPING",
+    "NSGA2",
+    "PRESETS",
+    "RANKERS",
+    "RTABMAP",
+    "Candidate",
+    "DominanceCount",
+    "DominanceRank",
+    "Evaluation",
+    "EvaluationPolicy",
+    "EvaluationRequest",
+    "Gene",
+    "GenerationRecord",
+    "MogaConfig",
+    "Params",
+    "ParameterSpace",
+    "PoolMember",
+    "Ranker",
+    "Ranking",
+    "StudyState",
+    "SwitchingFitness",
+    "ask",
+    "dominance_count",
+    "dominance_counts",
+    "dominance_rank",
+    "evaluation_seed",
+    "hypervolume",
+    "make_children",
+    "make_ranker",
+    "mutate_one_gene",
+    "nondominated",
+    "run_to_end",
+    "start",
+    "tell",
+    "uniform_crossover",
+]

@@ -1,0 +1,159 @@
+"""The ask/tell engine: pure functions from one `StudyState` to the next.
+
+`ask(state)` lists the evaluations the current generation still needs; `tell(state, results)` records results
+and, once every pool member is resolved (evaluated, or failed `max_attempts` times), ranks the pool, keeps the
+best |P| (μ+λ truncation, thesis 6.2.1), and breeds the next generation's children.
+
+Nothing here does I/O or keeps hidden state, so a controller may call `ask` as often as it likes, deliver a
+result twice, or restart from a saved state: the first result for a (generation, candidate, attempt) wins,
+later copies and results for past generations are ignored, and every seed is a function of the study seed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+import numpy as np
+
+from ga.ranking import make_ranker
+from ga.seeds import evaluation_seed, generator_from_state, generator_state, study_generator
+from ga.state import Candidate, Evaluation, EvaluationRequest, MogaConfig, StudyState
+from ga.summary import summarise
+from ga.variation import make_children
+
+
+def start(config: MogaConfig) -> StudyState:
+    """Generation 0: |P| random parameter sets and one child each."""
+    rng = study_generator(config.seed)
+    parents = [
+        Candidate(id=i, params=config.space.sample(rng), born=0) for i in range(config.population_size)
+    ]
+    state = StudyState(
+        config=config,
+        candidates={c.id: c for c in parents},
+        population=[c.id for c in parents],
+        pool=[],
+        hv_reference=config.hv_reference,
+        rng_state=generator_state(rng),
+    )
+    return _breed(state)
+
+
+def ask(state: StudyState) -> list[EvaluationRequest]:
+    """The evaluations still needed before the current generation can be ranked, in pool order."""
+    if state.finished:
+        return []
+    requests = []
+    for cid in state.pool:
+        evaluations = state.evaluations_for(cid, state.generation)
+        if any(e.ok for e in evaluations) or len(evaluations) >= state.config.max_attempts:
+            continue
+        requests.append(
+            EvaluationRequest(
+                candidate=cid,
+                generation=state.generation,
+                attempt=len(evaluations),
+                seed=evaluation_seed(state.config.seed, state.generation, cid),
+                params=state.candidates[cid].params,
+            )
+        )
+    return requests
+
+
+def tell(state: StudyState, results: Iterable[Evaluation]) -> StudyState:
+    """A new state with `results` recorded, advanced by one generation if that completed it."""
+    wanted = {r.key: r for r in ask(state)}
+    accepted: dict[int, list[Evaluation]] = {}
+    for result in results:
+        request = wanted.pop(_key(result), None)
+        if request is None:
+            continue  # a duplicate, a stale generation, or an attempt already recorded
+        accepted.setdefault(result.candidate, []).append(_checked(result, request, state.config.objectives))
+    if not accepted:
+        return state
+    evaluations = {**state.evaluations}
+    for cid, new in accepted.items():
+        evaluations[cid] = [*evaluations.get(cid, []), *new]
+    state = state.model_copy(update={"evaluations": evaluations})
+    return _advance(state) if not ask(state) else state
+
+
+def run_to_end(state: StudyState, evaluate) -> StudyState:  # noqa: ANN001 - any callable request -> Evaluation
+    """Drive a study in-process: the reference loop a distributed controller must agree with."""
+    while not state.finished:
+        state = tell(state, [evaluate(request) for request in ask(state)])
+    return state
+
+
+def _key(result: Evaluation) -> str:
+    return f"g{result.generation}-c{result.candidate}-a{result.attempt}"
+
+
+def _checked(result: Evaluation, request: EvaluationRequest, objectives: list[str]) -> Evaluation:
+    """The result as recorded: its seed is the request's, and incomplete or non-finite objectives fail it."""
+    result = result.model_copy(update={"seed": request.seed})
+    if not result.ok:
+        return result
+    assert result.objectives is not None
+    missing = [name for name in objectives if name not in result.objectives]
+    bad = [name for name in objectives if name in result.objectives and not math.isfinite(result.objectives[name])]
+    if missing or bad:
+        reason = f"missing objectives {missing}" if missing else f"non-finite objectives {bad}"
+        return Evaluation.failure(request, f"invalid result: {reason}", **result.info)
+    return result
+
+
+def _advance(state: StudyState) -> StudyState:
+    """Rank the complete pool, keep the best |P|, and breed the next generation (or finish)."""
+    config = state.config
+    F = np.array([state.objective_row(cid, state.generation) for cid in state.pool], dtype=float)
+    ids = np.array(state.pool)
+    ranking = make_ranker(config.ranking, switch_every=config.switch_every).rank(F, ids, state.generation)
+    survivors = [int(ids[i]) for i in ranking.order[: config.population_size]]
+    hv_reference = state.hv_reference or _reference_from(F)
+    record = summarise(state, F, ranking, survivors, hv_reference)
+    state = state.model_copy(
+        update={
+            "history": [*state.history, record],
+            "population": survivors,
+            "hv_reference": hv_reference,
+        }
+    )
+    if state.generation + 1 >= config.generations:
+        return state.model_copy(update={"pool": [], "finished": True})
+    return _breed(state.model_copy(update={"generation": state.generation + 1}))
+
+
+def _breed(state: StudyState) -> StudyState:
+    """Children of the current population; the pool becomes parents then children."""
+    rng = generator_from_state(state.rng_state)
+    parents = [state.candidates[cid] for cid in state.population]
+    next_id = max(state.candidates) + 1
+    children = [
+        Candidate(id=next_id + i, params=params, parent=parent.id, born=state.generation)
+        for i, (params, parent) in enumerate(
+            zip(
+                make_children([p.params for p in parents], state.config.space, rng, state.config.crossover_rate),
+                parents,
+                strict=True,
+            )
+        )
+    ]
+    return state.model_copy(
+        update={
+            "candidates": {**state.candidates, **{c.id: c for c in children}},
+            "pool": [*state.population, *(c.id for c in children)],
+            "rng_state": generator_state(rng),
+        }
+    )
+
+
+def _reference_from(F: np.ndarray) -> list[float] | None:
+    """The study's hypervolume reference, fixed from its first ranked generation: the worst value seen per
+    objective plus 10 % of its magnitude (1.0 where it is 0). None while no evaluation has succeeded."""
+    finite = F[np.isfinite(F).all(axis=1)]
+    if finite.size == 0:
+        return None
+    worst = finite.max(axis=0)
+    return [float(w + 0.1 * abs(w)) if w != 0 else 1.0 for w in worst]

@@ -1,0 +1,131 @@
+"""Parameter spaces: the named, bounded genes a study tunes.
+
+A space is data (pydantic), so a study spec can carry any SLAM package's parameters, not only RTAB-Map's.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal, Self
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+ParamValue = float | int
+Params = dict[str, ParamValue]
+
+
+class Gene(BaseModel):
+    """One tunable parameter: a float or an int with inclusive bounds and the package's default."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(min_length=1, max_length=100, pattern=r"^[A-Za-z0-9_./:\-]+$")
+    kind: Literal["float", "int"] = "float"
+    low: float = Field(ge=-1e12, le=1e12)
+    high: float = Field(ge=-1e12, le=1e12)
+    default: float = Field(ge=-1e12, le=1e12)
+
+    @model_validator(mode="after")
+    def _check_bounds(self) -> Self:
+        if not self.low <= self.high:
+            raise ValueError(f"gene {self.name!r}: low ({self.low}) must not exceed high ({self.high})")
+        if not self.low <= self.default <= self.high:
+            raise ValueError(f"gene {self.name!r}: default {self.default} lies outside [{self.low}, {self.high}]")
+        if self.kind == "int":
+            for label, value in (("low", self.low), ("high", self.high), ("default", self.default)):
+                if value != math.floor(value):
+                    raise ValueError(f"int gene {self.name!r}: {label} must be a whole number, got {value}")
+        return self
+
+    def draw(self, rng: np.random.Generator) -> ParamValue:
+        """A value uniform over the bounds (ints inclusive of both ends), as thesis 6.2.3 mutates."""
+        if self.kind == "int":
+            return int(rng.integers(int(self.low), int(self.high), endpoint=True))
+        return float(rng.uniform(self.low, self.high))
+
+    def check(self, value: object) -> ParamValue:
+        """The value as this gene's type, or a ValueError naming the gene."""
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(f"parameter {self.name!r}: expected a number, got {value!r}")
+        if not math.isfinite(value) or not self.low <= value <= self.high:
+            raise ValueError(f"parameter {self.name!r}: {value} lies outside [{self.low:g}, {self.high:g}]")
+        if self.kind == "int":
+            if value != math.floor(value):
+                raise ValueError(f"parameter {self.name!r}: expected a whole number, got {value}")
+            return int(value)
+        return float(value)
+
+    @property
+    def default_value(self) -> ParamValue:
+        return int(self.default) if self.kind == "int" else float(self.default)
+
+
+class ParameterSpace(BaseModel):
+    """An ordered list of genes with unique names."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    genes: list[Gene] = Field(min_length=1, max_length=64)
+
+    @model_validator(mode="after")
+    def _unique_names(self) -> Self:
+        names = [g.name for g in self.genes]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise ValueError(f"gene names must be unique; repeated: {', '.join(repeated)}")
+        return self
+
+    @classmethod
+    def preset(cls, name: str) -> ParameterSpace:
+        try:
+            return PRESETS[name]
+        except KeyError:
+            raise ValueError(f"unknown parameter-space preset {name!r}; known: {', '.join(PRESETS)}") from None
+
+    @property
+    def names(self) -> list[str]:
+        return [g.name for g in self.genes]
+
+    def gene(self, name: str) -> Gene:
+        for g in self.genes:
+            if g.name == name:
+                return g
+        raise KeyError(name)
+
+    def defaults(self) -> Params:
+        return {g.name: g.default_value for g in self.genes}
+
+    def sample(self, rng: np.random.Generator) -> Params:
+        return {g.name: g.draw(rng) for g in self.genes}
+
+    def validate_params(self, params: dict[str, object], *, complete: bool = True) -> Params:
+        """Typed, bounds-checked params; unknown names and (if `complete`) missing ones are errors."""
+        unknown = sorted(set(params) - set(self.names))
+        if unknown:
+            raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; this space has {', '.join(self.names)}")
+        missing = [n for n in self.names if n not in params]
+        if complete and missing:
+            raise ValueError(f"missing parameter(s): {', '.join(missing)}")
+        return {g.name: g.check(params[g.name]) for g in self.genes if g.name in params}
+
+
+RTABMAP = ParameterSpace(
+    genes=[
+        Gene(name="Mem/RehearsalSimilarity", kind="float", low=0.0, high=1.0, default=0.3),
+        Gene(name="Kp/MaxDepth", kind="float", low=0.0, high=10.0, default=4.0),
+        Gene(name="Vis/MinInliers", kind="int", low=10, high=20, default=15),
+    ]
+)
+"""The thesis's space (section 6.2), with the demo_turtlebot_mapping.launch values as defaults."""
+
+GMAPPING = ParameterSpace(
+    genes=[
+        Gene(name="particles", kind="int", low=1, high=100, default=30),
+        Gene(name="linearUpdate", kind="float", low=0.0, high=2.0, default=1.0),
+        Gene(name="angularUpdate", kind="float", low=0.0, high=1.5, default=0.5),
+    ]
+)
+"""An example for another package (ROS gmapping's slam_gmapping defaults)."""
+
+PRESETS: dict[str, ParameterSpace] = {"rtabmap": RTABMAP, "gmapping": GMAPPING}

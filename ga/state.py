@@ -1,0 +1,196 @@
+"""The serializable state of one MOGA study: everything needed to resume it anywhere, as pydantic models."""
+
+from __future__ import annotations
+
+import math
+from enum import StrEnum
+from typing import Any, Literal, Self
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ga.space import Params, ParameterSpace
+
+RankingName = Literal["dc", "dr", "sf", "nsga2"]
+
+
+class EvaluationPolicy(StrEnum):
+    """When a pool member is (re-)evaluated (thesis 6.3)."""
+
+    ONCE = "once"
+    """Setups 1 and 2: a candidate's first successful evaluation stands for its whole life."""
+    EVERY_GENERATION = "every_generation"
+    """Setup 3: noisy runs, so every pool member is evaluated afresh each generation with a new seed."""
+
+
+class MogaConfig(BaseModel):
+    """What the engine needs to know about a study; a service's study spec maps onto it."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    space: ParameterSpace
+    objectives: list[str] = Field(min_length=1, max_length=16)
+    ranking: RankingName = "dr"
+    policy: EvaluationPolicy = EvaluationPolicy.ONCE
+    population_size: int = Field(default=50, ge=2, le=10_000)
+    generations: int = Field(default=60, ge=1, le=100_000)
+    switch_every: int = Field(default=5, ge=1, le=10_000)
+    seed: int = Field(default=0, ge=0, le=2**63 - 1)
+    max_attempts: int = Field(default=3, ge=1, le=20)
+    crossover_rate: float = Field(default=0.0, ge=0.0, le=1.0)
+    hv_reference: list[float] | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> Self:
+        if len(set(self.objectives)) != len(self.objectives):
+            raise ValueError("objectives must not repeat")
+        if self.hv_reference is not None and len(self.hv_reference) != len(self.objectives):
+            raise ValueError("hv_reference needs one value per objective")
+        return self
+
+
+class Candidate(BaseModel):
+    """One parameter set, born in a generation from a parent (None for the random initial population)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    id: int
+    params: Params
+    parent: int | None = None
+    born: int = 0
+
+
+class EvaluationRequest(BaseModel):
+    """One mapping run the engine still needs; (generation, candidate, attempt) identifies it."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    candidate: int
+    generation: int
+    attempt: int
+    seed: int
+    params: Params
+
+    @property
+    def key(self) -> str:
+        return f"g{self.generation}-c{self.candidate}-a{self.attempt}"
+
+
+class Evaluation(BaseModel):
+    """The outcome of one request: objectives, or the reason it failed. `info` carries extras (worker, time)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    candidate: int
+    generation: int
+    attempt: int
+    seed: int
+    objectives: dict[str, float] | None = None
+    error: str | None = None
+    info: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _one_outcome(self) -> Self:
+        if (self.objectives is None) == (self.error is None):
+            raise ValueError("an evaluation has either objectives or an error")
+        return self
+
+    @property
+    def ok(self) -> bool:
+        return self.objectives is not None
+
+    @classmethod
+    def failure(cls, request: EvaluationRequest, error: str, **info: Any) -> Evaluation:
+        return cls(**_request_fields(request), error=error, info=info)
+
+    @classmethod
+    def success(cls, request: EvaluationRequest, objectives: dict[str, float], **info: Any) -> Evaluation:
+        return cls(**_request_fields(request), objectives=objectives, info=info)
+
+
+def _request_fields(request: EvaluationRequest) -> dict[str, int]:
+    return {
+        "candidate": request.candidate,
+        "generation": request.generation,
+        "attempt": request.attempt,
+        "seed": request.seed,
+    }
+
+
+class PoolMember(BaseModel):
+    """A candidate's standing in one generation's pool."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    candidate: int
+    objectives: dict[str, float] | None
+    """None when every attempt failed: such a member is ranked last."""
+    score: float | None
+    place: int
+    survived: bool
+    nondominated: bool
+
+
+class GenerationRecord(BaseModel):
+    """A finished generation: the ranked pool and the figures the thesis reports."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    generation: int
+    ranking: RankingName
+    score_name: str
+    current_objective: str | None = None
+    """SF only: the objective this generation optimised."""
+    members: list[PoolMember]
+    """Best first."""
+    fittest: int | None
+    best: int | None
+    worst: int | None
+    front: list[int]
+    hypervolume: float | None
+    failed: int
+
+    def member(self, candidate: int) -> PoolMember:
+        for m in self.members:
+            if m.candidate == candidate:
+                return m
+        raise KeyError(candidate)
+
+
+class StudyState(BaseModel):
+    """Everything about a study at one moment; `ga.engine` turns one state into the next."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    config: MogaConfig
+    generation: int = 0
+    candidates: dict[int, Candidate]
+    population: list[int]
+    """Parents of the current generation, best first."""
+    pool: list[int]
+    """Parents then children: the members the current generation ranks."""
+    evaluations: dict[int, list[Evaluation]] = Field(default_factory=dict)
+    history: list[GenerationRecord] = Field(default_factory=list)
+    hv_reference: list[float] | None = None
+    rng_state: dict[str, Any]
+    finished: bool = False
+
+    def evaluations_for(self, candidate: int, generation: int) -> list[Evaluation]:
+        """The evaluations that decide `candidate`'s objectives in `generation` under the study's policy."""
+        evaluations = self.evaluations.get(candidate, [])
+        if self.config.policy is EvaluationPolicy.EVERY_GENERATION:
+            return [e for e in evaluations if e.generation == generation]
+        return evaluations
+
+    def objectives_of(self, candidate: int, generation: int) -> dict[str, float] | None:
+        """The first successful evaluation's objectives, or None."""
+        for e in self.evaluations_for(candidate, generation):
+            if e.ok:
+                return e.objectives
+        return None
+
+    def objective_row(self, candidate: int, generation: int) -> list[float]:
+        """Minimised objectives in config order; +inf for a member whose evaluation failed."""
+        objectives = self.objectives_of(candidate, generation)
+        if objectives is None:
+            return [math.inf] * len(self.config.objectives)
+        return [float(objectives[name]) for name in self.config.objectives]

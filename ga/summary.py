@@ -1,0 +1,70 @@
+"""Generation summaries: the fittest, best and worst candidates, the Pareto front and its hypervolume."""
+
+from __future__ import annotations
+
+import moocore
+import numpy as np
+
+from ga.dominance import nondominated
+from ga.ranking import Ranking, SwitchingFitness
+from ga.state import GenerationRecord, PoolMember, StudyState
+
+
+def hypervolume(F: np.ndarray, reference: list[float]) -> float:
+    """Hypervolume (moocore) dominated by the rows of F that strictly beat `reference` in every objective."""
+    ref = np.asarray(reference, dtype=float)
+    F = np.asarray(F, dtype=float)
+    inside = F[(F < ref).all(axis=1)] if F.size else F
+    if inside.shape[0] == 0:
+        return 0.0
+    return float(moocore.hypervolume(inside, ref=ref))
+
+
+def summarise(
+    state: StudyState,
+    F: np.ndarray,
+    ranking: Ranking,
+    survivors: list[int],
+    hv_reference: list[float] | None,
+) -> GenerationRecord:
+    """The record of the generation `state` is in, ranked as `ranking` (rows of F follow `state.pool`).
+
+    fittest = best = the first in rank order, as the thesis plots it (DC: highest count; DR: the first rank-0
+    member; SF: best on the current objective). worst = the last member with a successful evaluation.
+    """
+    config = state.config
+    valid = np.isfinite(F).all(axis=1)
+    front_mask = np.zeros(len(state.pool), dtype=bool)
+    if valid.any():
+        front_mask[np.flatnonzero(valid)] = nondominated(F[valid])
+    survived = set(survivors)
+    members = [
+        PoolMember(
+            candidate=state.pool[i],
+            objectives=state.objectives_of(state.pool[i], state.generation),
+            score=None if np.isnan(ranking.score[i]) else float(ranking.score[i]),
+            place=place,
+            survived=state.pool[i] in survived,
+            nondominated=bool(front_mask[i]),
+        )
+        for place, i in enumerate(ranking.order)
+    ]
+    ranked_valid = [state.pool[i] for i in ranking.order if valid[i]]
+    current = None
+    if config.ranking == SwitchingFitness.name:
+        current = config.objectives[SwitchingFitness(config.switch_every).objective_index(
+            state.generation, len(config.objectives)
+        )]
+    return GenerationRecord(
+        generation=state.generation,
+        ranking=config.ranking,
+        score_name=ranking.score_name,
+        current_objective=current,
+        members=members,
+        fittest=ranked_valid[0] if ranked_valid else None,
+        best=ranked_valid[0] if ranked_valid else None,
+        worst=ranked_valid[-1] if ranked_valid else None,
+        front=[state.pool[i] for i in ranking.order if front_mask[i]],
+        hypervolume=hypervolume(F[front_mask], hv_reference) if hv_reference and front_mask.any() else None,
+        failed=int((~valid).sum()),
+    )

@@ -1,0 +1,1 @@
+"""mogaslam: multi-objective genetic tuning of SLAM parameters. The command line lives in `mogaslam.cli`."""

@@ -1,0 +1,90 @@
+"""The thesis's map-quality objectives (sections 5.5 and 6.2.2), all minimised, plus coverage.
+
+Every metric is computed on the map_saver rendering of the grid (0 occupied, 254 free, 205 unknown), so a
+map read from any file and a map built in memory are measured alike.
+
+- n_c: Harris corners. `cv2.cornerHarris` on the image as float32 with blockSize=2, ksize=3, k=0.04; a pixel
+  responds when its response exceeds 0.01 × the image's maximum response; n_c is the number of 8-connected
+  regions of responding pixels (one corner region per corner, not its pixels). free/unknown borders respond
+  too, so n_c also measures frontier raggedness. An image with no positive response has 0 corners.
+- n_e: contours. `cv2.findContours` on the binary occupied mask with RETR_LIST (every outer border and every
+  hole border counts once) and CHAIN_APPROX_SIMPLE.
+- eta: occupied cells / all cells of the saved grid (thesis Eq. 5.4: the denominator is the whole canvas, so
+  eta depends on the canvas size). eta_known divides by known (free + occupied) cells instead.
+- coverage_m2: the known area. An empty or aborted map has no corners, no contours and eta = 0 — the proxies
+  alone would call it perfect; coverage shows it for what it is.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from slam_runner.occupancy import OccupancyMap
+
+HARRIS_BLOCK_SIZE = 2
+HARRIS_KSIZE = 3
+HARRIS_K = 0.04
+HARRIS_RELATIVE_THRESHOLD = 0.01
+
+OBJECTIVES = ("n_c", "n_e", "eta")
+
+
+class MapMetrics(BaseModel):
+    """The thesis objectives of one map and the cell counts behind them."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    n_c: int
+    n_e: int
+    eta: float
+    eta_known: float
+    coverage_m2: float
+    occupied_cells: int
+    free_cells: int
+    unknown_cells: int
+    width: int
+    height: int
+    resolution_m: float
+
+    def objectives(self) -> dict[str, float]:
+        return {"n_c": float(self.n_c), "n_e": float(self.n_e), "eta": self.eta}
+
+
+def corner_count(image: np.ndarray) -> int:
+    """n_c: the number of Harris corner regions in a greyscale map image."""
+    response = cv2.cornerHarris(image.astype(np.float32), HARRIS_BLOCK_SIZE, HARRIS_KSIZE, HARRIS_K)
+    peak = float(response.max())
+    if peak <= 0:
+        return 0
+    mask = (response > HARRIS_RELATIVE_THRESHOLD * peak).astype(np.uint8)
+    regions, _ = cv2.connectedComponents(mask, connectivity=8)
+    return regions - 1  # label 0 is the background
+
+
+def contour_count(occupied: np.ndarray) -> int:
+    """n_e: the number of contours (outer and hole borders) of a boolean occupied mask."""
+    contours, _ = cv2.findContours(occupied.astype(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
+    return len(contours)
+
+
+def map_metrics(occupancy: OccupancyMap) -> MapMetrics:
+    occupied = occupancy.occupied
+    free = occupancy.free
+    n_occupied, n_free = int(occupied.sum()), int(free.sum())
+    total = occupancy.grid.size
+    known = n_occupied + n_free
+    return MapMetrics(
+        n_c=corner_count(occupancy.to_image()),
+        n_e=contour_count(occupied),
+        eta=n_occupied / total,
+        eta_known=n_occupied / known if known else 0.0,
+        coverage_m2=known * occupancy.resolution_m**2,
+        occupied_cells=n_occupied,
+        free_cells=n_free,
+        unknown_cells=total - known,
+        width=occupancy.grid.shape[1],
+        height=occupancy.grid.shape[0],
+        resolution_m=occupancy.resolution_m,
+    )

@@ -1,0 +1,57 @@
+"""The occupancy grid as ROS holds it (nav_msgs/OccupancyGrid values) and its map_saver rendering."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+UNKNOWN = -1
+FREE = 0
+OCCUPIED = 100
+
+# map_saver's classification of grid values (ROS map_server, noetic): free if ≤ 25, occupied if ≥ 65
+FREE_MAX = 25
+OCCUPIED_MIN = 65
+
+# map_saver's grey levels
+PGM_OCCUPIED = 0
+PGM_FREE = 254
+PGM_UNKNOWN = 205
+
+
+@dataclass(frozen=True)
+class OccupancyMap:
+    """A 2D grid, row 0 at the lowest y (ROS order), values −1 unknown or 0..100 occupancy.
+
+    origin_m is the (x, y, yaw) of cell (0, 0)'s lower-left corner, as in a map_server YAML.
+    """
+
+    grid: np.ndarray  # (rows = y, cols = x), int8
+    resolution_m: float
+    origin_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if self.grid.ndim != 2 or self.grid.size == 0:
+            raise ValueError(f"an occupancy grid must be a non-empty 2D array, got shape {self.grid.shape}")
+        if not self.resolution_m > 0:
+            raise ValueError(f"resolution must be positive, got {self.resolution_m}")
+
+    @property
+    def occupied(self) -> np.ndarray:
+        return self.grid >= OCCUPIED_MIN
+
+    @property
+    def free(self) -> np.ndarray:
+        return (self.grid >= 0) & (self.grid <= FREE_MAX)
+
+    @property
+    def known(self) -> np.ndarray:
+        return self.occupied | self.free
+
+    def to_image(self) -> np.ndarray:
+        """The map_saver PGM image (uint8, row 0 at the top): 0 occupied, 254 free, 205 unknown."""
+        image = np.full(self.grid.shape, PGM_UNKNOWN, dtype=np.uint8)
+        image[self.free] = PGM_FREE
+        image[self.occupied] = PGM_OCCUPIED
+        return np.flipud(image)
