@@ -1,16 +1,16 @@
 """mogaslam's genetic-algorithm core: a pure library (numpy, pydantic, moocore) with an ask/tell seam.
 
-    from ga import MogaConfig, ParameterSpace, start, ask, tell
-    state = start(MogaConfig(space=ParameterSpace.preset("rtabmap"), objectives=["n_c", "n_e", "eta"]))
-    while not state.finished:
-        state = tell(state, [my_evaluate(request) for request in ask(state)])
+from ga import MogaConfig, ParameterSpace, start, ask, tell
+state = start(MogaConfig(space=ParameterSpace.preset("rtabmap"), objectives=["n_c", "n_e", "eta"]))
+while not state.finished:
+    state = tell(state, [my_evaluate(request) for request in ask(state)])
 """
 
 from ga.dominance import dominance_count, dominance_counts, dominance_rank, nondominated
 from ga.engine import ask, run_to_end, start, tell
 from ga.ranking import NSGA2, RANKERS, DominanceCount, DominanceRank, Ranker, Ranking, SwitchingFitness, make_ranker
 from ga.seeds import evaluation_seed
-from ga.space import GMAPPING, PRESETS, RTABMAP, Gene, Params, ParameterSpace
+from ga.space import GMAPPING, PRESETS, RTABMAP, Gene, ParameterSpace, Params
 from ga.state import (
     Candidate,
     Evaluation,
@@ -39,8 +39,8 @@ __all__ = [
     "Gene",
     "GenerationRecord",
     "MogaConfig",
-    "Params",
     "ParameterSpace",
+    "Params",
     "PoolMember",
     "Ranker",
     "Ranking",

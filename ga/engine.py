@@ -26,9 +26,7 @@ from ga.variation import make_children
 def start(config: MogaConfig) -> StudyState:
     """Generation 0: |P| random parameter sets and one child each."""
     rng = study_generator(config.seed)
-    parents = [
-        Candidate(id=i, params=config.space.sample(rng), born=0) for i in range(config.population_size)
-    ]
+    parents = [Candidate(id=i, params=config.space.sample(rng), born=0) for i in range(config.population_size)]
     state = StudyState(
         config=config,
         candidates={c.id: c for c in parents},
@@ -79,7 +77,7 @@ def tell(state: StudyState, results: Iterable[Evaluation]) -> StudyState:
     return _advance(state) if not ask(state) else state
 
 
-def run_to_end(state: StudyState, evaluate) -> StudyState:  # noqa: ANN001 - any callable request -> Evaluation
+def run_to_end(state: StudyState, evaluate) -> StudyState:
     """Drive a study in-process: the reference loop a distributed controller must agree with."""
     while not state.finished:
         state = tell(state, [evaluate(request) for request in ask(state)])

@@ -8,7 +8,7 @@ from typing import Any, Literal, Self
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ga.space import Params, ParameterSpace
+from ga.space import ParameterSpace, Params
 
 RankingName = Literal["dc", "dr", "sf", "nsga2"]
 

@@ -14,7 +14,7 @@ def hypervolume(F: np.ndarray, reference: list[float]) -> float:
     """Hypervolume (moocore) dominated by the rows of F that strictly beat `reference` in every objective."""
     ref = np.asarray(reference, dtype=float)
     F = np.asarray(F, dtype=float)
-    inside = F[(F < ref).all(axis=1)] if F.size else F
+    inside = F[(ref > F).all(axis=1)] if F.size else F
     if inside.shape[0] == 0:
         return 0.0
     return float(moocore.hypervolume(inside, ref=ref))
@@ -52,9 +52,9 @@ def summarise(
     ranked_valid = [state.pool[i] for i in ranking.order if valid[i]]
     current = None
     if config.ranking == SwitchingFitness.name:
-        current = config.objectives[SwitchingFitness(config.switch_every).objective_index(
-            state.generation, len(config.objectives)
-        )]
+        current = config.objectives[
+            SwitchingFitness(config.switch_every).objective_index(state.generation, len(config.objectives))
+        ]
     return GenerationRecord(
         generation=state.generation,
         ranking=config.ranking,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ga.space import Gene, Params, ParameterSpace
+from ga.space import Gene, ParameterSpace, Params
 
 
 def _mutable(gene: Gene) -> bool:

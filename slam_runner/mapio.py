@@ -160,7 +160,8 @@ def _image_path(yaml_path: Path, image_field: str) -> Path:
     for candidate in dict.fromkeys(tried):
         if candidate.is_file():
             return candidate
-    raise MapFileError(yaml_path, f"image {image_field!r} not found (tried {', '.join(map(str, dict.fromkeys(tried)))})")
+    listed = ", ".join(map(str, dict.fromkeys(tried)))
+    raise MapFileError(yaml_path, f"image {image_field!r} not found (tried {listed})")
 
 
 def read_map_yaml(path: Path | str) -> OccupancyMap:
@@ -187,7 +188,8 @@ def read_map_yaml(path: Path | str) -> OccupancyMap:
         free_thresh=_field(meta, "free_thresh", float, path, MAP_SAVER_FREE_THRESH),
         mode=_field(meta, "mode", str, path, "trinary"),
     )
-    return OccupancyMap(grid=grid, resolution_m=resolution, origin_m=(float(origin[0]), float(origin[1]), float(origin[2])))
+    x, y, yaw = (float(v) for v in origin)
+    return OccupancyMap(grid=grid, resolution_m=resolution, origin_m=(x, y, yaw))
 
 
 def read_map(path: Path | str, *, resolution_m: float = 0.05) -> OccupancyMap:

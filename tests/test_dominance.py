@@ -6,9 +6,7 @@ from hypothesis.extra.numpy import arrays
 from ga import dominance_count, dominance_rank, nondominated
 
 objective_arrays = st.integers(1, 40).flatmap(
-    lambda n: st.integers(1, 4).flatmap(
-        lambda m: arrays(np.float64, (n, m), elements=st.integers(0, 6).map(float))
-    )
+    lambda n: st.integers(1, 4).flatmap(lambda m: arrays(np.float64, (n, m), elements=st.integers(0, 6).map(float)))
 )
 
 

@@ -32,8 +32,11 @@ def synthetic(request: EvaluationRequest) -> Evaluation:
     noise = np.random.default_rng(request.seed).normal(0, 0.01)
     return Evaluation.success(
         request,
-        {"n_c": round(40 + 3 * abs(depth - 4) + inliers), "n_e": round(30 - inliers + rehearsal * 3),
-         "eta": 0.01 + 0.001 * depth + noise * 0.0},
+        {
+            "n_c": round(40 + 3 * abs(depth - 4) + inliers),
+            "n_e": round(30 - inliers + rehearsal * 3),
+            "eta": 0.01 + 0.001 * depth + noise * 0.0,
+        },
     )
 
 

@@ -134,8 +134,11 @@ def test_real_maps_load_with_their_foreign_image_paths(tmp_path):
     assert edited.grid.shape == (1337, 1202)
     # an absolute path that does not exist falls back to the same name beside the YAML
     shutil.copy(REAL_MAPS / "tb3_world.pgm", tmp_path / "turtlebot3_world.pgm")
-    (tmp_path / "w.yaml").write_text((REAL_MAPS / "tb3_world.yaml").read_text().replace(
-        "image: turtlebot3_world.pgm", "image: /nowhere/turtlebot3_world.pgm"))
+    (tmp_path / "w.yaml").write_text(
+        (REAL_MAPS / "tb3_world.yaml")
+        .read_text()
+        .replace("image: turtlebot3_world.pgm", "image: /nowhere/turtlebot3_world.pgm")
+    )
     assert read_map(tmp_path / "w.yaml").grid.shape == (384, 384)
 
 
@@ -154,7 +157,9 @@ def test_real_maps_metrics_are_sane_and_editing_improves_the_proxies():
 def test_metrics_command_prints_json():
     out = subprocess.run(
         [sys.executable, "-m", "mogaslam.cli", "metrics", str(REAL_MAPS / "tb3_office_raw.yaml"), "--json"],
-        capture_output=True, text=True, check=True,
+        capture_output=True,
+        text=True,
+        check=True,
     ).stdout
     metrics = json.loads(out)
     assert {"n_c", "n_e", "eta", "coverage_m2"} <= set(metrics)

@@ -6,9 +6,7 @@ from hypothesis.extra.numpy import arrays
 
 from ga import RANKERS, SwitchingFitness, dominance_count, dominance_rank, make_ranker
 
-pools = st.integers(2, 30).flatmap(
-    lambda n: arrays(np.float64, (n, 3), elements=st.integers(0, 9).map(float))
-)
+pools = st.integers(2, 30).flatmap(lambda n: arrays(np.float64, (n, 3), elements=st.integers(0, 9).map(float)))
 
 
 @pytest.mark.parametrize("name", sorted(RANKERS))

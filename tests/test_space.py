@@ -10,7 +10,11 @@ from ga import RTABMAP, Gene, ParameterSpace, make_children, mutate_one_gene
 def test_rtabmap_preset_is_the_thesis_space():
     genes = {g.name: g for g in ParameterSpace.preset("rtabmap").genes}
     assert genes["Mem/RehearsalSimilarity"].model_dump() == {
-        "name": "Mem/RehearsalSimilarity", "kind": "float", "low": 0.0, "high": 1.0, "default": 0.3
+        "name": "Mem/RehearsalSimilarity",
+        "kind": "float",
+        "low": 0.0,
+        "high": 1.0,
+        "default": 0.3,
     }
     assert (genes["Kp/MaxDepth"].low, genes["Kp/MaxDepth"].high, genes["Kp/MaxDepth"].default) == (0, 10, 4)
     assert genes["Vis/MinInliers"].kind == "int"
@@ -19,8 +23,12 @@ def test_rtabmap_preset_is_the_thesis_space():
 
 def test_another_package_is_expressible_as_data():
     space = ParameterSpace.model_validate(
-        {"genes": [{"name": "particles", "kind": "int", "low": 5, "high": 80, "default": 30},
-                   {"name": "linearUpdate", "low": 0.1, "high": 2.0, "default": 1.0}]}
+        {
+            "genes": [
+                {"name": "particles", "kind": "int", "low": 5, "high": 80, "default": 30},
+                {"name": "linearUpdate", "low": 0.1, "high": 2.0, "default": 1.0},
+            ]
+        }
     )
     assert space.validate_params({"particles": 12, "linearUpdate": 0.5}) == {"particles": 12, "linearUpdate": 0.5}
 

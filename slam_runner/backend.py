@@ -1,0 +1,330 @@
+"""A back-end that follows RTAB-Map 0.19's per-frame control flow for the three tuned parameters.
+
+Per 1 Hz frame (see ../shared/design/simulator.md §1 and §4.5):
+1. Signature: features within Kp/MaxDepth (0 = no limit), strongest first; the top Kp/MaxFeatures form the
+   bag of words, the top Vis/MaxFeatures the registration words. Too few words (< Kp/BadSignRatio × the mean)
+   makes a bad signature: no rehearsal, no detection.
+2. Rehearsal: similarity with the previous node ≥ Mem/RehearsalSimilarity merges a frame that has not moved
+   (≤ RGBD/LinearUpdate, ≤ RGBD/AngularUpdate) into that node, which then runs detection again; a moving
+   frame only changes weights (unused: memory management is off). An unmerged frame that has not moved is a
+   small displacement: it runs detection only while the previous node has no loop closure, and is kept only
+   if a closure is found.
+3. Global loop closure: tf-idf likelihood over working memory (all but the last Mem/STMSize nodes), RTAB-Map's
+   likelihood adjustment, a Bayes filter with a virtual "new place" hypothesis; the best hypothesis at or
+   above Rtabmap/LoopThr is registered (the Vis/MinInliers gate).
+4. Proximity by space: the nearest working-memory node within 1 m and 45° is registered without a guess.
+5. Accepted registrations become stiff loop links, kept only if the optimised graph passes OptimizeMaxError.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from slam_runner.platform import CAMERA_OFFSET_X_M, CameraModel
+from slam_runner.posegraph import Link, PoseGraph
+from slam_runner.recording import Frame
+from slam_runner.registration import Registration, RegistrationSet, register
+from slam_runner.rtabmap_params import RtabmapParams
+from slam_runner.se2 import between, compose, inverse
+
+CAMERA_IN_BASE = np.array([CAMERA_OFFSET_X_M, 0.0, 0.0])
+VIRTUAL_PLACE_PRIOR = 0.9  # Bayes/VirtualPlacePriorThr
+PREDICTION_KERNEL = np.array([0.0151, 0.062, 0.16, 0.30, 0.36, 0.30, 0.16, 0.062, 0.0151])  # Bayes/PredictionLC
+WRONG_CLOSURE_M = 0.2
+WRONG_CLOSURE_RAD = math.radians(5)
+
+
+@dataclass(frozen=True)
+class Signature:
+    bow: np.ndarray  # distinct words of the bag of words, sorted
+    single: np.ndarray  # words that occur exactly once in the bag, sorted (rehearsal similarity)
+    size: int  # words in the bag, repeats included
+    registration: RegistrationSet
+    bad: bool
+
+
+@dataclass
+class Node:
+    id: int
+    t_s: float
+    odom: np.ndarray
+    truth: np.ndarray
+    ranges: np.ndarray
+    signature: Signature
+    weight: int = 0
+    loop_links: int = 0
+
+
+@dataclass(frozen=True)
+class ClosureAttempt:
+    """One registration tried for a loop closure: accepted, rejected by registration or by the optimiser."""
+
+    t_s: float
+    kind: str  # "global" or "proximity"
+    source: int
+    to: int
+    inliers: int
+    registered: bool
+    accepted: bool
+    wrong: bool
+
+
+@dataclass
+class BackendStats:
+    frames: int = 0
+    rehearsal_merged: int = 0
+    small_displacement_dropped: int = 0
+    bad_signatures: int = 0
+    attempts: list[ClosureAttempt] = field(default_factory=list)
+
+
+class RtabmapMimic:
+    def __init__(
+        self, params: RtabmapParams, camera: CameraModel, vocabulary_size: int, rng: np.random.Generator
+    ) -> None:
+        self.params = params
+        self.camera = camera
+        self.rng = rng
+        self.graph = PoseGraph(optimize_max_error=params.optimize_max_error)
+        self.nodes: list[Node] = []
+        self.stats = BackendStats()
+        self.version = 0  # bumps whenever optimised poses move (the live map must be rebuilt)
+        self._words = np.zeros((64, vocabulary_size), dtype=bool)  # axes: (node, word) — the inverted index
+        self._document_frequency = np.zeros(vocabulary_size, dtype=np.int64)
+        self._posterior: dict[int, float] = {}
+        self._virtual_posterior = 1.0
+        self._good_word_total = 0
+        self._good_nodes = 0
+
+    # --- the per-frame flow ----------------------------------------------------------------------------
+
+    def process(self, frame: Frame) -> None:
+        self.stats.frames += 1
+        signature = self._signature(frame)
+        if signature.bad:
+            self.stats.bad_signatures += 1
+        if not self.nodes:
+            self._add_node(frame, signature)
+            return
+        last = self.nodes[-1]
+        delta = between(last.odom, frame.odom)
+        moving = bool(
+            abs(delta[0]) > self.params.linear_update
+            or abs(delta[1]) > self.params.linear_update
+            or abs(delta[2]) > self.params.angular_update
+        )
+        if self._rehearses(signature, last):
+            last.weight += 1
+            if not moving:  # merged: the frame goes, the old node runs detection again
+                self.stats.rehearsal_merged += 1
+                self._detect(frame, signature, last, offset=inverse(delta))
+                return
+        if not moving:
+            found = last.loop_links == 0 and not signature.bad and self._detect_small_displacement(frame, signature)
+            if not found:
+                self.stats.small_displacement_dropped += 1
+            return
+        node = self._add_node(frame, signature)
+        if not signature.bad:
+            self._detect(frame, signature, node, offset=np.zeros(3))
+
+    def estimate(self, odom: np.ndarray) -> np.ndarray:
+        """The map-frame pose of the robot at odometry reading `odom`: the last node's optimised pose plus
+        the odometry since (what /map → base_link gives the navigation stack)."""
+        if not self.nodes:
+            return np.asarray(odom, dtype=float)
+        last = self.nodes[-1]
+        return compose(self.graph.pose(last.id), between(last.odom, odom))
+
+    @property
+    def poses(self) -> np.ndarray:
+        return self.graph.poses
+
+    # --- signatures and rehearsal -------------------------------------------------------------------------
+
+    def _signature(self, frame: Frame) -> Signature:
+        p, obs = self.params, frame.observation
+        keep = obs.depth > 0
+        if p.kp_max_depth > 0:
+            keep &= obs.depth <= p.kp_max_depth
+        idx = np.flatnonzero(keep)
+        idx = idx[np.argsort(-obs.response[idx], kind="stable")]
+        bag = obs.word[idx[: p.kp_max_features]]
+        words, counts = np.unique(bag, return_counts=True)
+        reg_idx = idx[: p.vis_max_features]
+        reg_words, first, reg_counts = np.unique(obs.word[reg_idx], return_index=True, return_counts=True)
+        once = reg_counts == 1  # RTAB-Map drops words repeated within one image (uMultimapToMapUnique)
+        chosen = reg_idx[first[once]]
+        registration = RegistrationSet(word=reg_words[once], xyz=obs.xyz[chosen], uv=obs.uv[chosen])
+        mean_words = self._good_word_total / self._good_nodes if self._good_nodes else 0.0
+        bad = bag.size == 0 or bag.size < p.kp_bad_sign_ratio * mean_words
+        return Signature(
+            bow=words, single=words[counts == 1], size=int(bag.size), registration=registration, bad=bool(bad)
+        )
+
+    def _rehearses(self, signature: Signature, last: Node) -> bool:
+        if self.params.rehearsal_similarity >= 1.0 or signature.bad or last.signature.bad:
+            return False
+        pairs = np.intersect1d(signature.single, last.signature.single, assume_unique=True).size
+        similarity = pairs / max(signature.size, last.signature.size, 1)
+        return similarity >= self.params.rehearsal_similarity
+
+    # --- memory -------------------------------------------------------------------------------------------
+
+    def _add_node(self, frame: Frame, signature: Signature) -> Node:
+        node = Node(
+            id=len(self.nodes),
+            t_s=frame.t_s,
+            odom=np.asarray(frame.odom, float),
+            truth=np.asarray(frame.truth, float),
+            ranges=frame.ranges,
+            signature=signature,
+        )
+        if self.nodes:
+            prev = self.nodes[-1]
+            delta = between(prev.odom, node.odom)
+            link = self.graph.odometry_link(prev.id, node.id, delta)
+            self.graph.add_node(node.id, link, self.graph.predict(prev.id, delta))
+        else:
+            self.graph.add_node(node.id, None, np.zeros(3))
+        if node.id >= self._words.shape[0]:
+            self._words = np.concatenate([self._words, np.zeros_like(self._words)])
+        if not signature.bad:
+            self._words[node.id, signature.bow] = True
+            self._document_frequency[signature.bow] += 1
+            self._good_word_total += signature.size
+            self._good_nodes += 1
+        self.nodes.append(node)
+        return node
+
+    def _working_memory(self, exclude: int) -> list[Node]:
+        """Nodes eligible for loop closure: all but the last STM nodes, with good signatures."""
+        limit = len(self.nodes) - self.params.stm_size
+        return [n for n in self.nodes[: max(limit, 0)] if not n.signature.bad and n.id != exclude]
+
+    # --- detection -----------------------------------------------------------------------------------------
+
+    def _detect_small_displacement(self, frame: Frame, signature: Signature) -> bool:
+        """A stationary frame is kept as a node only if a loop closure is found for it."""
+        target_pose = self.estimate(frame.odom)
+        found = self._candidates(frame, signature, target_pose, exclude=-1)
+        if not found:
+            return False
+        node = self._add_node(frame, signature)
+        self._close(frame, found, node, np.zeros(3))
+        return True
+
+    def _detect(self, frame: Frame, signature: Signature, node: Node, offset: np.ndarray) -> None:
+        """Loop closure and proximity detection for `signature`; links attach to `node`, which sits at
+        `offset` from the frame (zero unless the frame was merged into an older node)."""
+        found = self._candidates(frame, signature, self.estimate(frame.odom), exclude=node.id)
+        if found:
+            self._close(frame, found, node, offset)
+
+    def _candidates(
+        self, frame: Frame, signature: Signature, pose: np.ndarray, exclude: int
+    ) -> list[tuple[str, Node, Registration]]:
+        memory = self._working_memory(exclude)
+        if not memory:
+            return []
+        found = []
+        hypothesis = self._loop_hypothesis(signature, memory)
+        if hypothesis is not None:
+            registration = self._register(hypothesis, signature)
+            self._log_failure("global", hypothesis, registration, frame, exclude)
+            if registration.ok:
+                found.append(("global", hypothesis, registration))
+        if self.params.proximity_by_space and not found:
+            near = self._nearest(memory, pose)
+            if near is not None:
+                registration = self._register(near, signature)
+                if registration.ok and np.hypot(*self._link_measure(registration)[:2]) > self.params.proximity_radius:
+                    registration = Registration(None, registration.inliers, registration.matches, reason="too far")
+                self._log_failure("proximity", near, registration, frame, exclude)
+                if registration.ok:
+                    found.append(("proximity", near, registration))
+        return found
+
+    def _loop_hypothesis(self, signature: Signature, memory: list[Node]) -> Node | None:
+        """tf-idf likelihood, RTAB-Map's adjustment and a Bayes filter; the best node if ≥ Rtabmap/LoopThr."""
+        ids = np.array([n.id for n in memory])
+        words = signature.bow[self._document_frequency[signature.bow] > 0]
+        n_total = len(self.nodes)
+        if words.size:
+            idf = np.log10(n_total / self._document_frequency[words])
+            sizes = np.array([max(n.signature.size, 1) for n in memory], dtype=float)
+            score = self._words[np.ix_(ids, words)] @ idf / sizes
+        else:
+            score = np.zeros(ids.size)
+        mean, std = float(score.mean()), float(score.std())
+        if mean > 0:
+            likelihood = np.where(score > mean + std, (score - std + 1e-9) / mean, 1.0)
+        else:
+            likelihood = np.ones_like(score)
+        virtual_likelihood = mean / std + 1.0 if std > 0 else 1.0
+        prev = np.array([self._posterior.get(i, 0.0) for i in ids])
+        half = PREDICTION_KERNEL.size // 2
+        predicted = np.convolve(prev, PREDICTION_KERNEL)[half : half + ids.size]  # spread to graph neighbours
+        predicted += self._virtual_posterior * (1 - VIRTUAL_PLACE_PRIOR) / ids.size
+        predicted_virtual = self._virtual_posterior * VIRTUAL_PLACE_PRIOR + prev.sum() * 0.1
+        posterior = likelihood * predicted
+        virtual = virtual_likelihood * predicted_virtual
+        total = posterior.sum() + virtual
+        posterior, virtual = posterior / total, virtual / total
+        self._posterior = dict(zip(ids.tolist(), posterior.tolist(), strict=True))
+        self._virtual_posterior = virtual
+        best = int(np.argmax(posterior))
+        return memory[best] if posterior[best] >= self.params.loop_thr else None
+
+    def _nearest(self, memory: list[Node], pose: np.ndarray) -> Node | None:
+        poses = self.graph.poses[[n.id for n in memory]]
+        distance = np.hypot(poses[:, 0] - pose[0], poses[:, 1] - pose[1])
+        turn = np.abs((poses[:, 2] - pose[2] + np.pi) % (2 * np.pi) - np.pi)
+        ok = (distance <= self.params.proximity_radius) & (turn <= math.radians(self.params.proximity_angle_deg))
+        if not ok.any():
+            return None
+        return memory[int(np.argmin(np.where(ok, distance, np.inf)))]
+
+    def _register(self, old: Node, signature: Signature) -> Registration:
+        return register(
+            old.signature.registration,
+            signature.registration,
+            min_inliers=self.params.vis_min_inliers,
+            camera=self.camera,
+            rng=self.rng,
+            max_error_px=self.params.pnp_reproj_error,
+            iterations=self.params.vis_iterations,
+        )
+
+    @staticmethod
+    def _link_measure(registration: Registration) -> np.ndarray:
+        """The new frame's base pose in the old node's base frame, from the camera-to-camera transform."""
+        assert registration.transform is not None
+        return compose(compose(CAMERA_IN_BASE, inverse(registration.transform)), inverse(CAMERA_IN_BASE))
+
+    def _close(self, frame: Frame, found: list[tuple[str, Node, Registration]], node: Node, offset: np.ndarray) -> None:
+        links, wrong = [], []
+        for _, old, registration in found:
+            measured = compose(self._link_measure(registration), offset)
+            links.append(
+                Link(old.id, node.id, tuple(measured), registration.linear_variance, registration.angular_variance)
+            )
+            error = between(between(old.truth, node.truth), measured)
+            wrong.append(bool(np.hypot(error[0], error[1]) > WRONG_CLOSURE_M or abs(error[2]) > WRONG_CLOSURE_RAD))
+        accepted = self.graph.try_closures(links)
+        for (kind, old, registration), is_wrong in zip(found, wrong, strict=True):
+            self.stats.attempts.append(
+                ClosureAttempt(frame.t_s, kind, old.id, node.id, registration.inliers, True, accepted, is_wrong)
+            )
+        if accepted:
+            node.loop_links += len(links)
+            self.version += 1
+
+    def _log_failure(self, kind: str, old: Node, registration: Registration, frame: Frame, to: int) -> None:
+        if not registration.ok:
+            self.stats.attempts.append(
+                ClosureAttempt(frame.t_s, kind, old.id, to, registration.inliers, False, False, False)
+            )

@@ -1,0 +1,265 @@
+"""A closed-loop mapping run: the robot explores on the live SLAM map, so parameters change the route.
+
+Time steps: control at 5 Hz (move_base's controller_frequency), keyframes to the back-end at 1 Hz
+(Rtabmap/DetectionRate), explore_lite's planner every 3 s (planner_frequency 0.33). The robot's true motion
+and the sensors use the world; the navigation sees only the SLAM estimate (map → odom → base_link).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+from scipy import ndimage
+
+from slam_runner.backend import RtabmapMimic
+from slam_runner.explorer import Explorer, Plan
+from slam_runner.features import FeatureBank, observe
+from slam_runner.grid import LogOddsGrid
+from slam_runner.occupancy import OccupancyMap
+from slam_runner.platform import (
+    CAMERA_OFFSET_X_M,
+    MAX_ACCEL_MPS2,
+    MAX_ANGULAR_ACCEL_RADPS2,
+    MAX_SPEED_MPS,
+    MAX_TURN_RATE_RADPS,
+    ROBOT_HEIGHT_M,
+    ROBOT_RADIUS_M,
+    Platform,
+)
+from slam_runner.recording import Frame
+from slam_runner.scan import SCAN_BEAMS, depth_scan
+from slam_runner.se2 import between, compose, wrap
+from slam_runner.world import World
+
+CONTROL_DT_S = 0.2
+STEPS_PER_KEYFRAME = 5
+STEPS_PER_PLAN = 15
+LIVE_MAP_RESOLUTION_M = 0.10
+LOOKAHEAD_M = 0.35
+XY_GOAL_TOLERANCE_M = 0.15
+YAW_GOAL_TOLERANCE_RAD = 0.3
+PROGRESS_TIMEOUT_S = 30.0
+FINAL_STILL_S = 3.0
+CLEARANCE_RESOLUTION_M = 0.02
+PHYSICS_STREAM, SENSOR_STREAM = 1, 2
+
+
+@dataclass
+class Trace:
+    frames: list[Frame] = field(default_factory=list)
+    truth_path: list[np.ndarray] = field(default_factory=list)
+    sim_time_s: float = 0.0
+    stop_reason: str = ""
+    goals: int = 0
+    blacklisted: int = 0
+    collisions: int = 0
+
+
+class Clearance:
+    """Distance (m) from any point to the nearest obstacle below the robot's height, from a 2 cm raster."""
+
+    def __init__(self, world: World) -> None:
+        width, depth = world.spec.interior_m
+        margin = world.spec.walls.thickness_m + 0.2
+        self.origin = np.array([-margin, -margin])
+        shape = (int((depth + 2 * margin) / CLEARANCE_RESOLUTION_M), int((width + 2 * margin) / CLEARANCE_RESOLUTION_M))
+        blocked = np.zeros(shape, dtype=np.uint8)
+        for polygon in world.obstacles_below(ROBOT_HEIGHT_M):
+            cells = np.round((np.array(polygon) - self.origin) / CLEARANCE_RESOLUTION_M * 8).astype(np.int32)
+            cv2.fillPoly(blocked, [cells], 1, shift=3)
+        inside = np.zeros_like(blocked)
+        corners = np.array([[0, 0], [width, 0], [width, depth], [0, depth]]) - self.origin
+        cv2.fillPoly(inside, [np.round(corners / CLEARANCE_RESOLUTION_M * 8).astype(np.int32)], 1, shift=3)
+        blocked |= 1 - inside
+        self.metres = ndimage.distance_transform_edt(1 - blocked) * CLEARANCE_RESOLUTION_M
+
+    def at(self, x: float, y: float) -> float:
+        col, row = ((np.array([x, y]) - self.origin) / CLEARANCE_RESOLUTION_M).astype(int)
+        if not (0 <= row < self.metres.shape[0] and 0 <= col < self.metres.shape[1]):
+            return 0.0
+        return float(self.metres[row, col])
+
+
+class Odometry:
+    """Integrates measured wheel distance and gyro heading with the platform's errors, drawn per step index
+    from the physical seed so a parameter change never shifts the noise of unrelated steps."""
+
+    def __init__(self, platform: Platform, rng: np.random.Generator, max_steps: int) -> None:
+        m = platform.odometry
+        self.model = m
+        self.scale = 1 + m.scale_sigma * rng.standard_normal()
+        self.gyro_scale = 1 + m.gyro_scale_sigma * rng.standard_normal()
+        self.gyro_bias = m.gyro_bias_sigma_radps * rng.standard_normal()
+        self.noise = rng.standard_normal((max_steps, 2))  # axes: (step, [distance, heading])
+        self.pose = np.zeros(3)
+
+    def step(self, index: int, distance_m: float, turn_rad: float) -> None:
+        n = self.noise[min(index, len(self.noise) - 1)]
+        d = distance_m * (self.scale + self.model.distance_noise * n[0])
+        dtheta = (
+            turn_rad * self.gyro_scale
+            + self.gyro_bias * CONTROL_DT_S
+            + self.model.gyro_noise_radps * math.sqrt(CONTROL_DT_S) * n[1]
+        )
+        mid = self.pose[2] + dtheta / 2
+        self.pose = np.array(
+            [self.pose[0] + d * math.cos(mid), self.pose[1] + d * math.sin(mid), float(wrap(self.pose[2] + dtheta))]
+        )
+
+
+def _live_window(grid: LogOddsGrid) -> OccupancyMap:
+    """The live map cropped to its known cells plus a margin, so frontier search and planning stay small."""
+    full = grid.to_map()
+    rows, cols = np.nonzero(grid.touched)
+    if rows.size == 0:
+        return full
+    r0, r1 = max(rows.min() - 3, 0), min(rows.max() + 4, full.grid.shape[0])
+    c0, c1 = max(cols.min() - 3, 0), min(cols.max() + 4, full.grid.shape[1])
+    ox, oy, _ = full.origin_m
+    res = full.resolution_m
+    return OccupancyMap(full.grid[r0:r1, c0:c1], res, (ox + c0 * res, oy + r0 * res, 0.0))
+
+
+class PathFollower:
+    """Pure pursuit with rotate-in-place (heading error > 45°), the DWA speed and acceleration limits, then a
+    turn to the goal's yaw 0 as explore_lite asks."""
+
+    def __init__(self) -> None:
+        self.v = 0.0
+        self.w = 0.0
+
+    def command(self, plan: Plan | None, pose: np.ndarray) -> tuple[float, float, bool]:
+        """(v, ω, arrived) for the estimated pose."""
+        v_goal, w_goal, arrived = 0.0, 0.0, False
+        if plan is not None:
+            path = plan.path
+            to_end = path[-1] - pose[:2]
+            if np.hypot(*to_end) < XY_GOAL_TOLERANCE_M:
+                heading_error = float(wrap(0.0 - pose[2]))
+                arrived = abs(heading_error) < YAW_GOAL_TOLERANCE_RAD
+                w_goal = 0.0 if arrived else float(np.clip(2.0 * heading_error, -1.0, 1.0))
+            else:
+                distance = np.hypot(path[:, 0] - pose[0], path[:, 1] - pose[1])
+                closest = int(np.argmin(distance))
+                ahead = np.flatnonzero(distance[closest:] >= LOOKAHEAD_M)
+                target = path[closest + ahead[0]] if ahead.size else path[-1]
+                alpha = float(wrap(math.atan2(target[1] - pose[1], target[0] - pose[0]) - pose[2]))
+                if abs(alpha) > math.pi / 4:
+                    w_goal = math.copysign(min(MAX_TURN_RATE_RADPS, 2.5 * abs(alpha)), alpha)
+                else:
+                    v_goal = MAX_SPEED_MPS * math.cos(alpha) * min(1.0, np.hypot(*to_end) / 0.5 + 0.2)
+                    w_goal = 2.0 * v_goal * math.sin(alpha) / LOOKAHEAD_M
+        dv, dw = MAX_ACCEL_MPS2 * CONTROL_DT_S, MAX_ANGULAR_ACCEL_RADPS2 * CONTROL_DT_S
+        self.v = float(np.clip(v_goal, self.v - dv, self.v + dv))
+        self.w = float(np.clip(np.clip(w_goal, -MAX_TURN_RATE_RADPS, MAX_TURN_RATE_RADPS), self.w - dw, self.w + dw))
+        return self.v, self.w, arrived
+
+
+def _move(pose: np.ndarray, v: float, w: float, dt: float) -> np.ndarray:
+    """Exact unicycle motion along an arc."""
+    x, y, theta = pose
+    if abs(w) < 1e-9:
+        return np.array([x + v * dt * math.cos(theta), y + v * dt * math.sin(theta), theta])
+    r = v / w
+    new_theta = theta + w * dt
+    return np.array(
+        [
+            x + r * (math.sin(new_theta) - math.sin(theta)),
+            y - r * (math.cos(new_theta) - math.cos(theta)),
+            float(wrap(new_theta)),
+        ]
+    )
+
+
+def explore(
+    world: World,
+    platform: Platform,
+    bank: FeatureBank,
+    backend: RtabmapMimic,
+    physical_seed: int,
+    time_cap_s: float,
+) -> Trace:
+    """Run the robot until no frontier is left or `time_cap_s` of simulated time; returns what happened."""
+    trace = Trace()
+    clearance = Clearance(world)
+    scan_plane = world.segments_at_height(0.30)
+    occluders = world.segments
+    bearings = platform.camera.beam_bearings(SCAN_BEAMS)
+    start = np.array(world.start_pose)
+    max_steps = int(time_cap_s / CONTROL_DT_S) + int(FINAL_STILL_S / CONTROL_DT_S) + 2
+    odometry = Odometry(platform, np.random.default_rng([physical_seed, PHYSICS_STREAM]), max_steps)
+    explorer, follower = Explorer(), PathFollower()
+    live = LogOddsGrid(LIVE_MAP_RESOLUTION_M)
+    live_nodes, live_version = 0, backend.version
+    true_pose = start.copy()
+    plan: Plan | None = None
+    best_distance, last_progress_s = math.inf, 0.0
+    step, keyframe = 0, 0
+
+    def sense() -> None:
+        nonlocal keyframe
+        camera_pose = compose(true_pose, np.array([CAMERA_OFFSET_X_M, 0.0, 0.0]))
+        rng = np.random.default_rng([physical_seed, SENSOR_STREAM, keyframe])
+        frame = Frame(
+            t_s=step * CONTROL_DT_S,
+            odom=odometry.pose.copy(),
+            truth=between(start, true_pose),
+            ranges=depth_scan(platform.camera, bearings, camera_pose, scan_plane, rng),
+            observation=observe(bank, platform.camera, camera_pose, occluders, rng),
+        )
+        keyframe += 1
+        backend.process(frame)
+        trace.frames.append(frame)
+
+    while True:
+        t = step * CONTROL_DT_S
+        if step % STEPS_PER_KEYFRAME == 0:
+            sense()
+        if step % STEPS_PER_PLAN == 0:
+            if backend.version != live_version:  # the graph moved: rebuild the live map at the new poses
+                live, live_nodes, live_version = LogOddsGrid(LIVE_MAP_RESOLUTION_M), 0, backend.version
+            poses = backend.poses
+            for node in backend.nodes[live_nodes:]:
+                live.add_scan(poses[node.id], bearings, node.ranges)
+            live_nodes = len(backend.nodes)
+            estimate = backend.estimate(odometry.pose)
+            new_plan = explorer.plan(_live_window(live), estimate[:2])
+            if new_plan is None:
+                trace.stop_reason = "no frontier left"
+                break
+            if plan is None or np.hypot(*(new_plan.goal - plan.goal)) > 0.25:
+                trace.goals += 1
+                best_distance, last_progress_s = math.inf, t
+            plan = new_plan
+        if t >= time_cap_s:
+            trace.stop_reason = "time cap"
+            break
+        estimate = backend.estimate(odometry.pose)
+        v, w, arrived = follower.command(plan, estimate)
+        if plan is not None:
+            distance = float(np.hypot(*(plan.goal - estimate[:2])))
+            if distance < best_distance - 0.05:
+                best_distance, last_progress_s = distance, t
+            elif arrived or t - last_progress_s > PROGRESS_TIMEOUT_S:
+                explorer.reject(plan)  # reached (its frontier stays) or stuck: explore_lite moves on
+                trace.blacklisted += not arrived
+                plan = None
+        moved = _move(true_pose, v, w, CONTROL_DT_S)
+        if clearance.at(moved[0], moved[1]) < ROBOT_RADIUS_M:
+            moved = np.array([true_pose[0], true_pose[1], moved[2]])  # bumper: no translation
+            trace.collisions += 1
+            follower.v = 0.0
+            v = 0.0
+        odometry.step(step, v * CONTROL_DT_S, float(wrap(moved[2] - true_pose[2])))
+        true_pose = moved
+        trace.truth_path.append(between(start, true_pose))
+        step += 1
+    for _ in range(int(FINAL_STILL_S / CONTROL_DT_S)):  # the robot waits while the map is saved
+        if step % STEPS_PER_KEYFRAME == 0:
+            sense()
+        step += 1
+    trace.sim_time_s = step * CONTROL_DT_S
+    return trace

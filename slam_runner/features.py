@@ -1,0 +1,232 @@
+"""Simulated visual words: a fixed bank of textured 3D feature points per world, and what a Kinect sees of it.
+
+The bank stands in for GFTT/ORB keypoints quantised into RTAB-Map's vocabulary. Each part face carries points
+at a texture's density; identical objects share one layout (same local positions, same words), and tiled
+textures (brick) repeat most of one tile's words along every wall. An observation applies the camera's
+frustum, valid depth, facing and 2.5D occlusion, then pixel and depth noise and word-quantisation noise
+(a distant or oblique feature is more often quantised to another word of its vocabulary block).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from slam_runner.kernels import occluded
+from slam_runner.platform import CAMERA_HEIGHT_M, CameraModel
+from slam_runner.world import Part, World
+
+MAX_FEATURE_HEIGHT_M = 2.0  # above this the low camera never sees a face
+
+
+def _stable_seed(*keys: str) -> int:
+    return int.from_bytes(hashlib.blake2b("|".join(keys).encode(), digest_size=8).digest(), "little")
+
+
+@dataclass(frozen=True)
+class FeatureBank:
+    """N feature points. position (N, 3) world m; normal (N, 2) outward, unit; word (N,) canonical word id;
+    block_start / block_size (N,) the vocabulary block a noisy quantisation draws from; strength (N,)."""
+
+    position: np.ndarray
+    normal: np.ndarray
+    word: np.ndarray
+    block_start: np.ndarray
+    block_size: np.ndarray
+    strength: np.ndarray
+
+    @property
+    def vocabulary_size(self) -> int:
+        return int((self.block_start + self.block_size).max(initial=0))
+
+
+def _face_points(length: float, z_min: float, z_max: float, density: float, rng: np.random.Generator):
+    """(s along the face, z) of a face's features."""
+    z_max = min(z_max, MAX_FEATURE_HEIGHT_M)
+    if z_max <= z_min or length <= 0:
+        return np.zeros(0), np.zeros(0)
+    count = rng.poisson(density * length * (z_max - z_min))
+    return rng.uniform(0, length, count), rng.uniform(z_min, z_max, count)
+
+
+class _BankBuilder:
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self.blocks: dict[str, tuple[int, int]] = {}
+        self.next_word = 0
+        self.rows: list[tuple[np.ndarray, ...]] = []
+
+    def block(self, key: str, size: int) -> tuple[int, int]:
+        if key not in self.blocks:
+            self.blocks[key] = (self.next_word, max(size, 1))
+            self.next_word += max(size, 1)
+        return self.blocks[key]
+
+    def add_part(self, part: Part) -> None:
+        texture = self.world.spec.textures[part.texture]
+        if texture.features_per_m2 <= 0:
+            return
+        if texture.tile_m > 0:
+            self._add_tiled(part, texture)
+            return
+        # one layout per key, defined in the part's own frame, so identical objects look identical
+        ox, oy, yaw = part.frame
+        c, s = math.cos(-yaw), math.sin(-yaw)
+        local = [((x - ox) * c - (y - oy) * s, (x - ox) * s + (y - oy) * c) for x, y in part.polygon]
+        rng = np.random.default_rng(_stable_seed("layout", part.layout))
+        faces = []
+        for (x0, y0), (x1, y1) in zip(local, [*local[1:], local[0]], strict=True):
+            length = math.hypot(x1 - x0, y1 - y0)
+            along, z = _face_points(length, part.z_min, part.z_max, texture.features_per_m2, rng)
+            faces.append((x0, y0, x1, y1, length, along, z))
+        total = sum(f[5].size for f in faces)
+        start, size = self.block(part.layout, total)
+        word = start
+        for x0, y0, x1, y1, length, along, z in faces:
+            if along.size == 0:
+                continue
+            tx, ty = (x1 - x0) / length, (y1 - y0) / length
+            lx, ly = x0 + tx * along, y0 + ty * along
+            words = np.arange(word, word + along.size)
+            word += along.size
+            self._emit(part.frame, lx, ly, z, (ty, -tx), words, start, size, texture.strength)
+
+    def _add_tiled(self, part: Part, texture) -> None:
+        """A tiled surface: per tile, `tile_repeat` of the points reuse the tile's shared words."""
+        tile_rng = np.random.default_rng(_stable_seed("tile", part.texture))
+        tile_s, tile_z = _face_points(texture.tile_m, part.z_min, part.z_max, texture.features_per_m2, tile_rng)
+        shared_start, shared_size = self.block(f"tile/{part.texture}", tile_s.size)
+        rng = np.random.default_rng(_stable_seed("tiled-part", part.layout, repr(part.polygon)))
+        poly = part.polygon
+        for (x0, y0), (x1, y1) in zip(poly, [*poly[1:], poly[0]], strict=True):
+            length = math.hypot(x1 - x0, y1 - y0)
+            if length < texture.tile_m / 2:
+                continue  # wall ends
+            tx, ty = (x1 - x0) / length, (y1 - y0) / length
+            for k in range(math.ceil(length / texture.tile_m)):
+                along = k * texture.tile_m + tile_s
+                keep = along < length
+                shared = rng.random(tile_s.size) < texture.tile_repeat
+                unique_start, _ = self.block(f"tile-unique/{part.layout}/{x0},{y0}/{k}", tile_s.size)
+                words = np.where(shared, shared_start + np.arange(tile_s.size), unique_start + np.arange(tile_s.size))
+                starts = np.where(shared, shared_start, unique_start)
+                self._emit(
+                    (0, 0, 0),
+                    x0 + tx * along[keep],
+                    y0 + ty * along[keep],
+                    tile_z[keep],
+                    (ty, -tx),
+                    words[keep],
+                    starts[keep],
+                    shared_size,
+                    texture.strength,
+                )
+
+    def _emit(self, frame, lx, ly, z, normal, words, start, size, strength) -> None:
+        ox, oy, yaw = frame
+        c, s = math.cos(yaw), math.sin(yaw)
+        n = np.asarray(lx).size
+        position = np.column_stack([ox + c * lx - s * ly, oy + s * lx + c * ly, z])
+        nx, ny = normal
+        world_normal = np.tile([c * nx - s * ny, s * nx + c * ny], (n, 1))
+        self.rows.append(
+            (
+                position,
+                world_normal,
+                np.asarray(words),
+                np.broadcast_to(start, n),
+                np.full(n, size),
+                np.full(n, strength),
+            )
+        )
+
+    def build(self) -> FeatureBank:
+        for part in self.world.parts:
+            self.add_part(part)
+        cols = list(zip(*self.rows, strict=True))
+        return FeatureBank(
+            position=np.concatenate(cols[0]).astype(np.float64),
+            normal=np.concatenate(cols[1]).astype(np.float64),
+            word=np.concatenate(cols[2]).astype(np.int32),
+            block_start=np.concatenate(cols[3]).astype(np.int32),
+            block_size=np.concatenate(cols[4]).astype(np.int32),
+            strength=np.concatenate(cols[5]).astype(np.float64),
+        )
+
+
+def build_feature_bank(world: World) -> FeatureBank:
+    """The world's feature bank: a pure function of the world file."""
+    return _BankBuilder(world).build()
+
+
+@dataclass(frozen=True)
+class Observation:
+    """The features one keyframe sees, K rows: observed word (K,), pixel uv (K, 2), camera-frame point xyz
+    (K, 3; x forward, y left, z up, from the measured depth), depth (K,) and detector response (K,)."""
+
+    word: np.ndarray
+    uv: np.ndarray
+    xyz: np.ndarray
+    depth: np.ndarray
+    response: np.ndarray
+
+
+MAX_INCIDENCE_RAD = math.radians(75)
+RESPONSE_DEPTH_SCALE_M = 3.5
+
+
+def observe(
+    bank: FeatureBank,
+    camera: CameraModel,
+    pose: tuple[float, float, float],
+    occluders: np.ndarray,
+    rng: np.random.Generator,
+) -> Observation:
+    """What the camera at world `pose` (x, y, yaw of the camera) detects of the bank."""
+    x, y, yaw = (float(v) for v in pose)
+    c, s = math.cos(yaw), math.sin(yaw)
+    d = bank.position[:, :2] - (x, y)  # (N, 2) camera → point in the plane
+    forward = d[:, 0] * c + d[:, 1] * s
+    left = -d[:, 0] * s + d[:, 1] * c
+    up = bank.position[:, 2] - CAMERA_HEIGHT_M
+    tan_h, tan_v = math.tan(camera.hfov_rad / 2), math.tan(camera.vfov_rad / 2)
+    distance = np.hypot(d[:, 0], d[:, 1])
+    facing = -(bank.normal * d).sum(axis=1) / np.maximum(distance, 1e-9)  # cos of the incidence angle
+    visible = (
+        (forward > camera.depth_min_m)
+        & (forward < camera.depth_max_m)
+        & (np.abs(left) <= forward * tan_h)
+        & (np.abs(up) <= forward * tan_v)
+        & (facing > math.cos(MAX_INCIDENCE_RAD))
+    )
+    idx = np.flatnonzero(visible)
+    if idx.size:
+        idx = idx[~occluded(x, y, CAMERA_HEIGHT_M, np.ascontiguousarray(bank.position[idx]), occluders)]
+    k = idx.size
+    noise = rng.standard_normal((k, 4))  # axes: pixel u, pixel v, depth, response
+    true_depth = forward[idx]
+    depth = true_depth + camera.depth_noise_per_m2 * true_depth**2 * noise[:, 2]
+    u = camera.cx - camera.fx * left[idx] / true_depth + camera.pixel_noise_px * noise[:, 0]
+    v = camera.cy - camera.fx * up[idx] / true_depth + camera.pixel_noise_px * noise[:, 1]
+    xyz = np.column_stack([depth, (camera.cx - u) * depth / camera.fx, (camera.cy - v) * depth / camera.fx])
+    # word quantisation: a far or oblique view lands on another word of the same block more often
+    p_quantise = 0.05 + 0.03 * true_depth + 0.15 * (1 - facing[idx])
+    swap = rng.random(k) < p_quantise
+    other = bank.block_start[idx] + rng.integers(0, 1 << 30, k) % bank.block_size[idx]
+    word = np.where(swap, other, bank.word[idx]).astype(np.int32)
+    response = (
+        bank.strength[idx]
+        * np.exp(-((true_depth / RESPONSE_DEPTH_SCALE_M) ** 2))
+        * facing[idx]
+        * np.exp(0.25 * noise[:, 3])
+    )
+    return Observation(
+        word=word,
+        uv=np.column_stack([u, v]).astype(np.float32),
+        xyz=xyz.astype(np.float32),
+        depth=depth.astype(np.float32),
+        response=response.astype(np.float32),
+    )

@@ -1,0 +1,92 @@
+"""Occupancy grid assembly from scans at poses, with RTAB-Map's log-odds rule.
+
+Each node's local grid comes from its laser scan (occupancy2DFromLaserScan): the cells of returns are hits;
+the polygon from the sensor through the returns is free (no-return beams collapse to the sensor, so they
+clear nothing). The global map adds logodds(ProbMiss 0.4) to free cells and logodds(ProbHit 0.7) to hits,
+clamped to [logodds(0.1192), logodds(0.971)]; a touched cell is occupied when its value ≥ 0 (OccupancyThr
+0.5). The canvas covers at least [−10, 10] m around the origin (GridGlobal/MinSize 20), as RTAB-Map's does,
+which fixes the denominator of η.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from slam_runner.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap
+from slam_runner.platform import CAMERA_OFFSET_X_M
+
+LOGODDS_HIT = math.log(0.7 / 0.3)
+LOGODDS_MISS = math.log(0.4 / 0.6)
+LOGODDS_MIN = math.log(0.1192 / (1 - 0.1192))
+LOGODDS_MAX = math.log(0.971 / (1 - 0.971))
+MIN_HALF_SIZE_M = 10.0
+
+
+class LogOddsGrid:
+    """A fixed canvas of log-odds cells; row 0 is the lowest y (ROS order)."""
+
+    def __init__(self, resolution_m: float, half_size_m: float = MIN_HALF_SIZE_M) -> None:
+        self.resolution_m = resolution_m
+        cells = round(2 * half_size_m / resolution_m)
+        self.origin_m = (-cells * resolution_m / 2, -cells * resolution_m / 2)
+        self.logodds = np.zeros((cells, cells), dtype=np.float32)
+        self.touched = np.zeros((cells, cells), dtype=bool)
+
+    def to_cells(self, xy: np.ndarray) -> np.ndarray:
+        """(N, 2) metres → (N, 2) float cell coordinates (col, row)."""
+        return (np.asarray(xy) - self.origin_m) / self.resolution_m
+
+    def add_scan(self, pose: np.ndarray, bearings: np.ndarray, ranges: np.ndarray) -> None:
+        """One node's local grid at base `pose` (x, y, yaw), from the camera's scan."""
+        x, y, yaw = pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        sensor = np.array([x + c * CAMERA_OFFSET_X_M, y + s * CAMERA_OFFSET_X_M])
+        valid = np.isfinite(ranges)
+        reach = np.where(valid, ranges, 0.0)
+        ends = sensor + np.column_stack([reach * np.cos(bearings + yaw), reach * np.sin(bearings + yaw)])
+        cells = self.to_cells(np.vstack([sensor, ends]))
+        rows, cols = self.logodds.shape
+        lo = np.floor(cells.min(axis=0)).astype(int) - 1
+        hi = np.ceil(cells.max(axis=0)).astype(int) + 2
+        lo, hi = np.maximum(lo, 0), np.minimum(hi, [cols, rows])
+        if (hi <= lo).any():
+            return
+        window = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+        free = np.zeros((hi[1] - lo[1], hi[0] - lo[0]), dtype=np.uint8)
+        polygon = np.round((cells - lo) * 8).astype(np.int32)  # 3 fractional bits for cv2's shift
+        cv2.fillPoly(free, [polygon], 1, lineType=cv2.LINE_8, shift=3)
+        hit = np.zeros_like(free, dtype=bool)
+        hit_cells = np.floor(cells[1:][valid] - lo).astype(int)
+        inside = (hit_cells >= 0).all(axis=1) & (hit_cells[:, 0] < free.shape[1]) & (hit_cells[:, 1] < free.shape[0])
+        hit[hit_cells[inside, 1], hit_cells[inside, 0]] = True
+        free_mask = free.astype(bool) & ~hit
+        view = self.logodds[window]
+        view[free_mask] += LOGODDS_MISS
+        view[hit] += LOGODDS_HIT
+        np.clip(view, LOGODDS_MIN, LOGODDS_MAX, out=view)
+        self.touched[window] |= free_mask | hit
+
+    def to_map(self) -> OccupancyMap:
+        grid = np.full(self.logodds.shape, UNKNOWN, dtype=np.int8)
+        grid[self.touched] = FREE
+        grid[self.touched & (self.logodds >= 0)] = OCCUPIED
+        return OccupancyMap(grid=grid, resolution_m=self.resolution_m, origin_m=(*self.origin_m, 0.0))
+
+
+def canvas_half_size(*pose_sets: np.ndarray, reach_m: float = 6.0) -> float:
+    """The half-size (m) of a square canvas around the origin holding every pose's scan: at least 10 m."""
+    extent = max((float(np.abs(p[:, :2]).max()) for p in pose_sets if len(p)), default=0.0)
+    return max(MIN_HALF_SIZE_M, math.ceil(extent + reach_m))
+
+
+def assemble(
+    poses: np.ndarray, scans: list[np.ndarray], bearings: np.ndarray, resolution_m: float, half_size_m: float
+) -> OccupancyMap:
+    """The global map of `scans` placed at base `poses` (n, 3), on a canvas of ±half_size_m."""
+    grid = LogOddsGrid(resolution_m, half_size_m)
+    for pose, ranges in zip(poses, scans, strict=True):
+        grid.add_scan(pose, bearings, ranges)
+    return grid.to_map()

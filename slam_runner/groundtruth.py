@@ -1,0 +1,106 @@
+"""Ground truth no real run has: how far the SLAM estimate and its map are from the truth.
+
+- ATE: RMSE of node positions against their true positions (same origin: the start pose), and after the best
+  SE(2) alignment; the final node's position error.
+- A perfect-pose reference map: the same scans at the true poses. Against it, occupied precision (map
+  occupied cells within one cell of a reference occupied cell), occupied recall (the converse) and free-space
+  IoU isolate SLAM error from coverage.
+- Ghost walls: occupied cells more than 10 cm from any real obstacle at the scan plane.
+- Coverage: the fraction of the room's truly free floor (at the scan plane) that the map shows free.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+from scipy import ndimage
+
+from slam_runner.occupancy import OccupancyMap
+from slam_runner.se2 import between
+from slam_runner.world import World
+
+SCAN_PLANE_M = 0.30
+GHOST_DISTANCE_M = 0.10
+
+
+class GroundTruth(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    ate_m: float
+    ate_aligned_m: float
+    final_error_m: float
+    occupied_precision: float
+    occupied_recall: float
+    free_iou: float
+    ghost_wall_cells: int
+    coverage: float
+    closures_accepted: int
+    closures_rejected: int
+    closures_wrong: int
+    """Accepted closures whose relative pose is off the truth by > 0.2 m or > 5°."""
+    exploration_time_s: float
+
+
+def absolute_trajectory_error(estimated: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
+    """(RMSE as is, RMSE after the least-squares rotation + translation of the estimate onto the truth)."""
+    if len(estimated) == 0:
+        return 0.0, 0.0
+    raw = float(np.sqrt(((estimated[:, :2] - truth[:, :2]) ** 2).sum(axis=1).mean()))
+    a, b = estimated[:, :2] - estimated[:, :2].mean(axis=0), truth[:, :2] - truth[:, :2].mean(axis=0)
+    yaw = np.arctan2((a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum(), (a * b).sum())
+    c, s = np.cos(yaw), np.sin(yaw)
+    rotated = np.column_stack([c * a[:, 0] - s * a[:, 1], s * a[:, 0] + c * a[:, 1]])
+    return raw, float(np.sqrt(((rotated - b) ** 2).sum(axis=1).mean()))
+
+
+def _world_raster(world: World, like: OccupancyMap) -> tuple[np.ndarray, np.ndarray]:
+    """(obstacles at the scan plane, interior) rasterised on `like`'s canvas, in the map frame (start = 0)."""
+    start = np.array(world.start_pose)
+    ox, oy, _ = like.origin_m
+
+    def cells(polygon: list[tuple[float, float]]) -> np.ndarray:
+        points = np.array([between(start, np.array([x, y, 0.0]))[:2] for x, y in polygon])
+        return np.round((points - (ox, oy)) / like.resolution_m * 8).astype(np.int32)
+
+    obstacles = np.zeros(like.grid.shape, dtype=np.uint8)
+    for part in world.parts:
+        if part.z_min <= SCAN_PLANE_M <= part.z_max:
+            cv2.fillPoly(obstacles, [cells(part.polygon)], 1, shift=3)
+    width, depth = world.spec.interior_m
+    interior = np.zeros_like(obstacles)
+    cv2.fillPoly(interior, [cells([(0, 0), (width, 0), (width, depth), (0, depth)])], 1, shift=3)
+    return obstacles.astype(bool), interior.astype(bool)
+
+
+def _within(mask: np.ndarray, target: np.ndarray, cells: float) -> np.ndarray:
+    """Cells of `mask` within `cells` of a `target` cell."""
+    if not target.any():
+        return np.zeros_like(mask)
+    return mask & (ndimage.distance_transform_edt(~target) <= cells)
+
+
+def map_errors(estimated: OccupancyMap, reference: OccupancyMap, world: World) -> dict[str, float | int]:
+    occ, ref_occ = estimated.occupied, reference.occupied
+    precision = _within(occ, ref_occ, 1.0).sum() / max(int(occ.sum()), 1)
+    recall = _within(ref_occ, occ, 1.0).sum() / max(int(ref_occ.sum()), 1)
+    free, ref_free = estimated.free, reference.free
+    iou = (free & ref_free).sum() / max(int((free | ref_free).sum()), 1)
+    obstacles, interior = _world_raster(world, estimated)
+    ghost_cells = GHOST_DISTANCE_M / estimated.resolution_m
+    ghosts = int((occ & ~_within(occ, obstacles, ghost_cells)).sum())
+    floor = interior & ~obstacles
+    coverage = (free & floor).sum() / max(int(floor.sum()), 1)
+    return {
+        "occupied_precision": float(precision),
+        "occupied_recall": float(recall),
+        "free_iou": float(iou),
+        "ghost_wall_cells": ghosts,
+        "coverage": float(coverage),
+    }
+
+
+def final_error(estimated: np.ndarray, truth: np.ndarray) -> float:
+    if len(estimated) == 0:
+        return 0.0
+    return float(np.hypot(*(estimated[-1, :2] - truth[-1, :2])))

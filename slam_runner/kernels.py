@@ -1,0 +1,66 @@
+"""numba kernels for the two hot loops: casting scan beams and testing sight lines against the world.
+
+Segments are rows (x0, y0, x1, y1[, z_min, z_max]) in world metres. Compiled once and cached on disk.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True, fastmath=False)
+def cast_rays(ox: float, oy: float, angles: np.ndarray, segments: np.ndarray, max_range: float) -> np.ndarray:
+    """Distance from (ox, oy) along each world-frame bearing to the nearest segment, inf if none within reach."""
+    ranges = np.full(angles.shape[0], np.inf)
+    for i in range(angles.shape[0]):
+        dx, dy = np.cos(angles[i]), np.sin(angles[i])
+        best = max_range
+        for k in range(segments.shape[0]):
+            x0, y0 = segments[k, 0], segments[k, 1]
+            ex, ey = segments[k, 2] - x0, segments[k, 3] - y0
+            denom = dx * ey - dy * ex
+            if abs(denom) < 1e-12:
+                continue
+            wx, wy = x0 - ox, y0 - oy
+            t = (wx * ey - wy * ex) / denom  # along the ray
+            u = (wx * dy - wy * dx) / denom  # along the segment
+            if 0.0 < t < best and 0.0 <= u <= 1.0:
+                best = t
+        if best < max_range:
+            ranges[i] = best
+    return ranges
+
+
+@numba.njit(cache=True)
+def occluded(cx: float, cy: float, cz: float, points: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """For each 3D point, whether a part blocks the sight line from the camera (cx, cy, cz).
+
+    2.5D test: a segment blocks when the sight line crosses it in the plane at a height within its
+    [z_min, z_max]. Crossings within the last 1 % of the line (the point's own face) do not count.
+    """
+    blocked = np.zeros(points.shape[0], dtype=np.bool_)
+    for i in range(points.shape[0]):
+        dx, dy, dz = points[i, 0] - cx, points[i, 1] - cy, points[i, 2] - cz
+        for k in range(segments.shape[0]):
+            x0, y0 = segments[k, 0], segments[k, 1]
+            ex, ey = segments[k, 2] - x0, segments[k, 3] - y0
+            denom = dx * ey - dy * ex
+            if abs(denom) < 1e-12:
+                continue
+            wx, wy = x0 - cx, y0 - cy
+            t = (wx * ey - wy * ex) / denom
+            u = (wx * dy - wy * dx) / denom
+            if 0.0 < t < 0.99 and 0.0 <= u <= 1.0:
+                z = cz + dz * t
+                if segments[k, 4] <= z <= segments[k, 5]:
+                    blocked[i] = True
+                    break
+    return blocked
+
+
+def warm_up() -> None:
+    """Compile (or load from cache) both kernels, so the first run pays no compile time."""
+    seg = np.array([[1.0, -1.0, 1.0, 1.0, 0.0, 1.0]])
+    cast_rays(0.0, 0.0, np.zeros(1), np.ascontiguousarray(seg[:, :4]), 5.0)
+    occluded(0.0, 0.0, 0.3, np.array([[2.0, 0.0, 0.3]]), seg)

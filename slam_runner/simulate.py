@@ -1,0 +1,211 @@
+"""`simulate`: one candidate's simulated mapping run, in any of the thesis's three setups.
+
+    from slam_runner import simulate
+    result = simulate({"Vis/MinInliers": 12}, world="roboticslab", mode="deterministic", odometry="kobuki", seed=1)
+
+Modes (thesis 6.3):
+- `replay` (setup 1): one recording of an exploration made with the default parameters (by `make_recording`)
+  is re-run through the back-end with the candidate's parameters, as rtabmap-reprocess reprocesses one
+  database. `seed` drives only the back-end's own randomness (RANSAC).
+- `deterministic` (setup 2): closed loop, the robot's odometry and sensor noise fixed (the same realisation
+  for every candidate, as if the world had none of its own randomness); the route depends only on the
+  parameters and `seed` (RANSAC). A candidate evaluated twice with the same seed gives the same map.
+- `noisy` (setup 3): closed loop with odometry and sensor noise drawn from `seed`: a fresh seed, a new run.
+
+Same (params, world, odometry, mode, seed) ⇒ byte-identical map, in any process.
+"""
+
+from __future__ import annotations
+
+import base64
+import time
+import zlib
+from functools import lru_cache
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from slam_runner.backend import RtabmapMimic
+from slam_runner.closed_loop import explore
+from slam_runner.features import FeatureBank, build_feature_bank
+from slam_runner.grid import assemble, canvas_half_size
+from slam_runner.groundtruth import GroundTruth, absolute_trajectory_error, final_error, map_errors
+from slam_runner.mapio import encode_pgm, map_yaml
+from slam_runner.metrics import MapMetrics, map_metrics
+from slam_runner.occupancy import OccupancyMap
+from slam_runner.platform import Platform, platform
+from slam_runner.recording import Frame, Recording
+from slam_runner.rtabmap_params import RtabmapParams
+from slam_runner.scan import SCAN_BEAMS
+from slam_runner.world import World, load_world
+
+Mode = Literal["replay", "deterministic", "noisy"]
+MODES: tuple[str, ...] = ("replay", "deterministic", "noisy")
+DEFAULT_TIME_CAP_S = 300.0
+DETERMINISTIC_PHYSICAL_SEED = 0
+ALGORITHM_STREAM = 3
+
+
+class RunResult(BaseModel):
+    """Everything one run produced: the thesis objectives, the map, the ground truth and the paths."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    params: dict[str, float | int | bool]
+    world: str
+    mode: Mode
+    odometry: str
+    seed: int
+    objectives: dict[str, float]
+    metrics: MapMetrics
+    ground_truth: GroundTruth
+    map_pgm_zlib: str
+    """The map_saver PGM, zlib-compressed and base64-encoded (a 400×400 map shrinks to a few kB)."""
+    map_yaml: str
+    estimated_path: list[tuple[float, float, float]]
+    true_path: list[tuple[float, float, float]]
+    closures: list[tuple[int, int]]
+    """Accepted loop closures as (older node, newer node)."""
+    stats: dict[str, float | int | str]
+    duration_s: float
+
+    def pgm_bytes(self) -> bytes:
+        return zlib.decompress(base64.b64decode(self.map_pgm_zlib))
+
+    def occupancy(self) -> OccupancyMap:
+        from slam_runner.mapio import decode_pgm, grid_from_image
+
+        grid = grid_from_image(decode_pgm(self.pgm_bytes()))
+        return OccupancyMap(grid, self.metrics.resolution_m, _yaml_origin(self.map_yaml))
+
+
+def _yaml_origin(text: str) -> tuple[float, float, float]:
+    import yaml
+
+    x, y, yaw = yaml.safe_load(text)["origin"]
+    return (float(x), float(y), float(yaw))
+
+
+@lru_cache(maxsize=8)
+def _load(world: str, stamp: float) -> tuple[World, FeatureBank]:
+    loaded = load_world(world)
+    return loaded, build_feature_bank(loaded)
+
+
+def world_and_bank(world: str) -> tuple[World, FeatureBank]:
+    """A world and its feature bank, cached per process (a file's modification time is part of the key)."""
+    path = Path(world)
+    return _load(world, path.stat().st_mtime if path.is_file() else 0.0)
+
+
+def _backend(params: RtabmapParams, plat: Platform, bank: FeatureBank, seed: int) -> RtabmapMimic:
+    rng = np.random.default_rng([seed, ALGORITHM_STREAM])
+    return RtabmapMimic(params, plat.camera, bank.vocabulary_size, rng)
+
+
+@lru_cache(maxsize=8)
+def make_recording(
+    world: str = "roboticslab", odometry: str = "gazebo", seed: int = 0, time_cap_s: float = DEFAULT_TIME_CAP_S
+) -> Recording:
+    """The setup-1 input: a closed-loop run with the default parameters, its frame stream recorded."""
+    loaded, bank = world_and_bank(world)
+    plat = platform(odometry)
+    backend = _backend(RtabmapParams(), plat, bank, seed)
+    trace = explore(loaded, plat, bank, backend, seed, time_cap_s)
+    return Recording.from_frames(trace.frames, world=world, odometry=odometry, seed=seed)
+
+
+def simulate(
+    params: dict[str, float | int | bool],
+    *,
+    world: str = "roboticslab",
+    mode: Mode = "deterministic",
+    odometry: str = "gazebo",
+    seed: int = 0,
+    recording: Recording | None = None,
+    time_cap_s: float = DEFAULT_TIME_CAP_S,
+) -> RunResult:
+    """Run one candidate; `params` are RTAB-Map names (any not given keep the demo launch's values)."""
+    started = time.perf_counter()
+    if mode not in MODES:
+        raise ValueError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}")
+    rtabmap = RtabmapParams.from_names(params)
+    if mode == "replay":
+        recording = recording or make_recording(world, odometry, 0, time_cap_s)
+        if (recording.world, recording.odometry) != (world, odometry):
+            raise ValueError(f"the recording is of {recording.world}/{recording.odometry}, not {world}/{odometry}")
+    loaded, bank = world_and_bank(world)
+    plat = platform(odometry)
+    backend = _backend(rtabmap, plat, bank, seed)
+    stats: dict[str, float | int | str] = {}
+    if mode == "replay":
+        assert recording is not None
+        frames: list[Frame] = recording.to_frames()
+        for frame in frames:
+            backend.process(frame)
+        sim_time = frames[-1].t_s if frames else 0.0
+        stats["stop_reason"] = "end of recording"
+    else:
+        physical = DETERMINISTIC_PHYSICAL_SEED if mode == "deterministic" else seed
+        trace = explore(loaded, plat, bank, backend, physical, time_cap_s)
+        sim_time = trace.sim_time_s
+        stats.update(
+            stop_reason=trace.stop_reason, goals=trace.goals, blacklisted=trace.blacklisted, collisions=trace.collisions
+        )
+    return _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap, sim_time, stats, started)
+
+
+def _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap, sim_time, stats, started):
+    """Maps, metrics and ground truth of a finished back-end."""
+    bearings = plat.camera.beam_bearings(SCAN_BEAMS)
+    estimated = backend.poses
+    truth = np.array([n.truth for n in backend.nodes]).reshape(-1, 3)
+    scans = [n.ranges for n in backend.nodes]
+    half = canvas_half_size(estimated, truth)
+    estimated_map = assemble(estimated, scans, bearings, rtabmap.grid_cell_size, half)
+    reference_map = assemble(truth, scans, bearings, rtabmap.grid_cell_size, half)
+    metrics = map_metrics(estimated_map)
+    ate, ate_aligned = absolute_trajectory_error(estimated, truth)
+    attempts = backend.stats.attempts
+    accepted = [a for a in attempts if a.accepted]
+    ground_truth = GroundTruth(
+        ate_m=ate,
+        ate_aligned_m=ate_aligned,
+        final_error_m=final_error(estimated, truth),
+        **map_errors(estimated_map, reference_map, loaded),
+        closures_accepted=len(accepted),
+        closures_rejected=len(attempts) - len(accepted),
+        closures_wrong=sum(a.wrong for a in accepted),
+        exploration_time_s=sim_time,
+    )
+    stats.update(
+        frames=backend.stats.frames,
+        nodes=len(backend.nodes),
+        rehearsal_merged=backend.stats.rehearsal_merged,
+        small_displacement_dropped=backend.stats.small_displacement_dropped,
+        bad_signatures=backend.stats.bad_signatures,
+        proximity_accepted=sum(a.kind == "proximity" for a in accepted),
+        global_accepted=sum(a.kind == "global" for a in accepted),
+        registrations_failed=sum(not a.registered for a in attempts),
+        rejected_by_optimizer=sum(a.registered and not a.accepted for a in attempts),
+    )
+    pgm = encode_pgm(estimated_map.to_image(), estimated_map.resolution_m)
+    return RunResult(
+        params=params,
+        world=world,
+        mode=mode,
+        odometry=odometry,
+        seed=seed,
+        objectives=metrics.objectives(),
+        metrics=metrics,
+        ground_truth=ground_truth,
+        map_pgm_zlib=base64.b64encode(zlib.compress(pgm, 9)).decode("ascii"),
+        map_yaml=map_yaml(estimated_map, "map.pgm"),
+        estimated_path=[tuple(map(float, p)) for p in estimated],
+        true_path=[tuple(map(float, p)) for p in truth],
+        closures=[(a.source, a.to) for a in accepted],
+        stats=stats,
+        duration_s=time.perf_counter() - started,
+    )
