@@ -7,7 +7,7 @@ while not state.finished:
 """
 
 from ga.dominance import dominance_count, dominance_counts, dominance_rank, nondominated
-from ga.engine import ask, run_to_end, start, tell
+from ga.engine import ask, compact, run_to_end, start, tell
 from ga.ranking import NSGA2, RANKERS, DominanceCount, DominanceRank, Ranker, Ranking, SwitchingFitness, make_ranker
 from ga.seeds import evaluation_seed
 from ga.space import GMAPPING, PRESETS, RTABMAP, Gene, ParameterSpace, Params
@@ -47,6 +47,7 @@ __all__ = [
     "StudyState",
     "SwitchingFitness",
     "ask",
+    "compact",
     "dominance_count",
     "dominance_counts",
     "dominance_rank",

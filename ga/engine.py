@@ -34,6 +34,7 @@ def start(config: MogaConfig) -> StudyState:
         pool=[],
         hv_reference=config.hv_reference,
         rng_state=generator_state(rng),
+        next_id=config.population_size,
     )
     return _breed(state)
 
@@ -127,7 +128,7 @@ def _breed(state: StudyState) -> StudyState:
     """Children of the current population; the pool becomes parents then children."""
     rng = generator_from_state(state.rng_state)
     parents = [state.candidates[cid] for cid in state.population]
-    next_id = max(state.candidates) + 1
+    next_id = state.next_id
     children = [
         Candidate(id=next_id + i, params=params, parent=parent.id, born=state.generation)
         for i, (params, parent) in enumerate(
@@ -143,6 +144,20 @@ def _breed(state: StudyState) -> StudyState:
             "candidates": {**state.candidates, **{c.id: c for c in children}},
             "pool": [*state.population, *(c.id for c in children)],
             "rng_state": generator_state(rng),
+            "next_id": next_id + len(children),
+        }
+    )
+
+
+def compact(state: StudyState) -> StudyState:
+    """The state with only what the engine still needs: the current pool's candidates and evaluations, no
+    history. `ask`/`tell` behave exactly as on the full state; a controller archives the rest itself."""
+    keep = set(state.pool) | set(state.population)
+    return state.model_copy(
+        update={
+            "candidates": {cid: c for cid, c in state.candidates.items() if cid in keep},
+            "evaluations": {cid: e for cid, e in state.evaluations.items() if cid in keep},
+            "history": [],
         }
     )
 

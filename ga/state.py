@@ -172,6 +172,8 @@ class StudyState(BaseModel):
     history: list[GenerationRecord] = Field(default_factory=list)
     hv_reference: list[float] | None = None
     rng_state: dict[str, Any]
+    next_id: int
+    """The id the next bred candidate gets."""
     finished: bool = False
 
     def evaluations_for(self, candidate: int, generation: int) -> list[Evaluation]:

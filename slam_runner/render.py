@@ -46,6 +46,9 @@ def map_picture(
         for a, b in closures:
             cv2.line(crop, tuple(points[a]), tuple(points[b]), CLOSURE_BGR, 1, cv2.LINE_AA)
         cv2.circle(crop, tuple(points[0]), 5, ESTIMATED_BGR, -1)
+    if len(truth) < 2 and len(estimated) < 2:
+        ok, png = cv2.imencode(".png", crop)
+        return png.tobytes()
     legend = [("true path", TRUE_BGR), ("estimated path", ESTIMATED_BGR), ("loop closures", CLOSURE_BGR)]
     band = np.full((8 + 16 * len(legend), crop.shape[1], 3), 255, dtype=np.uint8)
     for i, (label, colour) in enumerate(legend):

@@ -17,14 +17,13 @@ Same (params, world, odometry, mode, seed) ⇒ byte-identical map, in any proces
 
 from __future__ import annotations
 
-import base64
 import time
-import zlib
 from functools import lru_cache
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
+import yaml
 from pydantic import BaseModel, ConfigDict
 
 from slam_runner.backend import RtabmapMimic
@@ -32,7 +31,8 @@ from slam_runner.closed_loop import explore
 from slam_runner.features import FeatureBank, build_feature_bank
 from slam_runner.grid import assemble, canvas_half_size
 from slam_runner.groundtruth import GroundTruth, absolute_trajectory_error, final_error, map_errors
-from slam_runner.mapio import encode_pgm, map_yaml
+from slam_runner.mapcodec import occupancy_from_zlib, pgm_from_zlib, zlib_from_map
+from slam_runner.mapio import map_yaml
 from slam_runner.metrics import MapMetrics, map_metrics
 from slam_runner.occupancy import OccupancyMap
 from slam_runner.platform import Platform, platform
@@ -72,20 +72,11 @@ class RunResult(BaseModel):
     duration_s: float
 
     def pgm_bytes(self) -> bytes:
-        return zlib.decompress(base64.b64decode(self.map_pgm_zlib))
+        return pgm_from_zlib(self.map_pgm_zlib)
 
     def occupancy(self) -> OccupancyMap:
-        from slam_runner.mapio import decode_pgm, grid_from_image
-
-        grid = grid_from_image(decode_pgm(self.pgm_bytes()))
-        return OccupancyMap(grid, self.metrics.resolution_m, _yaml_origin(self.map_yaml))
-
-
-def _yaml_origin(text: str) -> tuple[float, float, float]:
-    import yaml
-
-    x, y, yaw = yaml.safe_load(text)["origin"]
-    return (float(x), float(y), float(yaw))
+        x, y, yaw = yaml.safe_load(self.map_yaml)["origin"]
+        return occupancy_from_zlib(self.map_pgm_zlib, self.metrics.resolution_m, (float(x), float(y), float(yaw)))
 
 
 @lru_cache(maxsize=8)
@@ -191,7 +182,6 @@ def _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap,
         registrations_failed=sum(not a.registered for a in attempts),
         rejected_by_optimizer=sum(a.registered and not a.accepted for a in attempts),
     )
-    pgm = encode_pgm(estimated_map.to_image(), estimated_map.resolution_m)
     return RunResult(
         params=params,
         world=world,
@@ -201,7 +191,7 @@ def _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap,
         objectives=metrics.objectives(),
         metrics=metrics,
         ground_truth=ground_truth,
-        map_pgm_zlib=base64.b64encode(zlib.compress(pgm, 9)).decode("ascii"),
+        map_pgm_zlib=zlib_from_map(estimated_map),
         map_yaml=map_yaml(estimated_map, "map.pgm"),
         estimated_path=[tuple(map(float, p)) for p in estimated],
         true_path=[tuple(map(float, p)) for p in truth],

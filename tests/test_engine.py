@@ -159,3 +159,18 @@ def test_summary_has_front_hypervolume_and_a_fixed_reference():
     assert last.hypervolume == hypervolume(front, reference)
     assert last.fittest == last.members[0].candidate and last.front
     assert all(last.member(c).nondominated for c in last.front)
+
+
+def test_a_compact_state_steps_exactly_like_the_full_one():
+    from ga import compact
+
+    for policy in EvaluationPolicy:
+        full = start(config(policy=policy, generations=4))
+        small = compact(full)
+        while not full.finished:
+            results = [synthetic(r) for r in ask(full)]
+            assert ask(small) == ask(full)
+            full, small = tell(full, results), compact(tell(small, results))
+            assert small.population == full.population and small.pool == full.pool
+            assert small.history == [] and set(small.candidates) <= set(full.candidates)
+        assert small.finished

@@ -1,0 +1,1 @@
+"""The HTTP service: owns study state in Redis and runs the controller that drives studies through rq."""

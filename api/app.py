@@ -1,0 +1,49 @@
+"""The FastAPI application: routers, problem details, and the study controller in its lifespan."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+import redis
+from fastapi import FastAPI
+
+from api import problems
+from api.controller import Controller
+from api.routers import health, studies, workers
+from api.settings import Settings
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or Settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        connection = redis.Redis.from_url(settings.redis_url)
+        app.state.settings, app.state.redis = settings, connection
+        controller = Controller(connection, settings) if settings.controller else None
+        if controller:
+            controller.start()
+        try:
+            yield
+        finally:
+            if controller:
+                controller.stop()
+                controller.release_leases()
+            connection.close()
+
+    app = FastAPI(
+        title="mogaslam", version="0.1.0", lifespan=lifespan,
+        description="Multi-objective genetic tuning of SLAM parameters: POST a study, workers evaluate it.",
+    )
+    problems.install(app)
+    for router in (studies.router, workers.router, health.router):
+        app.include_router(router)
+    return app
+
+
+def main() -> FastAPI:
+    """uvicorn factory: `uvicorn --factory api.app:main`."""
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    return create_app()

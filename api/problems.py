@@ -1,0 +1,58 @@
+"""Errors as RFC 9457 problem details, never a stack trace."""
+
+from __future__ import annotations
+
+import logging
+
+import redis
+from fastapi import FastAPI, HTTPException, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+
+from api.schemas import Problem
+
+log = logging.getLogger("mogaslam.api")
+MEDIA_TYPE = "application/problem+json"
+
+
+def problem(status: int, title: str, detail: str | None = None, errors: list | None = None) -> JSONResponse:
+    body = Problem(title=title, status=status, detail=detail, errors=errors)
+    return JSONResponse(body.model_dump(exclude_none=True), status_code=status, media_type=MEDIA_TYPE)
+
+
+def _field(loc: tuple) -> str:
+    parts = [str(p) for p in loc if p not in ("body", "query", "path")]
+    return ".".join(parts) or "body"
+
+
+def install(app: FastAPI) -> None:
+    @app.exception_handler(HTTPException)
+    async def http_error(_: Request, exc: HTTPException) -> JSONResponse:
+        return problem(exc.status_code, _title(exc.status_code), str(exc.detail) if exc.detail else None)
+
+    @app.exception_handler(RequestValidationError)
+    async def invalid(_: Request, exc: RequestValidationError) -> JSONResponse:
+        errors = [{"field": _field(tuple(e["loc"])), "message": e["msg"]} for e in exc.errors()]
+        detail = "; ".join(f"{e['field']}: {e['message']}" for e in errors)
+        return problem(422, "Invalid request", detail, errors)
+
+    @app.exception_handler(redis.ConnectionError)
+    async def storage_down(_: Request, exc: redis.ConnectionError) -> JSONResponse:
+        log.warning("redis unavailable: %s", exc)
+        return problem(503, "Storage unavailable", "the Redis/Valkey server cannot be reached; retry shortly")
+
+    @app.exception_handler(Exception)
+    async def unexpected(_: Request, exc: Exception) -> JSONResponse:
+        log.exception("unhandled error", exc_info=exc)
+        return problem(500, "Internal error", "the error was logged on the server")
+
+
+def _title(status: int) -> str:
+    return {404: "Not found", 409: "Conflict", 400: "Bad request", 422: "Invalid request"}.get(status, "Error")
+
+
+PROBLEM_RESPONSES: dict[int | str, dict] = {
+    404: {"model": Problem, "description": "No such study, generation or candidate"},
+    422: {"model": Problem, "description": "Invalid request: the fields at fault are named"},
+    503: {"model": Problem, "description": "Redis/Valkey unreachable"},
+}

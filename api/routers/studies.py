@@ -1,0 +1,112 @@
+"""/studies: create, list, inspect, cancel; generations, candidates and their maps."""
+
+from __future__ import annotations
+
+import numpy as np
+from fastapi import APIRouter, HTTPException, Query, Response, status
+
+from api import views
+from api.deps import StoreDep
+from api.problems import PROBLEM_RESPONSES
+from api.schemas import (
+    CandidatePublic,
+    GenerationPublic,
+    GenerationSummary,
+    StudyCreate,
+    StudyCreated,
+    StudyPublic,
+    StudySummary,
+)
+
+router = APIRouter(prefix="/studies", tags=["studies"])
+NOT_FOUND = {404: PROBLEM_RESPONSES[404], 503: PROBLEM_RESPONSES[503]}
+
+
+def _require(store: StoreDep, study: str) -> None:
+    if not store.exists(study):
+        raise HTTPException(404, f"no study {study!r}")
+
+
+@router.post("", status_code=status.HTTP_201_CREATED, response_model=StudyCreated,
+             responses={422: PROBLEM_RESPONSES[422], 503: PROBLEM_RESPONSES[503]})
+def create_study(spec: StudyCreate, store: StoreDep, response: Response) -> StudyCreated:
+    study = store.create(spec)
+    response.headers["Location"] = f"/studies/{study}"
+    return StudyCreated(id=study, links=views.study_links(study))
+
+
+@router.get("", response_model=list[StudySummary], responses={503: PROBLEM_RESPONSES[503]})
+def list_studies(store: StoreDep) -> list[StudySummary]:
+    return [views.study_summary(store, s) for s in store.ids()]
+
+
+@router.get("/{study}", response_model=StudyPublic, responses=NOT_FOUND)
+def get_study(study: str, store: StoreDep) -> StudyPublic:
+    _require(store, study)
+    return views.study_public(store, study)
+
+
+@router.post("/{study}/cancel", response_model=StudyPublic, status_code=status.HTTP_202_ACCEPTED,
+             responses={**NOT_FOUND, 409: {"description": "The study already finished or was cancelled"}})
+def cancel_study(study: str, store: StoreDep) -> StudyPublic:
+    _require(store, study)
+    if store.meta(study)["status"] != "running":
+        raise HTTPException(409, f"study {study!r} is {store.meta(study)['status']}")
+    store.request_cancel(study)
+    return views.study_public(store, study)
+
+
+@router.get("/{study}/generations", response_model=list[GenerationSummary], responses=NOT_FOUND)
+def list_generations(study: str, store: StoreDep) -> list[GenerationSummary]:
+    _require(store, study)
+    return views.generation_summaries(store, study)
+
+
+@router.get("/{study}/generations/{generation}", response_model=GenerationPublic, responses=NOT_FOUND)
+def get_generation(study: str, generation: int, store: StoreDep) -> GenerationPublic:
+    _require(store, study)
+    record = store.generation(study, generation) if generation >= 0 else None
+    if record is None:
+        raise HTTPException(404, f"study {study!r} has no finished generation {generation}")
+    return views.generation_public(store, study, record)
+
+
+@router.get("/{study}/candidates/{candidate}", response_model=CandidatePublic, responses=NOT_FOUND)
+def get_candidate(study: str, candidate: int, store: StoreDep) -> CandidatePublic:
+    _require(store, study)
+    public = views.candidate_public(store, study, candidate)
+    if public is None:
+        raise HTTPException(404, f"study {study!r} has no candidate {candidate}")
+    return public
+
+
+def _map_zlib(store: StoreDep, study: str, candidate: int, generation: int | None) -> str:
+    _require(store, study)
+    key = views.map_key(store, study, candidate, generation)
+    encoded = store.map_zlib(study, key) if key else None
+    if encoded is None:
+        where = f" in generation {generation}" if generation is not None else ""
+        raise HTTPException(404, f"candidate {candidate} of study {study!r} has no map{where}")
+    return encoded
+
+
+MAP_RESPONSES = {**NOT_FOUND}
+GENERATION_QUERY = Query(default=None, ge=0, description="whose evaluation's map (setup 3); default: the latest")
+
+
+@router.get("/{study}/candidates/{candidate}/map.pgm", response_class=Response, responses={
+    200: {"content": {"image/x-portable-graymap": {}}, "description": "The map_saver PGM"}, **MAP_RESPONSES})
+def get_map_pgm(study: str, candidate: int, store: StoreDep, generation: int | None = GENERATION_QUERY) -> Response:
+    from slam_runner.mapcodec import pgm_from_zlib
+
+    return Response(pgm_from_zlib(_map_zlib(store, study, candidate, generation)), media_type="image/x-portable-graymap")
+
+
+@router.get("/{study}/candidates/{candidate}/map.png", response_class=Response, responses={
+    200: {"content": {"image/png": {}}, "description": "The map as a PNG"}, **MAP_RESPONSES})
+def get_map_png(study: str, candidate: int, store: StoreDep, generation: int | None = GENERATION_QUERY) -> Response:
+    from slam_runner.mapcodec import occupancy_from_zlib
+    from slam_runner.render import map_picture
+
+    occupancy = occupancy_from_zlib(_map_zlib(store, study, candidate, generation))
+    return Response(map_picture(occupancy, np.zeros((0, 3)), np.zeros((0, 3)), []), media_type="image/png")

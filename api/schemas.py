@@ -1,0 +1,220 @@
+"""HTTP schemas: `StudyCreate` in, `*Public` out. Every number bounded, unknown fields rejected."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal, Self
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ga import EvaluationPolicy, MogaConfig, ParameterSpace
+from slam_runner.rtabmap_params import NAMES as RTABMAP_NAMES
+from worker.protocol import RunnerChoice
+
+Objective = Literal["n_c", "n_e", "eta"]
+StudyStatus = Literal["running", "finished", "cancelled"]
+SETUP_POLICY = {1: EvaluationPolicy.ONCE, 2: EvaluationPolicy.ONCE, 3: EvaluationPolicy.EVERY_GENERATION}
+MAX_EVALUATIONS = 2_000_000
+
+
+class StudyCreate(BaseModel):
+    """A study: what to tune, how to rank, which thesis setup, and where candidates run."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(min_length=1, max_length=100)
+    space: ParameterSpace | Literal["rtabmap", "gmapping"] = "rtabmap"
+    objectives: list[Objective] = Field(default=["n_c", "n_e", "eta"], min_length=1, max_length=3)
+    ranking: Literal["dc", "dr", "sf", "nsga2"] = "dr"
+    setup: Literal[1, 2, 3] = 3
+    """1: replay one recording; 2: deterministic runs, children only; 3: noisy runs, everyone every generation."""
+    population: int = Field(default=50, ge=2, le=1000)
+    generations: int = Field(default=20, ge=1, le=10_000)
+    switch_every: int = Field(default=5, ge=1, le=1000)
+    seed: int = Field(default=0, ge=0, le=2**31 - 1)
+    runner: RunnerChoice = RunnerChoice()
+    evaluation_timeout_s: float = Field(default=600.0, ge=1.0, le=86_400.0)
+    retries: int = Field(default=2, ge=0, le=10)
+    crossover_rate: float = Field(default=0.0, ge=0.0, le=1.0)
+
+    @model_validator(mode="after")
+    def _check(self) -> Self:
+        if len(set(self.objectives)) != len(self.objectives):
+            raise ValueError("objectives must not repeat")
+        if self.runner.name == "simulator":
+            unknown = [g for g in self.parameter_space().names if g not in RTABMAP_NAMES]
+            if unknown:
+                raise ValueError(
+                    f"the simulator runner knows RTAB-Map parameters only; unknown: {', '.join(unknown)}"
+                )
+        if self.expected_evaluations() > MAX_EVALUATIONS:
+            raise ValueError(f"population × generations asks for more than {MAX_EVALUATIONS:,} evaluations")
+        return self
+
+    def parameter_space(self) -> ParameterSpace:
+        return ParameterSpace.preset(self.space) if isinstance(self.space, str) else self.space
+
+    def moga_config(self) -> MogaConfig:
+        return MogaConfig(
+            space=self.parameter_space(), objectives=list(self.objectives), ranking=self.ranking,
+            policy=SETUP_POLICY[self.setup], population_size=self.population, generations=self.generations,
+            switch_every=self.switch_every, seed=self.seed, max_attempts=self.retries + 1,
+            crossover_rate=self.crossover_rate,
+        )
+
+    def expected_evaluations(self) -> int:
+        """Successful evaluations a complete study records (failures and retries aside)."""
+        if SETUP_POLICY[self.setup] is EvaluationPolicy.EVERY_GENERATION:
+            return 2 * self.population * self.generations
+        return 2 * self.population + self.population * (self.generations - 1)
+
+
+class StudyCreated(BaseModel):
+    id: str
+    links: dict[str, str]
+
+
+class EvaluationCounts(BaseModel):
+    done: int
+    """Successful evaluations recorded."""
+    failed: int
+    """Failed attempts recorded (each is retried up to the study's retries)."""
+    running: int
+    """Jobs enqueued and not yet recorded."""
+    expected: int
+
+
+class GenerationProgress(BaseModel):
+    evaluated: int
+    """Members of the current generation's pool with a result (success, or failure after every retry)."""
+    total: int
+    """Members the current generation must evaluate (setups 1–2: new children only; setup 3: the whole pool)."""
+
+
+class StudyPublic(BaseModel):
+    id: str
+    name: str
+    status: StudyStatus
+    created_at: float
+    finished_at: float | None
+    generation: int
+    """The generation being evaluated (0-based); when finished, the last one."""
+    generations: int
+    generations_done: int
+    generation_progress: GenerationProgress
+    evaluations: EvaluationCounts
+    throughput_per_s: float
+    eta_s: float | None
+    spec: StudyCreate
+    links: dict[str, str]
+
+
+class StudySummary(BaseModel):
+    id: str
+    name: str
+    status: StudyStatus
+    generation: int
+    generations: int
+    links: dict[str, str]
+
+
+class CandidateBrief(BaseModel):
+    id: int
+    params: dict[str, float | int]
+    objectives: dict[str, float] | None
+
+
+class GenerationSummary(BaseModel):
+    generation: int
+    current_objective: str | None
+    fittest: CandidateBrief | None
+    front_size: int
+    hypervolume: float | None
+    failed: int
+    links: dict[str, str]
+
+
+class MemberPublic(BaseModel):
+    candidate: int
+    params: dict[str, float | int]
+    objectives: dict[str, float] | None
+    score: float | None
+    place: int
+    survived: bool
+    nondominated: bool
+    seed: int | None
+    worker: str | None
+    duration_s: float | None
+    error: str | None
+    ground_truth: dict[str, Any] | None
+
+
+class GenerationPublic(BaseModel):
+    generation: int
+    ranking: str
+    score_name: str
+    current_objective: str | None
+    members: list[MemberPublic]
+    """Best first."""
+    fittest: int | None
+    best: int | None
+    worst: int | None
+    front: list[int]
+    hypervolume: float | None
+    hypervolume_reference: list[float] | None
+    failed: int
+
+
+class EvaluationPublic(BaseModel):
+    key: str
+    generation: int
+    attempt: int
+    seed: int
+    objectives: dict[str, float] | None
+    error: str | None
+    worker: str | None
+    duration_s: float | None
+    metrics: dict[str, Any] | None
+    ground_truth: dict[str, Any] | None
+    stats: dict[str, Any] | None
+    links: dict[str, str]
+
+
+class CandidatePublic(BaseModel):
+    id: int
+    params: dict[str, float | int]
+    parent: int | None
+    born: int
+    evaluations: list[EvaluationPublic]
+    links: dict[str, str]
+
+
+class WorkerPublic(BaseModel):
+    name: str
+    queues: list[str]
+    runners: list[str]
+    state: str
+    current_job: str | None
+    last_heartbeat: str | None
+    successful_jobs: int
+    failed_jobs: int
+
+
+class Health(BaseModel):
+    status: Literal["ok"]
+    redis: str
+    workers: int
+
+
+class Problem(BaseModel):
+    """RFC 9457 problem details."""
+
+    type: str = "about:blank"
+    title: str
+    status: int
+    detail: str | None = None
+    errors: list[dict[str, Any]] | None = None
+
+
+def finite_or_none(value: float | None) -> float | None:
+    return value if value is not None and math.isfinite(value) else None

@@ -1,0 +1,20 @@
+"""The API's settings, from the environment (REDIS_URL, MOGASLAM_*), created once by whoever builds the app."""
+
+from __future__ import annotations
+
+from pydantic import AliasChoices, Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="MOGASLAM_", extra="ignore")
+
+    redis_url: str = Field(
+        default="redis://127.0.0.1:6379/0", validation_alias=AliasChoices("REDIS_URL", "MOGASLAM_REDIS_URL")
+    )
+    controller: bool = True
+    """Run the study controller inside this API process (several processes may; leases share the studies)."""
+    controller_interval_s: float = Field(default=0.2, gt=0, le=60)
+    lease_ttl_s: float = Field(default=10.0, gt=0.5, le=600)
+    result_ttl_s: int = Field(default=86_400, ge=60)
+    """How long rq keeps a finished job's result: only a buffer, the controller copies it at once."""

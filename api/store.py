@@ -1,0 +1,158 @@
+"""Study persistence in Redis, under keys the controller owns (worker/keys.py).
+
+The engine's state is kept compact (the current pool only); every candidate, evaluation, map and finished
+generation is archived in its own key, written once, in the same MULTI/EXEC as the state change that made
+it. A controller commits against the state it read (WATCH), so two processes can never both advance a study.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import uuid
+from dataclasses import dataclass, field
+
+import redis
+from pydantic import BaseModel, ConfigDict
+
+from api.schemas import StudyCreate, StudyStatus
+from ga import Candidate, Evaluation, GenerationRecord, StudyState, compact, start
+from worker import keys
+from worker.protocol import EvaluationOutcome
+
+
+class EvaluationRecord(BaseModel):
+    """An evaluation as the study archives it: the engine's record plus the run's figures."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    evaluation: Evaluation
+    outcome: EvaluationOutcome
+    recorded_at: float
+
+
+@dataclass
+class Commit:
+    """What one controller step writes, all or nothing."""
+
+    state: StudyState
+    records: dict[str, EvaluationRecord] = field(default_factory=dict)
+    maps: dict[str, str] = field(default_factory=dict)
+    generations: list[GenerationRecord] = field(default_factory=list)
+    candidates: list[Candidate] = field(default_factory=list)
+    inflight_added: dict[str, str] = field(default_factory=dict)
+    inflight_removed: list[str] = field(default_factory=list)
+    status: StudyStatus | None = None
+
+
+class StudyStore:
+    def __init__(self, connection: redis.Redis) -> None:
+        self.redis = connection
+
+    # --- creating and reading ----------------------------------------------------------------------------
+
+    def create(self, spec: StudyCreate) -> str:
+        study = uuid.uuid4().hex[:12]
+        state = start(spec.moga_config())
+        now = time.time()
+        with self.redis.pipeline() as pipe:  # MULTI/EXEC: the study appears whole or not at all
+            pipe.hset(keys.study_meta(study), mapping={
+                "spec": spec.model_dump_json(), "status": "running", "created_at": now, "started_at": now,
+            })
+            pipe.set(keys.study_state(study), compact(state).model_dump_json())
+            pipe.hset(keys.study_candidates(study), mapping={str(c.id): c.model_dump_json()
+                                                             for c in state.candidates.values()})
+            pipe.zadd(keys.STUDIES, {study: now})
+            pipe.execute()
+        return study
+
+    def ids(self) -> list[str]:
+        return [s.decode() for s in self.redis.zrange(keys.STUDIES, 0, -1)]
+
+    def exists(self, study: str) -> bool:
+        return bool(self.redis.exists(keys.study_meta(study)))
+
+    def meta(self, study: str) -> dict[str, str]:
+        return {k.decode(): v.decode() for k, v in self.redis.hgetall(keys.study_meta(study)).items()}
+
+    def spec(self, study: str) -> StudyCreate:
+        return StudyCreate.model_validate_json(self.redis.hget(keys.study_meta(study), "spec"))
+
+    def state(self, study: str) -> StudyState:
+        return StudyState.model_validate_json(self.redis.get(keys.study_state(study)))
+
+    def generation(self, study: str, generation: int) -> GenerationRecord | None:
+        raw = self.redis.get(keys.study_generation(study, generation))
+        return GenerationRecord.model_validate_json(raw) if raw else None
+
+    def generations(self, study: str, count: int) -> list[GenerationRecord]:
+        if count == 0:
+            return []
+        raws = self.redis.mget([keys.study_generation(study, g) for g in range(count)])
+        return [GenerationRecord.model_validate_json(r) for r in raws if r]
+
+    def candidate(self, study: str, candidate: int) -> Candidate | None:
+        raw = self.redis.hget(keys.study_candidates(study), str(candidate))
+        return Candidate.model_validate_json(raw) if raw else None
+
+    def candidates(self, study: str, ids: list[int]) -> dict[int, Candidate]:
+        if not ids:
+            return {}
+        raws = self.redis.hmget(keys.study_candidates(study), [str(i) for i in ids])
+        return {i: Candidate.model_validate_json(r) for i, r in zip(ids, raws, strict=True) if r}
+
+    def records(self, study: str) -> dict[str, EvaluationRecord]:
+        return {k.decode(): EvaluationRecord.model_validate_json(v)
+                for k, v in self.redis.hgetall(keys.study_evaluations(study)).items()}
+
+    def records_for(self, study: str, evaluation_keys: list[str]) -> dict[str, EvaluationRecord]:
+        if not evaluation_keys:
+            return {}
+        raws = self.redis.hmget(keys.study_evaluations(study), evaluation_keys)
+        return {k: EvaluationRecord.model_validate_json(r) for k, r in zip(evaluation_keys, raws, strict=True) if r}
+
+    def map_zlib(self, study: str, evaluation_key: str) -> str | None:
+        raw = self.redis.hget(keys.study_maps(study), evaluation_key)
+        return raw.decode() if raw else None
+
+    def inflight(self, study: str) -> dict[str, str]:
+        return {k.decode(): v.decode() for k, v in self.redis.hgetall(keys.study_inflight(study)).items()}
+
+    def counts(self, study: str) -> tuple[int, int, int]:
+        """(successful evaluations, failed attempts, jobs in flight)."""
+        failed = int(self.redis.hget(keys.study_meta(study), "failed") or 0)
+        total = self.redis.hlen(keys.study_evaluations(study))
+        return total - failed, failed, self.redis.hlen(keys.study_inflight(study))
+
+    def request_cancel(self, study: str) -> None:
+        self.redis.hset(keys.study_meta(study), "cancel_requested", "1")
+
+    # --- the controller's atomic step ----------------------------------------------------------------------
+
+    def commit(self, study: str, pipe: redis.client.Pipeline, change: Commit) -> None:
+        """Queue `change` on a pipeline that WATCHes the study's state; the caller EXECs it."""
+        pipe.multi()
+        pipe.set(keys.study_state(study), compact(change.state).model_dump_json())
+        if change.records:
+            pipe.hset(keys.study_evaluations(study), mapping={k: r.model_dump_json() for k, r in change.records.items()})
+            failed = sum(not r.evaluation.ok for r in change.records.values())
+            if failed:
+                pipe.hincrby(keys.study_meta(study), "failed", failed)
+        if change.maps:
+            pipe.hset(keys.study_maps(study), mapping=change.maps)
+        for record in change.generations:
+            pipe.set(keys.study_generation(study, record.generation), record.model_dump_json())
+        if change.generations:
+            pipe.hset(keys.study_meta(study), "generations_done", change.generations[-1].generation + 1)
+        if change.candidates:
+            pipe.hset(keys.study_candidates(study), mapping={str(c.id): c.model_dump_json() for c in change.candidates})
+        if change.inflight_removed:
+            pipe.hdel(keys.study_inflight(study), *change.inflight_removed)
+        if change.inflight_added:
+            pipe.hset(keys.study_inflight(study), mapping=change.inflight_added)
+        if change.status is not None:
+            pipe.hset(keys.study_meta(study), mapping={"status": change.status, "finished_at": time.time()})
+
+
+def decode_json(raw: bytes | str) -> dict:
+    return json.loads(raw)

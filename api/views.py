@@ -1,0 +1,146 @@
+"""Public views of a study, assembled from the store (the routers stay thin)."""
+
+from __future__ import annotations
+
+import time
+
+from api.schemas import (
+    CandidateBrief,
+    CandidatePublic,
+    EvaluationCounts,
+    EvaluationPublic,
+    GenerationProgress,
+    GenerationPublic,
+    GenerationSummary,
+    MemberPublic,
+    StudyPublic,
+    StudySummary,
+)
+from api.store import EvaluationRecord, StudyStore
+from ga import GenerationRecord, StudyState, ask
+
+
+def generation_progress(state: StudyState) -> GenerationProgress:
+    if state.finished:
+        return GenerationProgress(evaluated=0, total=0)
+    g = state.generation
+    needing = [c for c in state.pool
+               if not any(e.ok and e.generation < g for e in state.evaluations_for(c, g))]
+    return GenerationProgress(evaluated=len(needing) - len(ask(state)), total=len(needing))
+
+
+def study_links(study: str) -> dict[str, str]:
+    base = f"/studies/{study}"
+    return {"self": base, "generations": f"{base}/generations", "cancel": f"{base}/cancel"}
+
+
+def study_public(store: StudyStore, study: str) -> StudyPublic:
+    meta, spec = store.meta(study), store.spec(study)
+    state = store.state(study)
+    done, failed, running = store.counts(study)
+    expected = spec.expected_evaluations()
+    started = float(meta["started_at"])
+    finished_at = float(meta["finished_at"]) if "finished_at" in meta else None
+    elapsed = (finished_at or time.time()) - started
+    throughput = done / elapsed if elapsed > 0 else 0.0
+    status = meta["status"]
+    eta = max(expected - done, 0) / throughput if status == "running" and throughput > 0 else None
+    return StudyPublic(
+        id=study, name=spec.name, status=status, created_at=float(meta["created_at"]), finished_at=finished_at,
+        generation=state.generation, generations=spec.generations,
+        generations_done=int(meta.get("generations_done", 0)), generation_progress=generation_progress(state),
+        evaluations=EvaluationCounts(done=done, failed=failed, running=running, expected=expected),
+        throughput_per_s=throughput, eta_s=eta, spec=spec, links=study_links(study),
+    )
+
+
+def study_summary(store: StudyStore, study: str) -> StudySummary:
+    meta, spec = store.meta(study), store.spec(study)
+    return StudySummary(id=study, name=spec.name, status=meta["status"], generation=store.state(study).generation,
+                        generations=spec.generations, links=study_links(study))
+
+
+def generation_summaries(store: StudyStore, study: str) -> list[GenerationSummary]:
+    count = int(store.meta(study).get("generations_done", 0))
+    records = store.generations(study, count)
+    fittest_ids = [r.fittest for r in records if r.fittest is not None]
+    candidates = store.candidates(study, sorted(set(fittest_ids)))
+    summaries = []
+    for record in records:
+        brief = None
+        if record.fittest is not None:
+            c = candidates[record.fittest]
+            brief = CandidateBrief(id=c.id, params=c.params, objectives=record.member(c.id).objectives)
+        summaries.append(GenerationSummary(
+            generation=record.generation, current_objective=record.current_objective, fittest=brief,
+            front_size=len(record.front), hypervolume=record.hypervolume, failed=record.failed,
+            links={"self": f"/studies/{study}/generations/{record.generation}"},
+        ))
+    return summaries
+
+
+def _member_record(record: GenerationRecord, cid: int, records: dict[str, EvaluationRecord]) -> EvaluationRecord | None:
+    """The evaluation behind a member's objectives: its success (setups 1–2: from whichever generation ran it;
+    setup 3: this generation's), else its last failed attempt."""
+    mine = sorted((r for r in records.values() if r.evaluation.candidate == cid),
+                  key=lambda r: (r.evaluation.generation, r.evaluation.attempt))
+    here = [r for r in mine if r.evaluation.generation == record.generation] or mine
+    ok = [r for r in here if r.evaluation.ok]
+    return ok[0] if ok else (here[-1] if here else None)
+
+
+def generation_public(store: StudyStore, study: str, record: GenerationRecord) -> GenerationPublic:
+    ids = [m.candidate for m in record.members]
+    candidates = store.candidates(study, ids)
+    records = store.records(study)
+    members = []
+    for m in record.members:
+        r = _member_record(record, m.candidate, records)
+        info = r.evaluation.info if r else {}
+        members.append(MemberPublic(
+            candidate=m.candidate, params=candidates[m.candidate].params, objectives=m.objectives, score=m.score,
+            place=m.place, survived=m.survived, nondominated=m.nondominated, seed=r.evaluation.seed if r else None,
+            worker=info.get("worker"), duration_s=info.get("duration_s"), error=r.evaluation.error if r else None,
+            ground_truth=(r.outcome.ground_truth or None) if r else None,
+        ))
+    return GenerationPublic(
+        generation=record.generation, ranking=record.ranking, score_name=record.score_name,
+        current_objective=record.current_objective, members=members, fittest=record.fittest, best=record.best,
+        worst=record.worst, front=record.front, hypervolume=record.hypervolume,
+        hypervolume_reference=store.state(study).hv_reference, failed=record.failed,
+    )
+
+
+def candidate_public(store: StudyStore, study: str, cid: int) -> CandidatePublic | None:
+    candidate = store.candidate(study, cid)
+    if candidate is None:
+        return None
+    records = [r for r in store.records(study).values() if r.evaluation.candidate == cid]
+    records.sort(key=lambda r: (r.evaluation.generation, r.evaluation.attempt))
+    base = f"/studies/{study}/candidates/{cid}"
+    evaluations = [
+        EvaluationPublic(
+            key=key, generation=r.evaluation.generation, attempt=r.evaluation.attempt, seed=r.evaluation.seed,
+            objectives=r.evaluation.objectives, error=r.evaluation.error, worker=r.evaluation.info.get("worker"),
+            duration_s=r.evaluation.info.get("duration_s"), metrics=r.outcome.metrics or None,
+            ground_truth=r.outcome.ground_truth or None, stats=r.outcome.stats or None,
+            links={"map.pgm": f"{base}/map.pgm?generation={r.evaluation.generation}",
+                   "map.png": f"{base}/map.png?generation={r.evaluation.generation}"} if r.evaluation.ok else {},
+        )
+        for r in records
+        for key in [f"g{r.evaluation.generation}-c{cid}-a{r.evaluation.attempt}"]
+    ]
+    return CandidatePublic(id=cid, params=candidate.params, parent=candidate.parent, born=candidate.born,
+                           evaluations=evaluations, links={"self": base, "map.pgm": f"{base}/map.pgm",
+                                                           "map.png": f"{base}/map.png"})
+
+
+def map_key(store: StudyStore, study: str, cid: int, generation: int | None) -> str | None:
+    """The evaluation key of the candidate's map: its successful evaluation in `generation` (or its latest)."""
+    ok = [r.evaluation for r in store.records(study).values() if r.evaluation.candidate == cid and r.evaluation.ok]
+    if generation is not None:
+        ok = [e for e in ok if e.generation == generation]
+    if not ok:
+        return None
+    e = max(ok, key=lambda e: (e.generation, e.attempt))
+    return f"g{e.generation}-c{cid}-a{e.attempt}"

@@ -1,0 +1,15 @@
+# Thesis setup 2 with SF (section 6.3, Table 12: population 50, 60 generations): deterministic runs, only children evaluated.
+# Each method starts from its own population (its own seed), as in the thesis.
+name: thesis setup 2 SF
+setup: 2
+ranking: sf
+objectives: [n_c, n_e, eta]
+population: 50
+generations: 60
+switch_every: 5
+seed: 23
+runner:
+  name: simulator
+  simulator: {world: roboticslab, odometry: gazebo, recording_seed: 23}
+evaluation_timeout_s: 600
+retries: 2

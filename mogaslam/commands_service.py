@@ -1,0 +1,213 @@
+"""Commands of the service: run a worker, bring the embedded stack up, submit and follow studies, the demo."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import signal
+import sys
+import tempfile
+import threading
+from pathlib import Path
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def _worker(args: argparse.Namespace) -> int:
+    import logging
+
+    import redis
+
+    from worker import jobs
+    from worker.rqworker import make_worker
+    from worker.runners import BUILTIN_RUNNERS
+
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    url = args.url or os.environ.get("REDIS_URL") or "redis://127.0.0.1:6379/0"
+    runners = {name: cls() for name, cls in BUILTIN_RUNNERS.items()}
+    queues = args.queues or sorted(runners)
+    missing = [q for q in queues if q not in runners]
+    if missing:
+        print(f"mogaslam worker: no runner configured for queue(s) {', '.join(missing)}", file=sys.stderr)
+        return 2
+    jobs.configure({q: runners[q] for q in queues})
+    from slam_runner.kernels import warm_up
+
+    warm_up()  # compile (or load) the numba kernels before the first job, not during it
+    connection = redis.Redis.from_url(url)
+    worker = make_worker(connection, queues, args.worker_class, name=args.name)
+    worker.work(burst=args.burst, with_scheduler=False, logging_level="WARNING")
+    return 0
+
+
+def add_worker(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("worker", help="run an rq worker that evaluates candidates")
+    p.add_argument("--url", help="Redis/Valkey URL (default: $REDIS_URL, else redis://127.0.0.1:6379/0)")
+    p.add_argument("--queues", nargs="+", metavar="RUNNER", help="runners to serve (default: all configured)")
+    p.add_argument("--worker-class", choices=("simple", "fork"), default="simple",
+                   help="simple: jobs run in the worker process (measured fastest); fork: a work horse per job")
+    p.add_argument("--name", help="worker name (default: rq's)")
+    p.add_argument("--burst", action="store_true", help="exit when the queues are empty")
+    p.set_defaults(handler=_worker)
+
+
+def _wait_for_signal() -> None:
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    stop.wait()
+
+
+def _up(args: argparse.Namespace) -> int:
+    from mogaslam.embedded import Stack
+
+    stack = Stack(home=Path(args.home), api_port=args.port, workers=args.workers)
+    stack.start()
+    where = stack.redis_url if os.environ.get("REDIS_URL") else f"{stack.redis_url} (data in {stack.home}/valkey)"
+    print(f"mogaslam is up: API {stack.api_url} (docs at {stack.api_url}/docs), Redis {where}, "
+          f"{stack.workers} worker(s); logs in {stack.home}/logs. Ctrl-C stops it.", flush=True)
+    try:
+        _wait_for_signal()
+    finally:
+        stack.stop()
+    return 0
+
+
+def add_up(sub: argparse._SubParsersAction) -> None:
+    from mogaslam.embedded import DEFAULT_HOME
+
+    p = sub.add_parser("up", help="start Valkey (AOF on), the API on 127.0.0.1 and N workers on this machine")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="workers to start (default: one per core)")
+    p.add_argument("--port", type=int, default=8000)
+    p.add_argument("--home", default=str(DEFAULT_HOME), help="data and logs directory (default ~/.mogaslam)")
+    p.set_defaults(handler=_up)
+
+
+def _client(args: argparse.Namespace):  # noqa: ANN202
+    from mogaslam.client import Client
+
+    return Client(args.api)
+
+
+def _api_argument(p: argparse.ArgumentParser) -> None:
+    from mogaslam.client import DEFAULT_API
+
+    p.add_argument("--api", default=os.environ.get("MOGASLAM_API", DEFAULT_API), help=f"API URL ({DEFAULT_API})")
+
+
+def _submit(args: argparse.Namespace) -> int:
+    from mogaslam.client import ApiError, load_spec, print_front, print_status, watch
+
+    client = _client(args)
+    try:
+        study = client.submit(load_spec(Path(args.spec)))
+        print(f"submitted study {study}", flush=True)
+        if args.watch:
+            print_status(watch(client, study))
+            print_front(client, study)
+    except ApiError as exc:
+        print(f"mogaslam submit: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def add_submit(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("submit", help="POST a study spec (YAML) to the API")
+    p.add_argument("spec")
+    p.add_argument("--watch", action="store_true", help="follow it to the end")
+    _api_argument(p)
+    p.set_defaults(handler=_submit)
+
+
+def _status(args: argparse.Namespace) -> int:
+    from mogaslam.client import ApiError, print_status
+
+    client = _client(args)
+    try:
+        if args.id:
+            print_status(client.study(args.id))
+        else:
+            for summary in client.studies():
+                print_status(client.study(summary["id"]))
+    except ApiError as exc:
+        print(f"mogaslam status: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def add_status(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("status", help="one study's progress, or every study's")
+    p.add_argument("id", nargs="?")
+    _api_argument(p)
+    p.set_defaults(handler=_status)
+
+
+def _results(args: argparse.Namespace) -> int:
+    from mogaslam.client import ApiError, dump, print_generation
+
+    client = _client(args)
+    try:
+        status = client.study(args.id)
+        generation = args.generation if args.generation is not None else status["generations_done"] - 1
+        if generation < 0:
+            print("no generation has finished yet", file=sys.stderr)
+            return 1
+        record = client.generation(args.id, generation)
+    except ApiError as exc:
+        print(f"mogaslam results: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(dump(record))
+    else:
+        print_generation(record)
+    return 0
+
+
+def add_results(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("results", help="a finished generation's ranked pool (default: the last)")
+    p.add_argument("id")
+    p.add_argument("--generation", type=int)
+    p.add_argument("--json", action="store_true")
+    _api_argument(p)
+    p.set_defaults(handler=_results)
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from mogaslam.client import Client, load_spec, print_front, print_status, watch
+    from mogaslam.embedded import Stack
+
+    spec_path = Path(args.spec)
+    spec = load_spec(spec_path)
+    home = Path(tempfile.mkdtemp(prefix="mogaslam-demo-"))
+    print(f"Starting the embedded stack (Valkey, API on 127.0.0.1:{args.port}, {args.workers} workers)...", flush=True)
+    stack = Stack(home=home, api_port=args.port, workers=args.workers)
+    try:
+        stack.start()
+        client = Client(stack.api_url)
+        study = client.submit(spec)
+        print(f"Submitted the demo study {study} ({spec_path.name}): setup {spec.get('setup')}, "
+              f"{spec.get('ranking', 'dr').upper()} ranking, population {spec.get('population')}, "
+              f"{spec.get('generations')} generations, simulated TurtleBot2 in the thesis's RoboticsLab.", flush=True)
+        final = watch(client, study)
+        print_status(final)
+        print_front(client, study)
+        print("\nWhere to look next:\n"
+              "  mogaslam run --world roboticslab --mode noisy --odometry kobuki --out runs/one\n"
+              "      one mapping run: map.png shows the map with the true and estimated paths\n"
+              "  mogaslam up   (keeps the stack running), then in another shell:\n"
+              "      mogaslam submit examples/setup3_dr.yaml --watch   (a thesis run at Table 12's size)\n"
+              f"      the API: {stack.api_url}/studies, {stack.api_url}/docs\n"
+              "  README.md: the three setups, the metrics, adding workers on other machines")
+    finally:
+        stack.stop()
+        shutil.rmtree(home, ignore_errors=True)
+    return 0
+
+
+def add_demo(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("demo", help="bring the embedded stack up, run the demo study to the end, print results")
+    p.add_argument("--spec", default=str(EXAMPLES / "demo.yaml"))
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--port", type=int, default=8000)
+    p.set_defaults(handler=_demo)

@@ -1,0 +1,29 @@
+"""Maps in transit: a map_saver PGM, zlib-compressed and base64-encoded (a 400×400 map becomes a few kB)."""
+
+from __future__ import annotations
+
+import base64
+import zlib
+
+from slam_runner.mapio import decode_pgm, encode_pgm, grid_from_image
+from slam_runner.occupancy import OccupancyMap
+
+
+def zlib_from_map(occupancy: OccupancyMap) -> str:
+    pgm = encode_pgm(occupancy.to_image(), occupancy.resolution_m)
+    return base64.b64encode(zlib.compress(pgm, 9)).decode("ascii")
+
+
+def pgm_from_zlib(encoded: str) -> bytes:
+    return zlib.decompress(base64.b64decode(encoded))
+
+
+def occupancy_from_zlib(
+    encoded: str, resolution_m: float = 0.05, origin_m: tuple[float, float, float] | None = None
+) -> OccupancyMap:
+    """The map back; without an origin, the canvas is taken as centred on the map frame (RTAB-Map's rule)."""
+    image = decode_pgm(pgm_from_zlib(encoded))
+    if origin_m is None:
+        height, width = image.shape
+        origin_m = (-width * resolution_m / 2, -height * resolution_m / 2, 0.0)
+    return OccupancyMap(grid_from_image(image), resolution_m, origin_m)

@@ -1,0 +1,80 @@
+"""The rq job function: evaluate one candidate with the named runner, beating while it runs.
+
+A job may run more than once (a worker lost mid-run is retried elsewhere, and the lost one may still finish);
+the controller keeps the first result per (generation, candidate, attempt), so a duplicate is harmless.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+from rq import get_current_job
+
+from worker import keys
+from worker.protocol import EvaluationJob, EvaluationOutcome
+from worker.runners import BUILTIN_RUNNERS, Runner
+
+BEAT_INTERVAL_S = 2.0
+BEAT_TTL_S = 6
+"""A job whose beat is missing for this long is declared lost by the controller (worker SIGKILLed, partitioned)."""
+
+_runners: dict[str, Runner] = {}
+
+
+def configure(runners: dict[str, Runner]) -> None:
+    """The runners this worker process offers (set by `mogaslam worker`; the simulator by default)."""
+    _runners.clear()
+    _runners.update(runners)
+
+
+def offered() -> dict[str, Runner]:
+    if not _runners:
+        configure({name: cls() for name, cls in BUILTIN_RUNNERS.items()})
+    return _runners
+
+
+@contextmanager
+def beating(job_id: str) -> Iterator[None]:
+    """Refresh the job's beat key every BEAT_INTERVAL_S from a thread while the body runs."""
+    current = get_current_job()
+    connection = current.connection if current is not None else None
+    if connection is None:
+        yield
+        return
+    key, stop = keys.job_beat(job_id), threading.Event()
+    connection.set(key, "1", ex=BEAT_TTL_S)
+
+    def beat() -> None:
+        while not stop.wait(BEAT_INTERVAL_S):
+            connection.set(key, "1", ex=BEAT_TTL_S)
+
+    thread = threading.Thread(target=beat, name=f"beat-{job_id}", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+        connection.delete(key)
+
+
+def evaluate(payload: dict) -> dict:
+    """rq entry point: EvaluationJob JSON in, EvaluationOutcome JSON out. Exceptions fail the job."""
+    job = EvaluationJob.model_validate(payload)
+    runner = offered().get(job.runner.name)
+    if runner is None:
+        raise LookupError(f"this worker does not offer runner {job.runner.name!r} (it offers {sorted(offered())})")
+    started = time.perf_counter()
+    with beating(job.job_id):
+        outcome = runner.run(job)
+    current = get_current_job()
+    worker = (current.worker_name if current is not None else None) or f"{socket.gethostname()}:{os.getpid()}"
+    return outcome.model_copy(update={"worker": worker, "duration_s": time.perf_counter() - started}).model_dump()
+
+
+__all__ = ["EvaluationOutcome", "configure", "evaluate", "offered"]

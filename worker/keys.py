@@ -1,0 +1,62 @@
+"""Every Redis key and queue name mogaslam uses, in one place (rq's own keys aside).
+
+The controller owns the study keys; rq job hashes are transient (their TTLs expire), so nothing the study
+needs lives only there. A worker touches one key of ours: its job's liveness beat.
+"""
+
+from __future__ import annotations
+
+PREFIX = "mogaslam"
+
+STUDIES = f"{PREFIX}:studies"
+"""Sorted set: study id → creation time."""
+
+
+def study_meta(study: str) -> str:
+    """Hash: spec, status, timestamps, version of the study's state."""
+    return f"{PREFIX}:study:{study}:meta"
+
+
+def study_state(study: str) -> str:
+    """String: the engine's compact StudyState as JSON (current generation's pool only)."""
+    return f"{PREFIX}:study:{study}:state"
+
+
+def study_candidates(study: str) -> str:
+    """Hash: candidate id → Candidate JSON, every candidate ever bred."""
+    return f"{PREFIX}:study:{study}:candidates"
+
+
+def study_evaluations(study: str) -> str:
+    """Hash: evaluation key (g{gen}-c{cid}-a{attempt}) → the recorded evaluation with its run summary."""
+    return f"{PREFIX}:study:{study}:evaluations"
+
+
+def study_maps(study: str) -> str:
+    """Hash: evaluation key → the map's PGM, zlib-compressed and base64-encoded."""
+    return f"{PREFIX}:study:{study}:maps"
+
+
+def study_generation(study: str, generation: int) -> str:
+    """String: a finished generation's GenerationRecord JSON, written once."""
+    return f"{PREFIX}:study:{study}:generation:{generation}"
+
+
+def study_inflight(study: str) -> str:
+    """Hash: rq job id → evaluation request JSON, for jobs enqueued and not yet recorded."""
+    return f"{PREFIX}:study:{study}:inflight"
+
+
+def study_lease(study: str) -> str:
+    """String with a TTL: which controller process drives the study."""
+    return f"{PREFIX}:study:{study}:lease"
+
+
+def job_beat(job_id: str) -> str:
+    """String with a short TTL, refreshed by the job while it runs: its absence means the worker died."""
+    return f"{PREFIX}:beat:{job_id}"
+
+
+def queue_name(runner: str) -> str:
+    """The rq queue of a runner: only workers offering the runner listen on it."""
+    return f"{PREFIX}-{runner}"

@@ -1,0 +1,70 @@
+"""What crosses the queue: an evaluation job and its outcome, as pydantic models sent as JSON (never pickle)."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from ga import EvaluationRequest
+from slam_runner.world import BUILTIN_WORLDS
+
+EVALUATE = "worker.jobs.evaluate"
+"""The only job function workers run (an allow-list of one)."""
+
+SETUP_MODES: dict[int, Literal["replay", "deterministic", "noisy"]] = {1: "replay", 2: "deterministic", 3: "noisy"}
+
+World = Literal[BUILTIN_WORLDS]  # type: ignore[valid-type]
+
+
+class SimulatorOptions(BaseModel):
+    """The built-in simulated run's options (the HTTP client picks values, never programs or paths)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    world: World = "roboticslab"
+    odometry: Literal["gazebo", "kobuki"] = "gazebo"
+    time_cap_s: float = Field(default=300.0, ge=10.0, le=3600.0)
+    recording_seed: int = Field(default=0, ge=0, le=2**31 - 1)
+    """Setup 1: the seed of the one recording every candidate replays."""
+
+
+class RunnerChoice(BaseModel):
+    """Which runner evaluates a study's candidates, and its options."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(default="simulator", pattern=r"^[A-Za-z0-9_\-]{1,64}$")
+    simulator: SimulatorOptions = SimulatorOptions()
+
+
+class EvaluationJob(BaseModel):
+    """One rq job: evaluate one candidate in one generation, attempt `request.attempt`."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    study: str
+    job_id: str
+    request: EvaluationRequest
+    setup: Literal[1, 2, 3]
+    runner: RunnerChoice
+
+
+class EvaluationOutcome(BaseModel):
+    """What a job returns: objectives and the run's figures, or the reason it failed."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    objectives: dict[str, float] | None = None
+    error: str | None = None
+    worker: str = ""
+    duration_s: float = 0.0
+    metrics: dict[str, Any] = Field(default_factory=dict)
+    ground_truth: dict[str, Any] = Field(default_factory=dict)
+    stats: dict[str, Any] = Field(default_factory=dict)
+    map_pgm_zlib: str | None = None
+
+
+def job_id(study: str, request: EvaluationRequest) -> str:
+    """Deterministic per (study, generation, candidate, attempt): a duplicate enqueue is the same job."""
+    return f"{study}-g{request.generation}-c{request.candidate}-a{request.attempt}"
