@@ -34,7 +34,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             connection.close()
 
     app = FastAPI(
-        title="mogaslam", version="0.1.0", lifespan=lifespan,
+        title="mogaslam",
+        version="0.1.0",
+        lifespan=lifespan,
         description="Multi-objective genetic tuning of SLAM parameters: POST a study, workers evaluate it.",
     )
     problems.install(app)

@@ -15,7 +15,7 @@ import math
 import threading
 import time
 import uuid
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import redis
 from rq import Queue, Worker
@@ -32,17 +32,27 @@ from worker.protocol import EVALUATE, EvaluationJob, EvaluationOutcome, job_id
 
 log = logging.getLogger("mogaslam.controller")
 
+BATCH_WINDOW_S = 0.08
+SCAN_INTERVAL_S = 1.0
+"""How often a study's unfinished jobs are checked in rq (failed, lost, never enqueued); finished jobs post
+their outcomes and are collected on every step."""
+WORKERS_TTL_S = 2.0
 LOST_GRACE_S = 2.0
+LOST_AFTER_S = BEAT_TTL_S + LOST_GRACE_S
+"""A job is declared lost this long after its beat lapsed, or after it left the queue without starting
+(its worker died between dequeue and start; rq's own intermediate-queue cleanup takes over a minute)."""
 ERROR_TAIL_CHARS = 500
 
 
 @dataclass
 class Collected:
-    records: dict[str, EvaluationRecord]
-    maps: dict[str, str]
-    done_jobs: list[str]
-    missing: list[str]
-    running: int
+    records: dict[str, EvaluationRecord] = field(default_factory=dict)
+    maps: dict[str, str] = field(default_factory=dict)
+    done_jobs: list[str] = field(default_factory=list)
+    missing: list[str] = field(default_factory=list)
+    leftovers: list[Job] = field(default_factory=list)
+    """rq jobs that ended without posting an outcome (failed, lost): deleted once recorded."""
+    running: int = 0
 
 
 def _reason(text: str | None, fallback: str) -> str:
@@ -59,6 +69,10 @@ class Controller:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._round = 0
+        self._limbo_since: dict[str, float] = {}  # job id → when it was first seen dequeued but not started
+        self._specs: dict[str, StudyCreate] = {}
+        self._scanned_at: dict[str, float] = {}
+        self._workers: tuple[float, dict[str, int]] = (0.0, {})
 
     # --- lifecycle -----------------------------------------------------------------------------------------
 
@@ -80,19 +94,42 @@ class Controller:
                 self._stop.wait(1.0)
             except Exception:  # a bug must not stop every study: log it and carry on
                 log.exception("controller tick failed")
+            self._wait()
+
+    def _wait(self) -> None:
+        """Until a job posts an outcome (it pushes to the wake list) or the interval passes; after a wake-up,
+        a short batching pause lets outcomes finishing together share one step."""
+        try:
+            if self.redis.blpop([keys.WAKE], timeout=self.settings.controller_interval_s):
+                self._stop.wait(BATCH_WINDOW_S)
+                self.redis.delete(keys.WAKE)
+        except redis.ConnectionError:
             self._stop.wait(self.settings.controller_interval_s)
 
     # --- one pass over the studies ---------------------------------------------------------------------------
 
     def tick(self) -> None:
-        running = [s for s in self.store.ids() if self.store.meta(s).get("status") == "running"]
+        running = self.store.running()
         if not running:
             return
         self._round += 1
         offset = self._round % len(running)  # rotate who enqueues first: fair shares of the queue
+        workers = self._workers_per_queue()
         for study in running[offset:] + running[:offset]:
             if self._hold_lease(study):
-                self.step(study, active=len(running))
+                self.step(study, active=len(running), workers=workers)
+
+    def _workers_per_queue(self) -> dict[str, int]:
+        """Live workers per queue, re-read every WORKERS_TTL_S."""
+        read_at, counts = self._workers
+        if time.monotonic() - read_at < WORKERS_TTL_S:
+            return counts
+        counts = {}
+        for w in Worker.all(connection=self.redis):
+            for name in w.queue_names():
+                counts[name] = counts.get(name, 0) + 1
+        self._workers = (time.monotonic(), counts)
+        return counts
 
     def _hold_lease(self, study: str) -> bool:
         key, ttl_ms = keys.study_lease(study), int(self.settings.lease_ttl_s * 1000)
@@ -111,24 +148,27 @@ class Controller:
 
     # --- one study -------------------------------------------------------------------------------------------
 
-    def step(self, study: str, active: int = 1) -> None:
+    def step(self, study: str, active: int = 1, workers: dict[str, int] | None = None) -> None:
         """Collect finished jobs, tell the engine, enqueue what it asks for, in one atomic commit."""
         with self.redis.pipeline() as pipe:
             pipe.watch(keys.study_state(study), keys.study_inflight(study), keys.study_meta(study))
-            spec = StudyCreate.model_validate_json(pipe.hget(keys.study_meta(study), "spec"))
+            spec = self._spec(study, pipe)
             state = StudyState.model_validate_json(pipe.get(keys.study_state(study)))
-            inflight = {k.decode(): EvaluationRequest.model_validate_json(v)
-                        for k, v in pipe.hgetall(keys.study_inflight(study)).items()}
+            inflight = {
+                k.decode(): EvaluationRequest.model_validate_json(v)
+                for k, v in pipe.hgetall(keys.study_inflight(study)).items()
+            }
             if pipe.hget(keys.study_meta(study), "cancel_requested"):
                 self._cancel(study, pipe, state, inflight)
                 return
-            collected = self._collect(inflight)
+            collected = self._collect(study, spec, inflight)
             new_state = tell(state, [r.evaluation for r in collected.records.values()])
             accepted = self._accepted(new_state, collected)
             remaining = {j: r for j, r in inflight.items() if j not in collected.done_jobs}
             wanted = {job_id(study, r): r for r in ask(new_state)}
             stale = [j for j in remaining if j not in wanted]  # asked for no more (e.g. a past generation)
-            budget = self._budget(spec, active) - (len(remaining) - len(stale))
+            serving = (workers or {}).get(keys.queue_name(spec.runner.name), 1)
+            budget = self._budget(serving, active) - (len(remaining) - len(stale))
             fresh = {j: r for j, r in wanted.items() if j not in remaining}
             fresh = dict(list(fresh.items())[: max(budget, 0)])
             change = Commit(
@@ -148,49 +188,94 @@ class Controller:
                 return  # another process moved the study first; its commit stands
         for record in change.generations:
             best = record.fittest
-            log.info("study %s: generation %d done (fittest %s, hypervolume %s)", study, record.generation, best,
-                     record.hypervolume)
-        self._enqueue(study, spec, {**fresh, **{j: remaining[j] for j in collected.missing if j in wanted}})
-        self._discard([*collected.done_jobs, *stale])
+            log.info(
+                "study %s: generation %d done (fittest %s, hypervolume %s)",
+                study,
+                record.generation,
+                best,
+                record.hypervolume,
+            )
+        reconcile = {j: remaining[j] for j in collected.missing if j in wanted}
+        self._enqueue(study, spec, {**fresh, **reconcile}, maybe_enqueued=set(reconcile))
+        self._discard([*collected.done_jobs, *stale], collected.leftovers)
 
-    def _budget(self, spec: StudyCreate, active: int) -> int:
-        """Jobs one study may have in flight: enough to keep its share of the workers busy between ticks."""
-        queue = Queue(keys.queue_name(spec.runner.name), connection=self.redis)
-        workers = Worker.count(connection=self.redis, queue=queue)
+    def _spec(self, study: str, connection: redis.Redis | redis.client.Pipeline) -> StudyCreate:
+        """A study's spec never changes: parse it once per process."""
+        if study not in self._specs:
+            self._specs[study] = StudyCreate.model_validate_json(connection.hget(keys.study_meta(study), "spec"))
+        return self._specs[study]
+
+    @staticmethod
+    def _budget(workers: int, active: int) -> int:
+        """Jobs one study may have in flight: enough to keep its share of the workers busy between ticks,
+        few enough that studies sharing a queue interleave (fair shares)."""
         return max(4, math.ceil(6 * max(workers, 1) / active))
 
-    def _collect(self, inflight: dict[str, EvaluationRequest]) -> Collected:
+    def _collect(self, study: str, spec: StudyCreate, inflight: dict[str, EvaluationRequest]) -> Collected:
+        """Outcomes posted by finished jobs (one MGET); every SCAN_INTERVAL_S, rq's view of the rest: failed,
+        lost, or never enqueued."""
+        collected = Collected()
+        if not inflight:
+            return collected
         ids = list(inflight)
-        jobs = Job.fetch_many(ids, connection=self.redis, serializer=JSONSerializer) if ids else []
-        beats = self.redis.mget([keys.job_beat(j) for j in ids]) if ids else []
-        collected = Collected({}, {}, [], [], 0)
         now = time.time()
-        for jid, job, beat in zip(ids, jobs, beats, strict=True):
+        outcomes = self.redis.mget([keys.job_outcome(j) for j in ids])
+        pending = []
+        for jid, raw in zip(ids, outcomes, strict=True):
+            if raw is not None:
+                self._record(collected, jid, inflight[jid], EvaluationOutcome.model_validate_json(raw), now)
+            else:
+                pending.append(jid)
+        if not pending or time.monotonic() - self._scanned_at.get(study, 0.0) < SCAN_INTERVAL_S:
+            collected.running = len(pending)
+            return collected
+        self._scanned_at[study] = time.monotonic()
+        jobs = Job.fetch_many(pending, connection=self.redis, serializer=JSONSerializer)
+        beats = self.redis.mget([keys.job_beat(j) for j in pending])
+        queue = Queue(keys.queue_name(spec.runner.name), connection=self.redis)
+        waiting: set[str] | None = None  # the queue's job ids, read only if a job claims to be queued
+        for jid, job, beat in zip(pending, jobs, beats, strict=True):
             request = inflight[jid]
-            if job is None:
-                collected.missing.append(jid)
+            if job is None:  # finished and posted since the MGET, or never enqueued (a crash after the commit)
+                raw = self.redis.get(keys.job_outcome(jid))
+                if raw is not None:
+                    self._record(collected, jid, request, EvaluationOutcome.model_validate_json(raw), now)
+                else:
+                    collected.missing.append(jid)
                 continue
             status = job.get_status(refresh=False)
-            if status == JobStatus.FINISHED:
-                outcome = EvaluationOutcome.model_validate(job.return_value())
-                self._record(collected, jid, request, outcome, now)
-            elif status in (JobStatus.FAILED, JobStatus.STOPPED, JobStatus.CANCELED):
+            worker = job.worker_name or ""
+            if status in (JobStatus.FAILED, JobStatus.STOPPED, JobStatus.CANCELED):
                 result = job.latest_result()
                 reason = _reason(result.exc_string if result else None, f"job {status.value}")
-                self._record(collected, jid, request, EvaluationOutcome(error=reason, worker=job.worker_name or ""), now)
+                self._record(collected, jid, request, EvaluationOutcome(error=reason, worker=worker), now)
+                collected.leftovers.append(job)
             elif status == JobStatus.STARTED:
                 started = job.started_at.timestamp() if job.started_at else now
-                if beat is None and now - started > BEAT_TTL_S + LOST_GRACE_S:
-                    reason = f"worker lost: no beat from {job.worker_name or 'its worker'} for over {BEAT_TTL_S} s"
-                    self._record(collected, jid, request, EvaluationOutcome(error=reason, worker=job.worker_name or ""),
-                                 now)
+                if beat is None and now - started > LOST_AFTER_S:
+                    reason = f"worker lost: no beat from {worker or 'its worker'} for over {BEAT_TTL_S} s"
+                    self._record(collected, jid, request, EvaluationOutcome(error=reason, worker=worker), now)
+                    collected.leftovers.append(job)
                 else:
                     collected.running += 1
+            elif status == JobStatus.QUEUED:
+                waiting = set(queue.get_job_ids()) if waiting is None else waiting
+                if jid in waiting:
+                    continue
+                since = self._limbo_since.setdefault(jid, now)  # dequeued, never started: is its worker alive?
+                if now - since > LOST_AFTER_S:
+                    reason = f"worker lost: the job left the queue and never started within {LOST_AFTER_S:.0f} s"
+                    self._record(collected, jid, request, EvaluationOutcome(error=reason), now)
+                    self.redis.lrem(f"{queue.key}:intermediate", 0, jid)
+                    collected.leftovers.append(job)
+        for jid in collected.done_jobs:
+            self._limbo_since.pop(jid, None)
         return collected
 
     @staticmethod
-    def _record(collected: Collected, jid: str, request: EvaluationRequest, outcome: EvaluationOutcome,
-                now: float) -> None:
+    def _record(
+        collected: Collected, jid: str, request: EvaluationRequest, outcome: EvaluationOutcome, now: float
+    ) -> None:
         info = {"worker": outcome.worker, "duration_s": round(outcome.duration_s, 4)}
         if outcome.objectives is not None and outcome.error is None:
             evaluation = Evaluation.success(request, outcome.objectives, **info)
@@ -206,36 +291,58 @@ class Controller:
     @staticmethod
     def _accepted(state: StudyState, collected: Collected) -> dict[str, EvaluationRecord]:
         """The records the engine kept (as it recorded them): duplicates and stale results are dropped."""
-        recorded = {f"g{e.generation}-c{e.candidate}-a{e.attempt}": e
-                    for evaluations in state.evaluations.values() for e in evaluations}
-        return {k: r.model_copy(update={"evaluation": recorded[k]})
-                for k, r in collected.records.items() if k in recorded}
+        recorded = {
+            f"g{e.generation}-c{e.candidate}-a{e.attempt}": e
+            for evaluations in state.evaluations.values()
+            for e in evaluations
+        }
+        return {
+            k: r.model_copy(update={"evaluation": recorded[k]}) for k, r in collected.records.items() if k in recorded
+        }
 
-    def _enqueue(self, study: str, spec: StudyCreate, requests: dict[str, EvaluationRequest]) -> None:
+    def _enqueue(
+        self, study: str, spec: StudyCreate, requests: dict[str, EvaluationRequest], maybe_enqueued: set[str]
+    ) -> None:
+        """Enqueue in one pipeline; ids in `maybe_enqueued` (reconciled after a crash) are skipped if rq has them."""
         if not requests:
             return
         queue = Queue(keys.queue_name(spec.runner.name), connection=self.redis, serializer=JSONSerializer)
-        for jid, request in requests.items():
-            if Job.exists(jid, connection=self.redis):
-                continue
-            payload = EvaluationJob(study=study, job_id=jid, request=request, setup=spec.setup, runner=spec.runner)
-            queue.enqueue(
-                EVALUATE, args=(payload.model_dump(mode="json"),), job_id=jid,
-                job_timeout=int(math.ceil(spec.evaluation_timeout_s)), result_ttl=self.settings.result_ttl_s,
-                failure_ttl=self.settings.result_ttl_s, description=f"{spec.name}: {request.key}",
+        data = [
+            Queue.prepare_data(
+                EVALUATE,
+                args=(
+                    EvaluationJob(study=study, job_id=jid, request=r, setup=spec.setup, runner=spec.runner).model_dump(
+                        mode="json"
+                    ),
+                ),
+                job_id=jid,
+                timeout=math.ceil(spec.evaluation_timeout_s),
+                result_ttl=0,
+                failure_ttl=self.settings.result_ttl_s,
+                description=f"{spec.name}: {r.key}",
             )
+            for jid, r in requests.items()
+            if jid not in maybe_enqueued or not Job.exists(jid, connection=self.redis)
+        ]
+        if data:
+            with self.redis.pipeline() as pipe:
+                queue.enqueue_many(data, pipeline=pipe)
+                pipe.execute()
 
-    def _discard(self, job_ids: list[str]) -> None:
-        """Drop finished rq jobs once their results are ours."""
-        for jid in job_ids:
-            try:
-                Job.fetch(jid, connection=self.redis, serializer=JSONSerializer).delete()
-            except Exception:  # noqa: BLE001 - already gone, or never created
-                pass
-            self.redis.delete(keys.job_beat(jid))
+    def _discard(self, job_ids: list[str], leftovers: list[Job]) -> None:
+        """Drop what recorded jobs left behind: posted outcomes, beats, and rq jobs that failed or were lost
+        (rq deletes a successful job itself: result_ttl 0)."""
+        if not job_ids:
+            return
+        with self.redis.pipeline() as pipe:
+            pipe.delete(*[keys.job_outcome(j) for j in job_ids], *[keys.job_beat(j) for j in job_ids])
+            for job in leftovers:
+                job.delete(pipeline=pipe)
+            pipe.execute()
 
-    def _cancel(self, study: str, pipe: redis.client.Pipeline, state: StudyState,
-                inflight: dict[str, EvaluationRequest]) -> None:
+    def _cancel(
+        self, study: str, pipe: redis.client.Pipeline, state: StudyState, inflight: dict[str, EvaluationRequest]
+    ) -> None:
         self.store.commit(study, pipe, Commit(state=state, inflight_removed=list(inflight), status="cancelled"))
         try:
             pipe.execute()
@@ -247,6 +354,6 @@ class Controller:
                 if job.get_status(refresh=False) == JobStatus.QUEUED:
                     job.cancel()
                 job.delete()
-            except Exception:  # noqa: BLE001 - a job that already left is fine
+            except Exception:  # a job that already left is fine
                 pass
         log.info("study %s cancelled", study)

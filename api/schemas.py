@@ -44,9 +44,7 @@ class StudyCreate(BaseModel):
         if self.runner.name == "simulator":
             unknown = [g for g in self.parameter_space().names if g not in RTABMAP_NAMES]
             if unknown:
-                raise ValueError(
-                    f"the simulator runner knows RTAB-Map parameters only; unknown: {', '.join(unknown)}"
-                )
+                raise ValueError(f"the simulator runner knows RTAB-Map parameters only; unknown: {', '.join(unknown)}")
         if self.expected_evaluations() > MAX_EVALUATIONS:
             raise ValueError(f"population × generations asks for more than {MAX_EVALUATIONS:,} evaluations")
         return self
@@ -56,9 +54,15 @@ class StudyCreate(BaseModel):
 
     def moga_config(self) -> MogaConfig:
         return MogaConfig(
-            space=self.parameter_space(), objectives=list(self.objectives), ranking=self.ranking,
-            policy=SETUP_POLICY[self.setup], population_size=self.population, generations=self.generations,
-            switch_every=self.switch_every, seed=self.seed, max_attempts=self.retries + 1,
+            space=self.parameter_space(),
+            objectives=list(self.objectives),
+            ranking=self.ranking,
+            policy=SETUP_POLICY[self.setup],
+            population_size=self.population,
+            generations=self.generations,
+            switch_every=self.switch_every,
+            seed=self.seed,
+            max_attempts=self.retries + 1,
             crossover_rate=self.crossover_rate,
         )
 

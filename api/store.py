@@ -7,7 +7,6 @@ it. A controller commits against the state it read (WATCH), so two processes can
 
 from __future__ import annotations
 
-import json
 import time
 import uuid
 from dataclasses import dataclass, field
@@ -56,18 +55,35 @@ class StudyStore:
         state = start(spec.moga_config())
         now = time.time()
         with self.redis.pipeline() as pipe:  # MULTI/EXEC: the study appears whole or not at all
-            pipe.hset(keys.study_meta(study), mapping={
-                "spec": spec.model_dump_json(), "status": "running", "created_at": now, "started_at": now,
-            })
+            pipe.hset(
+                keys.study_meta(study),
+                mapping={
+                    "spec": spec.model_dump_json(),
+                    "status": "running",
+                    "created_at": now,
+                    "started_at": now,
+                },
+            )
             pipe.set(keys.study_state(study), compact(state).model_dump_json())
-            pipe.hset(keys.study_candidates(study), mapping={str(c.id): c.model_dump_json()
-                                                             for c in state.candidates.values()})
+            pipe.hset(
+                keys.study_candidates(study),
+                mapping={str(c.id): c.model_dump_json() for c in state.candidates.values()},
+            )
             pipe.zadd(keys.STUDIES, {study: now})
             pipe.execute()
         return study
 
     def ids(self) -> list[str]:
         return [s.decode() for s in self.redis.zrange(keys.STUDIES, 0, -1)]
+
+    def running(self) -> list[str]:
+        """Ids of the studies still running, oldest first."""
+        ids = self.ids()
+        with self.redis.pipeline(transaction=False) as pipe:
+            for study in ids:
+                pipe.hget(keys.study_meta(study), "status")
+            statuses = pipe.execute()
+        return [s for s, status in zip(ids, statuses, strict=True) if status == b"running"]
 
     def exists(self, study: str) -> bool:
         return bool(self.redis.exists(keys.study_meta(study)))
@@ -102,8 +118,10 @@ class StudyStore:
         return {i: Candidate.model_validate_json(r) for i, r in zip(ids, raws, strict=True) if r}
 
     def records(self, study: str) -> dict[str, EvaluationRecord]:
-        return {k.decode(): EvaluationRecord.model_validate_json(v)
-                for k, v in self.redis.hgetall(keys.study_evaluations(study)).items()}
+        return {
+            k.decode(): EvaluationRecord.model_validate_json(v)
+            for k, v in self.redis.hgetall(keys.study_evaluations(study)).items()
+        }
 
     def records_for(self, study: str, evaluation_keys: list[str]) -> dict[str, EvaluationRecord]:
         if not evaluation_keys:
@@ -134,7 +152,9 @@ class StudyStore:
         pipe.multi()
         pipe.set(keys.study_state(study), compact(change.state).model_dump_json())
         if change.records:
-            pipe.hset(keys.study_evaluations(study), mapping={k: r.model_dump_json() for k, r in change.records.items()})
+            pipe.hset(
+                keys.study_evaluations(study), mapping={k: r.model_dump_json() for k, r in change.records.items()}
+            )
             failed = sum(not r.evaluation.ok for r in change.records.values())
             if failed:
                 pipe.hincrby(keys.study_meta(study), "failed", failed)
@@ -152,7 +172,3 @@ class StudyStore:
             pipe.hset(keys.study_inflight(study), mapping=change.inflight_added)
         if change.status is not None:
             pipe.hset(keys.study_meta(study), mapping={"status": change.status, "finished_at": time.time()})
-
-
-def decode_json(raw: bytes | str) -> dict:
-    return json.loads(raw)

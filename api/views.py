@@ -24,8 +24,7 @@ def generation_progress(state: StudyState) -> GenerationProgress:
     if state.finished:
         return GenerationProgress(evaluated=0, total=0)
     g = state.generation
-    needing = [c for c in state.pool
-               if not any(e.ok and e.generation < g for e in state.evaluations_for(c, g))]
+    needing = [c for c in state.pool if not any(e.ok and e.generation < g for e in state.evaluations_for(c, g))]
     return GenerationProgress(evaluated=len(needing) - len(ask(state)), total=len(needing))
 
 
@@ -46,18 +45,33 @@ def study_public(store: StudyStore, study: str) -> StudyPublic:
     status = meta["status"]
     eta = max(expected - done, 0) / throughput if status == "running" and throughput > 0 else None
     return StudyPublic(
-        id=study, name=spec.name, status=status, created_at=float(meta["created_at"]), finished_at=finished_at,
-        generation=state.generation, generations=spec.generations,
-        generations_done=int(meta.get("generations_done", 0)), generation_progress=generation_progress(state),
+        id=study,
+        name=spec.name,
+        status=status,
+        created_at=float(meta["created_at"]),
+        finished_at=finished_at,
+        generation=state.generation,
+        generations=spec.generations,
+        generations_done=int(meta.get("generations_done", 0)),
+        generation_progress=generation_progress(state),
         evaluations=EvaluationCounts(done=done, failed=failed, running=running, expected=expected),
-        throughput_per_s=throughput, eta_s=eta, spec=spec, links=study_links(study),
+        throughput_per_s=throughput,
+        eta_s=eta,
+        spec=spec,
+        links=study_links(study),
     )
 
 
 def study_summary(store: StudyStore, study: str) -> StudySummary:
     meta, spec = store.meta(study), store.spec(study)
-    return StudySummary(id=study, name=spec.name, status=meta["status"], generation=store.state(study).generation,
-                        generations=spec.generations, links=study_links(study))
+    return StudySummary(
+        id=study,
+        name=spec.name,
+        status=meta["status"],
+        generation=store.state(study).generation,
+        generations=spec.generations,
+        links=study_links(study),
+    )
 
 
 def generation_summaries(store: StudyStore, study: str) -> list[GenerationSummary]:
@@ -71,19 +85,27 @@ def generation_summaries(store: StudyStore, study: str) -> list[GenerationSummar
         if record.fittest is not None:
             c = candidates[record.fittest]
             brief = CandidateBrief(id=c.id, params=c.params, objectives=record.member(c.id).objectives)
-        summaries.append(GenerationSummary(
-            generation=record.generation, current_objective=record.current_objective, fittest=brief,
-            front_size=len(record.front), hypervolume=record.hypervolume, failed=record.failed,
-            links={"self": f"/studies/{study}/generations/{record.generation}"},
-        ))
+        summaries.append(
+            GenerationSummary(
+                generation=record.generation,
+                current_objective=record.current_objective,
+                fittest=brief,
+                front_size=len(record.front),
+                hypervolume=record.hypervolume,
+                failed=record.failed,
+                links={"self": f"/studies/{study}/generations/{record.generation}"},
+            )
+        )
     return summaries
 
 
 def _member_record(record: GenerationRecord, cid: int, records: dict[str, EvaluationRecord]) -> EvaluationRecord | None:
     """The evaluation behind a member's objectives: its success (setups 1–2: from whichever generation ran it;
     setup 3: this generation's), else its last failed attempt."""
-    mine = sorted((r for r in records.values() if r.evaluation.candidate == cid),
-                  key=lambda r: (r.evaluation.generation, r.evaluation.attempt))
+    mine = sorted(
+        (r for r in records.values() if r.evaluation.candidate == cid),
+        key=lambda r: (r.evaluation.generation, r.evaluation.attempt),
+    )
     here = [r for r in mine if r.evaluation.generation == record.generation] or mine
     ok = [r for r in here if r.evaluation.ok]
     return ok[0] if ok else (here[-1] if here else None)
@@ -97,17 +119,35 @@ def generation_public(store: StudyStore, study: str, record: GenerationRecord) -
     for m in record.members:
         r = _member_record(record, m.candidate, records)
         info = r.evaluation.info if r else {}
-        members.append(MemberPublic(
-            candidate=m.candidate, params=candidates[m.candidate].params, objectives=m.objectives, score=m.score,
-            place=m.place, survived=m.survived, nondominated=m.nondominated, seed=r.evaluation.seed if r else None,
-            worker=info.get("worker"), duration_s=info.get("duration_s"), error=r.evaluation.error if r else None,
-            ground_truth=(r.outcome.ground_truth or None) if r else None,
-        ))
+        members.append(
+            MemberPublic(
+                candidate=m.candidate,
+                params=candidates[m.candidate].params,
+                objectives=m.objectives,
+                score=m.score,
+                place=m.place,
+                survived=m.survived,
+                nondominated=m.nondominated,
+                seed=r.evaluation.seed if r else None,
+                worker=info.get("worker"),
+                duration_s=info.get("duration_s"),
+                error=r.evaluation.error if r else None,
+                ground_truth=(r.outcome.ground_truth or None) if r else None,
+            )
+        )
     return GenerationPublic(
-        generation=record.generation, ranking=record.ranking, score_name=record.score_name,
-        current_objective=record.current_objective, members=members, fittest=record.fittest, best=record.best,
-        worst=record.worst, front=record.front, hypervolume=record.hypervolume,
-        hypervolume_reference=store.state(study).hv_reference, failed=record.failed,
+        generation=record.generation,
+        ranking=record.ranking,
+        score_name=record.score_name,
+        current_objective=record.current_objective,
+        members=members,
+        fittest=record.fittest,
+        best=record.best,
+        worst=record.worst,
+        front=record.front,
+        hypervolume=record.hypervolume,
+        hypervolume_reference=store.state(study).hv_reference,
+        failed=record.failed,
     )
 
 
@@ -120,19 +160,35 @@ def candidate_public(store: StudyStore, study: str, cid: int) -> CandidatePublic
     base = f"/studies/{study}/candidates/{cid}"
     evaluations = [
         EvaluationPublic(
-            key=key, generation=r.evaluation.generation, attempt=r.evaluation.attempt, seed=r.evaluation.seed,
-            objectives=r.evaluation.objectives, error=r.evaluation.error, worker=r.evaluation.info.get("worker"),
-            duration_s=r.evaluation.info.get("duration_s"), metrics=r.outcome.metrics or None,
-            ground_truth=r.outcome.ground_truth or None, stats=r.outcome.stats or None,
-            links={"map.pgm": f"{base}/map.pgm?generation={r.evaluation.generation}",
-                   "map.png": f"{base}/map.png?generation={r.evaluation.generation}"} if r.evaluation.ok else {},
+            key=key,
+            generation=r.evaluation.generation,
+            attempt=r.evaluation.attempt,
+            seed=r.evaluation.seed,
+            objectives=r.evaluation.objectives,
+            error=r.evaluation.error,
+            worker=r.evaluation.info.get("worker"),
+            duration_s=r.evaluation.info.get("duration_s"),
+            metrics=r.outcome.metrics or None,
+            ground_truth=r.outcome.ground_truth or None,
+            stats=r.outcome.stats or None,
+            links={
+                "map.pgm": f"{base}/map.pgm?generation={r.evaluation.generation}",
+                "map.png": f"{base}/map.png?generation={r.evaluation.generation}",
+            }
+            if r.evaluation.ok
+            else {},
         )
         for r in records
         for key in [f"g{r.evaluation.generation}-c{cid}-a{r.evaluation.attempt}"]
     ]
-    return CandidatePublic(id=cid, params=candidate.params, parent=candidate.parent, born=candidate.born,
-                           evaluations=evaluations, links={"self": base, "map.pgm": f"{base}/map.pgm",
-                                                           "map.png": f"{base}/map.png"})
+    return CandidatePublic(
+        id=cid,
+        params=candidate.params,
+        parent=candidate.parent,
+        born=candidate.born,
+        evaluations=evaluations,
+        links={"self": base, "map.pgm": f"{base}/map.pgm", "map.png": f"{base}/map.png"},
+    )
 
 
 def map_key(store: StudyStore, study: str, cid: int, generation: int | None) -> str | None:

@@ -71,11 +71,13 @@ def generation_line(summary: dict) -> str:
     params = "  ".join(f"{k}={v:.3g}" for k, v in fittest["params"].items()) if fittest else ""
     objective = f" [SF: {summary['current_objective']}]" if summary["current_objective"] else ""
     hv_text = f"hypervolume {hv:.4g}" if hv is not None else "hypervolume -"
-    return (f"generation {summary['generation']:>3}{objective}: fittest #{fittest['id'] if fittest else '-'} "
-            f"{format_objectives(fittest['objectives'] if fittest else None)}  |  {params}  |  {hv_text}")
+    return (
+        f"generation {summary['generation']:>3}{objective}: fittest #{fittest['id'] if fittest else '-'} "
+        f"{format_objectives(fittest['objectives'] if fittest else None)}  |  {params}  |  {hv_text}"
+    )
 
 
-def watch(client: Client, study: str, poll_s: float = 0.5, out=sys.stdout) -> dict:  # noqa: ANN001
+def watch(client: Client, study: str, poll_s: float = 0.5, out=sys.stdout) -> dict:
     """A progress bar for the current generation and a line per finished generation, until the study ends."""
     printed = 0
     bar: tqdm | None = None
@@ -98,8 +100,15 @@ def watch(client: Client, study: str, poll_s: float = 0.5, out=sys.stdout) -> di
             if bar is not None:
                 bar.close()
             bar_generation = status["generation"]
-            bar = tqdm(total=progress["total"], desc=f"generation {bar_generation}", unit="eval", leave=False,
-                       file=out, dynamic_ncols=True, disable=not out.isatty())
+            bar = tqdm(
+                total=progress["total"],
+                desc=f"generation {bar_generation}",
+                unit="eval",
+                leave=False,
+                file=out,
+                dynamic_ncols=True,
+                disable=not out.isatty(),
+            )
         bar.n = progress["evaluated"]
         bar.set_postfix_str(f"{status['throughput_per_s']:.1f} eval/s, ETA {_eta(status['eta_s'])}")
         bar.refresh()
@@ -112,30 +121,39 @@ def _eta(seconds: float | None) -> str:
     return f"{int(seconds // 60)}m{int(seconds % 60):02d}s"
 
 
-def print_status(status: dict, out=sys.stdout) -> None:  # noqa: ANN001
+def print_status(status: dict, out=sys.stdout) -> None:
     e = status["evaluations"]
-    print(f"{status['id']}  {status['name']}  [{status['status']}]  generation {status['generation']} "
-          f"({status['generations_done']}/{status['generations']} done)  evaluations {e['done']}/{e['expected']} "
-          f"ok, {e['failed']} failed, {e['running']} in flight  {status['throughput_per_s']:.1f} eval/s  "
-          f"ETA {_eta(status['eta_s'])}", file=out)
+    print(
+        f"{status['id']}  {status['name']}  [{status['status']}]  generation {status['generation']} "
+        f"({status['generations_done']}/{status['generations']} done)  evaluations {e['done']}/{e['expected']} "
+        f"ok, {e['failed']} failed, {e['running']} in flight  {status['throughput_per_s']:.1f} eval/s  "
+        f"ETA {_eta(status['eta_s'])}",
+        file=out,
+    )
 
 
-def print_generation(record: dict, out=sys.stdout, limit: int | None = None) -> None:  # noqa: ANN001
+def print_generation(record: dict, out=sys.stdout, limit: int | None = None) -> None:
     objective = f", SF objective {record['current_objective']}" if record["current_objective"] else ""
     hv = record["hypervolume"]
     hv_text = f"hypervolume {hv:.4g}" if hv is not None else "no hypervolume"
-    print(f"generation {record['generation']} ({record['ranking']}, score = {record['score_name']}{objective}); "
-          f"{hv_text}", file=out)
+    print(
+        f"generation {record['generation']} ({record['ranking']}, score = {record['score_name']}{objective}); "
+        f"{hv_text}",
+        file=out,
+    )
     print(f"{'place':>5} {'id':>5} {'score':>7}  {'front':5} {'kept':4}  parameters  |  objectives", file=out)
     members = record["members"][:limit] if limit else record["members"]
     for m in members:
         params = " ".join(f"{k}={v:.3g}" for k, v in m["params"].items())
         score = f"{m['score']:.4g}" if m["score"] is not None else "-"
-        print(f"{m['place']:>5} {m['candidate']:>5} {score:>7}  {'*' if m['nondominated'] else '':5} "
-              f"{'yes' if m['survived'] else '':4}  {params}  |  {format_objectives(m['objectives'])}", file=out)
+        print(
+            f"{m['place']:>5} {m['candidate']:>5} {score:>7}  {'*' if m['nondominated'] else '':5} "
+            f"{'yes' if m['survived'] else '':4}  {params}  |  {format_objectives(m['objectives'])}",
+            file=out,
+        )
 
 
-def print_front(client: Client, study: str, out=sys.stdout) -> None:  # noqa: ANN001
+def print_front(client: Client, study: str, out=sys.stdout) -> None:
     status = client.study(study)
     last = status["generations_done"] - 1
     if last < 0:
@@ -146,12 +164,18 @@ def print_front(client: Client, study: str, out=sys.stdout) -> None:  # noqa: AN
     fittest = by_id.get(record["fittest"])
     if fittest:
         params = "  ".join(f"{k} = {v:.4g}" for k, v in fittest["params"].items())
-        print(f"\nFittest candidate of generation {last}: #{fittest['candidate']}\n  {params}\n"
-              f"  {format_objectives(fittest['objectives'])}", file=out)
+        print(
+            f"\nFittest candidate of generation {last}: #{fittest['candidate']}\n  {params}\n"
+            f"  {format_objectives(fittest['objectives'])}",
+            file=out,
+        )
         if fittest.get("ground_truth"):
             gt = fittest["ground_truth"]
-            print(f"  ground truth: ATE {gt['ate_m'] * 100:.1f} cm, occupied precision {gt['occupied_precision']:.3f},"
-                  f" {gt['closures_accepted']} loop closures ({gt['closures_wrong']} wrong)", file=out)
+            print(
+                f"  ground truth: ATE {gt['ate_m'] * 100:.1f} cm, occupied precision {gt['occupied_precision']:.3f},"
+                f" {gt['closures_accepted']} loop closures ({gt['closures_wrong']} wrong)",
+                file=out,
+            )
     print(f"\nPareto front of generation {last} ({len(record['front'])} candidates):", file=out)
     for cid in record["front"]:
         m = by_id[cid]

@@ -45,8 +45,12 @@ def add_worker(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("worker", help="run an rq worker that evaluates candidates")
     p.add_argument("--url", help="Redis/Valkey URL (default: $REDIS_URL, else redis://127.0.0.1:6379/0)")
     p.add_argument("--queues", nargs="+", metavar="RUNNER", help="runners to serve (default: all configured)")
-    p.add_argument("--worker-class", choices=("simple", "fork"), default="simple",
-                   help="simple: jobs run in the worker process (measured fastest); fork: a work horse per job")
+    p.add_argument(
+        "--worker-class",
+        choices=("simple", "fork"),
+        default="simple",
+        help="simple: jobs run in the worker process (measured fastest); fork: a work horse per job",
+    )
     p.add_argument("--name", help="worker name (default: rq's)")
     p.add_argument("--burst", action="store_true", help="exit when the queues are empty")
     p.set_defaults(handler=_worker)
@@ -65,8 +69,11 @@ def _up(args: argparse.Namespace) -> int:
     stack = Stack(home=Path(args.home), api_port=args.port, workers=args.workers)
     stack.start()
     where = stack.redis_url if os.environ.get("REDIS_URL") else f"{stack.redis_url} (data in {stack.home}/valkey)"
-    print(f"mogaslam is up: API {stack.api_url} (docs at {stack.api_url}/docs), Redis {where}, "
-          f"{stack.workers} worker(s); logs in {stack.home}/logs. Ctrl-C stops it.", flush=True)
+    print(
+        f"mogaslam is up: API {stack.api_url} (docs at {stack.api_url}/docs), Redis {where}, "
+        f"{stack.workers} worker(s); logs in {stack.home}/logs. Ctrl-C stops it.",
+        flush=True,
+    )
     try:
         _wait_for_signal()
     finally:
@@ -84,7 +91,7 @@ def add_up(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_up)
 
 
-def _client(args: argparse.Namespace):  # noqa: ANN202
+def _client(args: argparse.Namespace):
     from mogaslam.client import Client
 
     return Client(args.api)
@@ -186,19 +193,24 @@ def _demo(args: argparse.Namespace) -> int:
         stack.start()
         client = Client(stack.api_url)
         study = client.submit(spec)
-        print(f"Submitted the demo study {study} ({spec_path.name}): setup {spec.get('setup')}, "
-              f"{spec.get('ranking', 'dr').upper()} ranking, population {spec.get('population')}, "
-              f"{spec.get('generations')} generations, simulated TurtleBot2 in the thesis's RoboticsLab.", flush=True)
+        print(
+            f"Submitted the demo study {study} ({spec_path.name}): setup {spec.get('setup')}, "
+            f"{spec.get('ranking', 'dr').upper()} ranking, population {spec.get('population')}, "
+            f"{spec.get('generations')} generations, simulated TurtleBot2 in the thesis's RoboticsLab.",
+            flush=True,
+        )
         final = watch(client, study)
         print_status(final)
         print_front(client, study)
-        print("\nWhere to look next:\n"
-              "  mogaslam run --world roboticslab --mode noisy --odometry kobuki --out runs/one\n"
-              "      one mapping run: map.png shows the map with the true and estimated paths\n"
-              "  mogaslam up   (keeps the stack running), then in another shell:\n"
-              "      mogaslam submit examples/setup3_dr.yaml --watch   (a thesis run at Table 12's size)\n"
-              f"      the API: {stack.api_url}/studies, {stack.api_url}/docs\n"
-              "  README.md: the three setups, the metrics, adding workers on other machines")
+        print(
+            "\nWhere to look next:\n"
+            "  mogaslam run --world roboticslab --mode noisy --odometry kobuki --out runs/one\n"
+            "      one mapping run: map.png shows the map with the true and estimated paths\n"
+            "  mogaslam up   (keeps the stack running), then in another shell:\n"
+            "      mogaslam submit examples/setup3_dr.yaml --watch   (a thesis run at Table 12's size)\n"
+            f"      the API: {stack.api_url}/studies, {stack.api_url}/docs\n"
+            "  README.md: the three setups, the metrics, adding workers on other machines"
+        )
     finally:
         stack.stop()
         shutil.rmtree(home, ignore_errors=True)

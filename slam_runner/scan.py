@@ -31,7 +31,9 @@ def depth_scan(
     ranges = cast_rays(x, y, bearings + yaw, scan_plane, reach)
     depth = ranges * np.cos(bearings)
     if camera.depth_noise_per_m2 > 0:
-        depth = depth + camera.depth_noise_per_m2 * depth**2 * rng.standard_normal(depth.shape)
+        noise = rng.standard_normal(depth.shape)
+        hit = np.isfinite(depth)
+        depth[hit] += camera.depth_noise_per_m2 * depth[hit] ** 2 * noise[hit]
     valid = (depth > camera.depth_min_m) & (depth < camera.depth_max_m)
     ranges = depth / np.cos(bearings)
     ranges[~valid | (ranges < SCAN_RANGE_MIN_M)] = np.nan

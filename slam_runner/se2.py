@@ -32,4 +32,3 @@ def inverse(a: np.ndarray) -> np.ndarray:
 def between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a⁻¹ ⊕ b: pose b in a's frame."""
     return compose(inverse(a), b)
-

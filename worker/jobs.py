@@ -64,7 +64,11 @@ def beating(job_id: str) -> Iterator[None]:
 
 
 def evaluate(payload: dict) -> dict:
-    """rq entry point: EvaluationJob JSON in, EvaluationOutcome JSON out. Exceptions fail the job."""
+    """rq entry point: EvaluationJob JSON in, EvaluationOutcome JSON out. Exceptions fail the job.
+
+    The outcome is also posted to the job's outcome key and the controller woken, in one round trip, so the
+    controller collects every finished job with one MGET instead of one rq result fetch each.
+    """
     job = EvaluationJob.model_validate(payload)
     runner = offered().get(job.runner.name)
     if runner is None:
@@ -74,7 +78,14 @@ def evaluate(payload: dict) -> dict:
         outcome = runner.run(job)
     current = get_current_job()
     worker = (current.worker_name if current is not None else None) or f"{socket.gethostname()}:{os.getpid()}"
-    return outcome.model_copy(update={"worker": worker, "duration_s": time.perf_counter() - started}).model_dump()
+    outcome = outcome.model_copy(update={"worker": worker, "duration_s": time.perf_counter() - started})
+    if current is not None:
+        with current.connection.pipeline() as pipe:
+            pipe.set(keys.job_outcome(job.job_id), outcome.model_dump_json(), ex=keys.OUTCOME_TTL_S)
+            pipe.lpush(keys.WAKE, 1)
+            pipe.ltrim(keys.WAKE, 0, 63)
+            pipe.execute()
+    return outcome.model_dump()
 
 
 __all__ = ["EvaluationOutcome", "configure", "evaluate", "offered"]

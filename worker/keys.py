@@ -52,6 +52,18 @@ def study_lease(study: str) -> str:
     return f"{PREFIX}:study:{study}:lease"
 
 
+WAKE = f"{PREFIX}:wake"
+"""List: a job pushes a token after posting its outcome, so a controller wakes at once."""
+
+OUTCOME_TTL_S = 7 * 86_400
+
+
+def job_outcome(job_id: str) -> str:
+    """String: a finished job's EvaluationOutcome JSON, posted by the job for the controller to collect (rq keeps
+    no result: result_ttl 0). Kept OUTCOME_TTL_S, so a controller that was down for days still finds it."""
+    return f"{PREFIX}:outcome:{job_id}"
+
+
 def job_beat(job_id: str) -> str:
     """String with a short TTL, refreshed by the job while it runs: its absence means the worker died."""
     return f"{PREFIX}:beat:{job_id}"

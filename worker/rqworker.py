@@ -1,6 +1,6 @@
 """mogaslam's rq workers: JSON-serialised, allow-listed, tuned for quick recovery.
 
-Two classes, chosen by measurement (bench/queue.py): `simple` runs jobs in the worker process (no fork, a few
+Two classes, chosen by measurement (bench/queue_overhead.py): `simple` runs jobs in the worker process (no fork, a few
 ms per job), `fork` runs each in a forked work horse (isolation, ~20 ms per job). Both refuse any job
 function but `worker.jobs.evaluate`: rq would otherwise import and run whatever dotted path a job names.
 """
@@ -27,7 +27,9 @@ class ForbiddenJob(Exception):
 
 
 class _AllowList:
-    def execute_job(self, job: Job, queue: Queue):  # noqa: ANN201 - rq's signature
+    """Refuses foreign job functions: rq would otherwise import and run any dotted path a job names."""
+
+    def execute_job(self, job: Job, queue: Queue):
         if job.func_name != EVALUATE:
             raise ForbiddenJob(f"refusing job {job.id}: function {job.func_name!r} is not {EVALUATE!r}")
         return super().execute_job(job, queue)  # type: ignore[misc]
@@ -47,10 +49,15 @@ WORKER_CLASSES: dict[str, type[Worker] | type[SimpleWorker]] = {
 }
 
 
-def make_worker(connection, runners: list[str], worker_class: str = "simple", name: str | None = None):  # noqa: ANN001, ANN201
+def make_worker(connection, runners: list[str], worker_class: str = "simple", name: str | None = None):
     """An rq worker listening on the queues of `runners`."""
     queues = [Queue(keys.queue_name(r), connection=connection, serializer=JSONSerializer) for r in runners]
     return WORKER_CLASSES[worker_class](
-        queues, connection=connection, serializer=JSONSerializer, name=name, worker_ttl=WORKER_TTL_S,
-        job_monitoring_interval=JOB_MONITORING_INTERVAL_S, maintenance_interval=MAINTENANCE_INTERVAL_S,
+        queues,
+        connection=connection,
+        serializer=JSONSerializer,
+        name=name,
+        worker_ttl=WORKER_TTL_S,
+        job_monitoring_interval=JOB_MONITORING_INTERVAL_S,
+        maintenance_interval=MAINTENANCE_INTERVAL_S,
     )

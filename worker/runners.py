@@ -33,12 +33,20 @@ class SimulatorRunner(Runner):
         if mode == "replay":
             recording = make_recording(options.world, options.odometry, options.recording_seed, options.time_cap_s)
         result = simulate(
-            dict(job.request.params), world=options.world, mode=mode, odometry=options.odometry,
-            seed=job.request.seed, recording=recording, time_cap_s=options.time_cap_s,
+            dict(job.request.params),
+            world=options.world,
+            mode=mode,
+            odometry=options.odometry,
+            seed=job.request.seed,
+            recording=recording,
+            time_cap_s=options.time_cap_s,
         )
         return EvaluationOutcome(
-            objectives=result.objectives, metrics=result.metrics.model_dump(),
-            ground_truth=result.ground_truth.model_dump(), stats=result.stats, map_pgm_zlib=result.map_pgm_zlib,
+            objectives=result.objectives,
+            metrics=result.metrics.model_dump(),
+            ground_truth=result.ground_truth.model_dump(),
+            stats=result.stats,
+            map_pgm_zlib=result.map_pgm_zlib,
         )
 
 

@@ -27,8 +27,12 @@ def _require(store: StoreDep, study: str) -> None:
         raise HTTPException(404, f"no study {study!r}")
 
 
-@router.post("", status_code=status.HTTP_201_CREATED, response_model=StudyCreated,
-             responses={422: PROBLEM_RESPONSES[422], 503: PROBLEM_RESPONSES[503]})
+@router.post(
+    "",
+    status_code=status.HTTP_201_CREATED,
+    response_model=StudyCreated,
+    responses={422: PROBLEM_RESPONSES[422], 503: PROBLEM_RESPONSES[503]},
+)
 def create_study(spec: StudyCreate, store: StoreDep, response: Response) -> StudyCreated:
     study = store.create(spec)
     response.headers["Location"] = f"/studies/{study}"
@@ -46,8 +50,12 @@ def get_study(study: str, store: StoreDep) -> StudyPublic:
     return views.study_public(store, study)
 
 
-@router.post("/{study}/cancel", response_model=StudyPublic, status_code=status.HTTP_202_ACCEPTED,
-             responses={**NOT_FOUND, 409: {"description": "The study already finished or was cancelled"}})
+@router.post(
+    "/{study}/cancel",
+    response_model=StudyPublic,
+    status_code=status.HTTP_202_ACCEPTED,
+    responses={**NOT_FOUND, 409: {"description": "The study already finished or was cancelled"}},
+)
 def cancel_study(study: str, store: StoreDep) -> StudyPublic:
     _require(store, study)
     if store.meta(study)["status"] != "running":
@@ -94,16 +102,24 @@ MAP_RESPONSES = {**NOT_FOUND}
 GENERATION_QUERY = Query(default=None, ge=0, description="whose evaluation's map (setup 3); default: the latest")
 
 
-@router.get("/{study}/candidates/{candidate}/map.pgm", response_class=Response, responses={
-    200: {"content": {"image/x-portable-graymap": {}}, "description": "The map_saver PGM"}, **MAP_RESPONSES})
+@router.get(
+    "/{study}/candidates/{candidate}/map.pgm",
+    response_class=Response,
+    responses={200: {"content": {"image/x-portable-graymap": {}}, "description": "The map_saver PGM"}, **MAP_RESPONSES},
+)
 def get_map_pgm(study: str, candidate: int, store: StoreDep, generation: int | None = GENERATION_QUERY) -> Response:
     from slam_runner.mapcodec import pgm_from_zlib
 
-    return Response(pgm_from_zlib(_map_zlib(store, study, candidate, generation)), media_type="image/x-portable-graymap")
+    return Response(
+        pgm_from_zlib(_map_zlib(store, study, candidate, generation)), media_type="image/x-portable-graymap"
+    )
 
 
-@router.get("/{study}/candidates/{candidate}/map.png", response_class=Response, responses={
-    200: {"content": {"image/png": {}}, "description": "The map as a PNG"}, **MAP_RESPONSES})
+@router.get(
+    "/{study}/candidates/{candidate}/map.png",
+    response_class=Response,
+    responses={200: {"content": {"image/png": {}}, "description": "The map as a PNG"}, **MAP_RESPONSES},
+)
 def get_map_png(study: str, candidate: int, store: StoreDep, generation: int | None = GENERATION_QUERY) -> Response:
     from slam_runner.mapcodec import occupancy_from_zlib
     from slam_runner.render import map_picture

@@ -14,17 +14,22 @@ router = APIRouter(tags=["workers"])
 QUEUE_PREFIX = keys.queue_name("")
 
 
-def live_workers(connection) -> list[WorkerPublic]:  # noqa: ANN001 - a redis.Redis
+def live_workers(connection) -> list[WorkerPublic]:
     workers = []
     for w in Worker.all(connection=connection):
         queues = w.queue_names()
-        workers.append(WorkerPublic(
-            name=w.name, queues=queues,
-            runners=[q.removeprefix(QUEUE_PREFIX) for q in queues if q.startswith(QUEUE_PREFIX)],
-            state=str(w.get_state()), current_job=w.get_current_job_id(),
-            last_heartbeat=w.last_heartbeat.isoformat() if w.last_heartbeat else None,
-            successful_jobs=w.successful_job_count, failed_jobs=w.failed_job_count,
-        ))
+        workers.append(
+            WorkerPublic(
+                name=w.name,
+                queues=queues,
+                runners=[q.removeprefix(QUEUE_PREFIX) for q in queues if q.startswith(QUEUE_PREFIX)],
+                state=str(w.get_state()),
+                current_job=w.get_current_job_id(),
+                last_heartbeat=w.last_heartbeat.isoformat() if w.last_heartbeat else None,
+                successful_jobs=w.successful_job_count,
+                failed_jobs=w.failed_job_count,
+            )
+        )
     return sorted(workers, key=lambda w: w.name)
 
 

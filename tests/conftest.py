@@ -1,0 +1,121 @@
+"""Real parts for service tests: an embedded Valkey (or $REDIS_URL), the API and rq workers as processes."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import pytest
+import redis
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="session")
+def redis_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    if os.environ.get("REDIS_URL"):
+        yield os.environ["REDIS_URL"]
+        return
+    from mogaslam.embedded import start_valkey
+
+    server = start_valkey(tmp_path_factory.mktemp("valkey"))
+    yield server.connection_url
+    server.stop()
+
+
+@pytest.fixture
+def clean_redis(redis_url: str) -> Iterator[redis.Redis]:
+    connection = redis.Redis.from_url(redis_url)
+    connection.flushdb()
+    yield connection
+    connection.flushdb()
+    connection.close()
+
+
+class Processes:
+    """Starts the service's processes and kills whatever is left at the end of the test."""
+
+    def __init__(self, redis_url: str, logs: Path) -> None:
+        self.redis_url = redis_url
+        self.logs = logs
+        self.started: list[subprocess.Popen] = []
+
+    def _spawn(self, argv: list[str], name: str, **env: str) -> subprocess.Popen:
+        log = (self.logs / f"{name}-{len(self.started)}.log").open("wb")
+        process = subprocess.Popen(
+            argv,
+            env={**os.environ, "REDIS_URL": self.redis_url, **env},
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+        self.started.append(process)
+        return process
+
+    def api(self, port: int | None = None) -> tuple[subprocess.Popen, str]:
+        port = port or free_port()
+        process = self._spawn(
+            [sys.executable, "-m", "uvicorn", "--factory", "api.app:main", "--host", "127.0.0.1", "--port", str(port)],
+            "api",
+            MOGASLAM_CONTROLLER_INTERVAL_S="0.1",
+        )
+        url = f"http://127.0.0.1:{port}"
+        wait_until(lambda: _healthy(url), 30, f"API on {url}")
+        return process, url
+
+    def worker(self, *args: str) -> subprocess.Popen:
+        return self._spawn([sys.executable, "-m", "mogaslam.cli", "worker", "--url", self.redis_url, *args], "worker")
+
+    def workers(self, count: int, url: str, *args: str) -> list[subprocess.Popen]:
+        started = [self.worker(*args) for _ in range(count)]
+        wait_until(lambda: httpx.get(f"{url}/healthz").json()["workers"] >= count, 60, f"{count} workers")
+        return started
+
+    def stop_all(self) -> None:
+        for p in self.started:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+
+def _healthy(url: str) -> bool:
+    try:
+        return httpx.get(f"{url}/healthz", timeout=1).status_code == 200
+    except httpx.HTTPError:
+        return False
+
+
+def wait_until(predicate, timeout_s: float, what: str, every_s: float = 0.1):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(every_s)
+    raise TimeoutError(f"waited {timeout_s:.0f} s for {what}")
+
+
+@pytest.fixture
+def processes(clean_redis: redis.Redis, redis_url: str, tmp_path: Path) -> Iterator[Processes]:
+    procs = Processes(redis_url, tmp_path)
+    yield procs
+    procs.stop_all()
+
+
+def finish(url: str, study: str, timeout_s: float = 120) -> dict:
+    def done() -> dict | None:
+        status = httpx.get(f"{url}/studies/{study}").json()
+        return status if status["status"] != "running" else None
+
+    return wait_until(done, timeout_s, f"study {study} to finish", every_s=0.25)

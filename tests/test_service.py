@@ -1,0 +1,234 @@
+"""The service end to end: a real Valkey, real rq workers as processes, the API over HTTP."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+import redis
+from conftest import finish, wait_until
+
+from api.schemas import StudyCreate
+from ga import Evaluation, run_to_end, start
+from worker.protocol import EvaluationJob
+from worker.runners import SimulatorRunner
+
+
+def spec(**overrides) -> dict:
+    base = {
+        "name": "test",
+        "setup": 2,
+        "ranking": "dr",
+        "population": 4,
+        "generations": 2,
+        "seed": 3,
+        "runner": {"name": "simulator", "simulator": {"world": "roboticslab", "odometry": "kobuki"}},
+        "evaluation_timeout_s": 60,
+        "retries": 2,
+    }
+    return {**base, **overrides}
+
+
+def reference(body: dict):
+    """The same study run by the ga engine in this process."""
+    study = StudyCreate.model_validate(body)
+    runner = SimulatorRunner()
+
+    def evaluate(request):
+        job = EvaluationJob(study="ref", job_id="ref", request=request, setup=study.setup, runner=study.runner)
+        return Evaluation.success(request, runner.run(job).objectives)
+
+    return run_to_end(start(study.moga_config()), evaluate)
+
+
+def last_generation(url: str, study: str) -> dict:
+    status = httpx.get(f"{url}/studies/{study}").json()
+    return httpx.get(f"{url}/studies/{study}/generations/{status['generations_done'] - 1}").json()
+
+
+def submit(url: str, body: dict) -> str:
+    response = httpx.post(f"{url}/studies", json=body)
+    assert response.status_code == 201, response.text
+    return response.json()["id"]
+
+
+def test_every_setup_and_ranking_runs_to_the_end_sharing_two_workers(processes):
+    _, url = processes.api()
+    processes.workers(2, url)
+    studies = {
+        (setup, ranking): submit(url, spec(setup=setup, ranking=ranking, name=f"s{setup}-{ranking}"))
+        for setup in (1, 2, 3)
+        for ranking in ("dc", "dr", "sf", "nsga2")
+    }
+    workers_seen = set()
+    for (setup, ranking), study in studies.items():
+        status = finish(url, study, timeout_s=180)
+        assert status["status"] == "finished" and status["generations_done"] == 2, (setup, ranking)
+        assert status["evaluations"]["done"] == status["evaluations"]["expected"]
+        assert status["evaluations"]["failed"] == 0 and status["evaluations"]["running"] == 0
+        record = last_generation(url, study)
+        assert record["ranking"] == ranking and len(record["members"]) == 8
+        assert record["fittest"] is not None and record["front"] and record["hypervolume"] is not None
+        workers_seen |= {m["worker"] for m in record["members"]}
+    assert len(workers_seen) == 2  # both workers took evaluations
+    listed = httpx.get(f"{url}/studies").json()
+    assert {s["id"] for s in listed} == set(studies.values())
+
+
+def test_setup_2_reaches_the_same_final_population_as_the_engine_in_one_process(processes):
+    _, url = processes.api()
+    processes.workers(2, url)
+    body = spec(setup=2, population=5, generations=3, seed=11)
+    study = submit(url, body)
+    finish(url, study)
+    expected = reference(body)
+    record = last_generation(url, study)
+    survivors = [m["candidate"] for m in record["members"] if m["survived"]]
+    assert survivors == expected.population
+    by_id = {m.candidate: m for m in expected.history[-1].members}
+    for member in record["members"]:
+        assert member["objectives"] == by_id[member["candidate"]].objectives
+    candidate = httpx.get(f"{url}/studies/{study}/candidates/{survivors[0]}").json()
+    assert candidate["params"] == expected.candidates[survivors[0]].params
+    pgm = httpx.get(f"{url}/studies/{study}/candidates/{survivors[0]}/map.pgm")
+    png = httpx.get(f"{url}/studies/{study}/candidates/{survivors[0]}/map.png")
+    assert pgm.content.startswith(b"P5") and png.content[:4] == b"\x89PNG"
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        with contextlib.suppress(OSError):
+            found += [int(c) for c in (task / "children").read_text().split()]
+    return found
+
+
+def _kill_mid_job(connection: redis.Redis, worker: object, timeout_s: float = 60) -> None:
+    """SIGKILL the worker and its work horse while one of its jobs is running (the job's beat key exists)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        names = {
+            k.removeprefix(b"rq:worker:")
+            for k in connection.smembers("rq:workers")
+            if int(connection.hget(k, "pid") or 0) == worker.pid
+        }
+        for beat in connection.scan_iter("mogaslam:beat:*"):
+            job = beat.decode().removeprefix("mogaslam:beat:")
+            if connection.hget(f"rq:job:{job}", "worker_name") in names:
+                horses = _children(worker.pid)
+                os.kill(worker.pid, signal.SIGKILL)
+                for horse in horses:
+                    os.kill(horse, signal.SIGKILL)
+                return
+        time.sleep(0.002)
+    raise TimeoutError("the worker never started a job")
+
+
+@pytest.mark.parametrize("worker_class", ["simple", "fork"])
+def test_a_worker_killed_mid_job_loses_nothing(processes, clean_redis, worker_class):
+    _, url = processes.api()
+    victim, _survivor = processes.workers(2, url, "--worker-class", worker_class)
+    body = spec(setup=3, population=6, generations=3, seed=5, retries=2)
+    study = submit(url, body)
+    _kill_mid_job(clean_redis, victim)
+    started = time.monotonic()
+    status = finish(url, study, timeout_s=120)
+    assert status["status"] == "finished"
+    records = [httpx.get(f"{url}/studies/{study}/generations/{g}").json() for g in range(3)]
+    # every pool member of every generation evaluated, and counted once
+    assert all(r["failed"] == 0 and len(r["members"]) == 12 for r in records)
+    assert status["evaluations"]["done"] == status["evaluations"]["expected"] == 2 * 6 * 3
+    lost = [e for cid in range(60) for e in _evaluations(url, study, cid) if e["error"]]
+    assert lost and all("worker lost" in e["error"] for e in lost)
+    assert time.monotonic() - started < 60  # recovery well inside the documented bound
+    # and the result is the one the engine computes without any crash
+    expected = reference(body)
+    assert [m["candidate"] for m in records[-1]["members"] if m["survived"]] == expected.population
+
+
+def _evaluations(url: str, study: str, cid: int) -> list[dict]:
+    response = httpx.get(f"{url}/studies/{study}/candidates/{cid}")
+    return response.json()["evaluations"] if response.status_code == 200 else []
+
+
+def test_the_api_killed_and_restarted_mid_study_completes_identically(processes):
+    api, url = processes.api()
+    processes.workers(2, url)
+    body = spec(setup=3, population=5, generations=5, seed=9)
+    study = submit(url, body)
+    wait_until(lambda: httpx.get(f"{url}/studies/{study}").json()["generations_done"] >= 2, 60, "two generations")
+    os.killpg(api.pid, signal.SIGKILL)
+    api.wait()
+    time.sleep(0.5)
+    port = int(url.rsplit(":", 1)[1])
+    _, url = processes.api(port)
+    status = finish(url, study)
+    assert status["status"] == "finished" and status["generations_done"] == 5
+    assert status["evaluations"]["done"] == 2 * 5 * 5
+    expected = reference(body)
+    record = last_generation(url, study)
+    assert [m["candidate"] for m in record["members"] if m["survived"]] == expected.population
+    by_id = {m.candidate: m for m in expected.history[-1].members}
+    assert all(m["objectives"] == by_id[m["candidate"]].objectives for m in record["members"])
+
+
+def test_two_api_processes_never_advance_a_generation_twice(processes, clean_redis):
+    _, url = processes.api()
+    processes.api()  # a second controller on the same Redis
+    processes.workers(2, url)
+    study = submit(url, spec(setup=2, population=6, generations=4, seed=2))
+    status = finish(url, study)
+    assert status["evaluations"]["done"] == status["evaluations"]["expected"] == 12 + 6 * 3
+    assert clean_redis.hlen(f"mogaslam:study:{study}:evaluations") == 30
+
+
+def test_cancel_stops_a_study(processes):
+    _, url = processes.api()
+    processes.workers(1, url)
+    study = submit(url, spec(setup=3, population=10, generations=50))
+    response = httpx.post(f"{url}/studies/{study}/cancel")
+    assert response.status_code == 202
+    status = finish(url, study, timeout_s=30)
+    assert status["status"] == "cancelled"
+    assert httpx.post(f"{url}/studies/{study}/cancel").status_code == 409
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"population": 1}, "population"),
+        ({"ranking": "best"}, "ranking"),
+        ({"setup": 4}, "setup"),
+        ({"objectives": ["n_c", "corners"]}, "objectives.1"),
+        ({"surprise": 1}, "surprise"),
+        ({"runner": {"name": "simulator", "simulator": {"world": "/etc/passwd"}}}, "runner.simulator.world"),
+        ({"runner": {"name": "x; rm -rf /"}}, "runner.name"),
+        ({"space": {"genes": [{"name": "a", "low": 0, "high": 1, "default": 2}]}}, "space"),
+        ({"evaluation_timeout_s": -1}, "evaluation_timeout_s"),
+    ],
+)
+def test_invalid_specs_get_a_422_naming_the_field(processes, change, field):
+    _, url = processes.api()
+    response = httpx.post(f"{url}/studies", json=spec(**change))
+    assert response.status_code == 422
+    assert response.headers["content-type"].startswith("application/problem+json")
+    problem = response.json()
+    assert any(e["field"].startswith(field) for e in problem["errors"]), problem
+    assert "Traceback" not in response.text
+
+
+def test_unknown_things_are_404_problems_and_the_schema_documents_status_codes(processes):
+    _, url = processes.api()
+    for path in ("/studies/nope", "/studies/nope/generations/0", "/studies/nope/candidates/1/map.png"):
+        response = httpx.get(f"{url}{path}")
+        assert response.status_code == 404 and response.json()["title"] == "Not found"
+    schema = httpx.get(f"{url}/openapi.json").json()
+    assert {"201", "422", "503"} <= set(schema["paths"]["/studies"]["post"]["responses"])
+    assert {"200", "404"} <= set(schema["paths"]["/studies/{study}/generations/{generation}"]["get"]["responses"])
+    assert httpx.get(f"{url}/workers").json() == []
+    assert httpx.get(f"{url}/healthz").json()["status"] == "ok"
