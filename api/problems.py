@@ -20,6 +20,14 @@ def problem(status: int, title: str, detail: str | None = None, errors: list | N
     return JSONResponse(body.model_dump(exclude_none=True), status_code=status, media_type=MEDIA_TYPE)
 
 
+class FieldError(Exception):
+    """A request that is well-formed but names something that does not exist (a 422 naming the field)."""
+
+    def __init__(self, field: str, message: str) -> None:
+        super().__init__(message)
+        self.field, self.message = field, message
+
+
 def _field(loc: tuple) -> str:
     parts = [str(p) for p in loc if p not in ("body", "query", "path")]
     return ".".join(parts) or "body"
@@ -35,6 +43,12 @@ def install(app: FastAPI) -> None:
         errors = [{"field": _field(tuple(e["loc"])), "message": e["msg"]} for e in exc.errors()]
         detail = "; ".join(f"{e['field']}: {e['message']}" for e in errors)
         return problem(422, "Invalid request", detail, errors)
+
+    @app.exception_handler(FieldError)
+    async def field_error(_: Request, exc: FieldError) -> JSONResponse:
+        return problem(
+            422, "Invalid request", f"{exc.field}: {exc.message}", [{"field": exc.field, "message": exc.message}]
+        )
 
     @app.exception_handler(redis.ConnectionError)
     async def storage_down(_: Request, exc: redis.ConnectionError) -> JSONResponse:

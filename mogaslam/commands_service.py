@@ -21,12 +21,22 @@ def _worker(args: argparse.Namespace) -> int:
 
     from worker import jobs
     from worker.rqworker import make_worker
-    from worker.runners import BUILTIN_RUNNERS
+    from worker.runner_config import RunnerFileError, load_runner_file
+    from worker.runners import configured_runners
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     url = args.url or os.environ.get("REDIS_URL") or "redis://127.0.0.1:6379/0"
-    runners = {name: cls() for name, cls in BUILTIN_RUNNERS.items()}
-    queues = args.queues or sorted(runners)
+    if args.confirm and not sys.stdin.isatty():
+        print("mogaslam worker: --confirm needs a terminal to ask at", file=sys.stderr)
+        return 2
+    try:
+        runner_file = load_runner_file(args.runners) if args.runners else None
+    except RunnerFileError as exc:
+        print(f"mogaslam worker: {exc}", file=sys.stderr)
+        return 2
+    runners = configured_runners(runner_file, confirm=args.confirm)
+    # beside a robot or a Gazebo VM, a worker serves only the runners its file configures, unless told otherwise
+    queues = args.queues or (sorted(runner_file.runners) if runner_file else ["simulator"])
     missing = [q for q in queues if q not in runners]
     if missing:
         print(f"mogaslam worker: no runner configured for queue(s) {', '.join(missing)}", file=sys.stderr)
@@ -44,7 +54,21 @@ def _worker(args: argparse.Namespace) -> int:
 def add_worker(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("worker", help="run an rq worker that evaluates candidates")
     p.add_argument("--url", help="Redis/Valkey URL (default: $REDIS_URL, else redis://127.0.0.1:6379/0)")
-    p.add_argument("--queues", nargs="+", metavar="RUNNER", help="runners to serve (default: all configured)")
+    p.add_argument(
+        "--runners",
+        metavar="FILE",
+        help="this machine's runner configuration (YAML): command and "
+        "rtabmap runners; default: the built-in simulator only",
+    )
+    p.add_argument(
+        "--queues",
+        nargs="+",
+        metavar="RUNNER",
+        help="runners to serve (default: those of --runners, else the simulator)",
+    )
+    p.add_argument(
+        "--confirm", action="store_true", help="robot runners: ask a person to place the robot before each run"
+    )
     p.add_argument(
         "--worker-class",
         choices=("simple", "fork"),

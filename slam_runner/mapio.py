@@ -200,6 +200,25 @@ def read_map(path: Path | str, *, resolution_m: float = 0.05) -> OccupancyMap:
     return OccupancyMap(grid=grid_from_image(_read_image(path)), resolution_m=resolution_m)
 
 
+RTABMAP_G2_VALUES = {"occupied": 0, "unknown": 89, "free": 178}
+"""`rtabmap-reprocess -g2` writes its grid with these grey values and no YAML."""
+
+
+def read_rtabmap_g2_pgm(path: Path | str, resolution_m: float) -> OccupancyMap:
+    """The `[output]_map.pgm` of `rtabmap-reprocess -g2`: cell classes from the raw values (0 occupied,
+    178 free, 89 unknown). map_server's thresholds would misread 89 as occupied (p = 0.651 > 0.65)."""
+    path = Path(path)
+    image = _read_image(path)
+    values = set(np.unique(image).tolist())
+    foreign = sorted(values - set(RTABMAP_G2_VALUES.values()))
+    if foreign:
+        raise MapFileError(path, f"not an rtabmap -g2 map: grey values {foreign[:5]} besides 0, 89, 178")
+    grid = np.full(image.shape, UNKNOWN, dtype=np.int8)
+    grid[image == RTABMAP_G2_VALUES["free"]] = 0
+    grid[image == RTABMAP_G2_VALUES["occupied"]] = OCCUPIED
+    return OccupancyMap(grid=np.flipud(grid), resolution_m=resolution_m)
+
+
 def map_yaml(occupancy: OccupancyMap, image_name: str) -> str:
     """The YAML map_saver writes beside its PGM."""
     x, y, yaw = occupancy.origin_m

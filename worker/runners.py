@@ -6,9 +6,23 @@ robots) are configured on the worker's own machine; a job only names the runner 
 
 from __future__ import annotations
 
+import fcntl
+import tempfile
 from abc import ABC, abstractmethod
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 
+from slam_runner.external import (
+    CommandRunnerConfig,
+    ExternalResult,
+    RtabmapRunnerConfig,
+    run_command,
+    run_rtabmap,
+)
+from slam_runner.process import RunFailed
 from worker.protocol import SETUP_MODES, EvaluationJob, EvaluationOutcome
+from worker.runner_config import RunnerFile
 
 
 class Runner(ABC):
@@ -50,4 +64,75 @@ class SimulatorRunner(Runner):
         )
 
 
+class ExternalRunner(Runner):
+    """A runner configured on this machine (slam_runner.external): a command pipeline or RTAB-Map's tools.
+
+    A physical robot (`robot: true`) runs one evaluation at a time on this machine (a file lock, so two worker
+    processes cannot drive it at once) and, with `confirm`, waits for a person to place it at the start pose.
+    """
+
+    def __init__(self, name: str, config: CommandRunnerConfig | RtabmapRunnerConfig, confirm: bool = False) -> None:
+        self.name = name
+        self.config = config
+        self.confirm = confirm and config.robot
+
+    def run(self, job: EvaluationJob) -> EvaluationOutcome:
+        with self._robot_lock():
+            if self.confirm:
+                self._ask_person(job)
+            try:
+                result = self._execute(job)
+            except RunFailed as exc:
+                raise RuntimeError(f"{self.name}: {exc}") from None
+        return EvaluationOutcome(
+            objectives=result.objectives,
+            metrics=result.metrics.model_dump(),
+            map_pgm_zlib=result.map_pgm_zlib,
+            stats={"runner": self.name, "kind": self.config.kind},
+        )
+
+    def _execute(self, job: EvaluationJob) -> ExternalResult:
+        params = dict(job.request.params)
+        if isinstance(self.config, RtabmapRunnerConfig):
+            return run_rtabmap(self.config, params)
+        values = {
+            "seed": job.request.seed,
+            "study": job.study,
+            "generation": job.request.generation,
+            "candidate": job.request.candidate,
+            "attempt": job.request.attempt,
+        }
+        return run_command(self.config, params, values)
+
+    @contextmanager
+    def _robot_lock(self) -> Iterator[None]:
+        if not self.config.robot:
+            yield
+            return
+        lock_path = Path(tempfile.gettempdir()) / f"mogaslam-robot-{self.name}.lock"
+        with lock_path.open("w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(lock, fcntl.LOCK_UN)
+
+    def _ask_person(self, job: EvaluationJob) -> None:
+        prompt = (
+            f"[{self.name}] study {job.study}, generation {job.request.generation}, candidate "
+            f"{job.request.candidate}: place the robot at its start pose, then press Enter "
+            "(type 'skip' to fail this evaluation): "
+        )
+        if input(prompt).strip().lower() == "skip":
+            raise RuntimeError(f"{self.name}: skipped by the operator")
+
+
 BUILTIN_RUNNERS: dict[str, type[Runner]] = {SimulatorRunner.name: SimulatorRunner}
+
+
+def configured_runners(file: RunnerFile | None, confirm: bool = False) -> dict[str, Runner]:
+    """The built-in simulator plus the runners of this machine's runner file."""
+    runners: dict[str, Runner] = {name: cls() for name, cls in BUILTIN_RUNNERS.items()}
+    if file is not None:
+        runners.update({name: ExternalRunner(name, config, confirm) for name, config in file.runners.items()})
+    return runners

@@ -6,8 +6,9 @@ import numpy as np
 from fastapi import APIRouter, HTTPException, Query, Response, status
 
 from api import views
-from api.deps import StoreDep
-from api.problems import PROBLEM_RESPONSES
+from api.deps import RedisDep, StoreDep
+from api.problems import PROBLEM_RESPONSES, FieldError
+from api.routers.workers import offered_runners
 from api.schemas import (
     CandidatePublic,
     GenerationPublic,
@@ -33,7 +34,13 @@ def _require(store: StoreDep, study: str) -> None:
     response_model=StudyCreated,
     responses={422: PROBLEM_RESPONSES[422], 503: PROBLEM_RESPONSES[503]},
 )
-def create_study(spec: StudyCreate, store: StoreDep, response: Response) -> StudyCreated:
+def create_study(spec: StudyCreate, store: StoreDep, connection: RedisDep, response: Response) -> StudyCreated:
+    offered = offered_runners(connection)
+    if spec.runner.name not in offered:
+        raise FieldError(
+            "runner.name",
+            f"no live worker offers runner {spec.runner.name!r}; live workers offer: {', '.join(sorted(offered))}",
+        )
     study = store.create(spec)
     response.headers["Location"] = f"/studies/{study}"
     return StudyCreated(id=study, links=views.study_links(study))

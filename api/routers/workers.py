@@ -33,6 +33,11 @@ def live_workers(connection) -> list[WorkerPublic]:
     return sorted(workers, key=lambda w: w.name)
 
 
+def offered_runners(connection) -> set[str]:
+    """Runners a study may name: the built-in simulator (any worker runs it) and those live workers serve."""
+    return {"simulator"} | {r for w in live_workers(connection) for r in w.runners}
+
+
 @router.get("/workers", response_model=list[WorkerPublic], responses={503: PROBLEM_RESPONSES[503]})
 def list_workers(connection: RedisDep) -> list[WorkerPublic]:
     return live_workers(connection)

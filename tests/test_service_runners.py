@@ -1,0 +1,111 @@
+"""Runners configured on the worker's machine, through the whole service."""
+
+from __future__ import annotations
+
+import sys
+import textwrap
+from pathlib import Path
+
+import httpx
+import yaml
+from conftest import finish, wait_until
+
+RUN = [
+    sys.executable,
+    "-m",
+    "mogaslam.cli",
+    "run",
+    "--world",
+    "roboticslab",
+    "--mode",
+    "noisy",
+    "--odometry",
+    "kobuki",
+    "--seed",
+    "{seed}",
+    "--param",
+    "Vis/MinInliers={param[Vis/MinInliers]}",
+    "--param",
+    "Kp/MaxDepth={param[Kp/MaxDepth]}",
+    "--out",
+    "{out}",
+]
+HANG_ODD = textwrap.dedent("""
+    import os, subprocess, sys, time
+    if int(sys.argv[1]) % 2:
+        subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+        time.sleep(60)
+    os.execvp(sys.argv[2], sys.argv[2:])
+""")
+
+
+def _runner_file(tmp_path: Path) -> Path:
+    path = tmp_path / "runners.yaml"
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "runners": {
+                    "mogaslam_cli": {"kind": "command", "command": RUN, "map": "{out}/map.yaml", "timeout_s": 120},
+                    "hangs_on_odd": {
+                        "kind": "command",
+                        "command": [sys.executable, "-c", HANG_ODD, "{candidate}", *RUN],
+                        "timeout_s": 3,
+                    },
+                }
+            }
+        )
+    )
+    return path
+
+
+def _study(runner: str, **extra) -> dict:
+    return {
+        "name": f"via {runner}",
+        "setup": 2,
+        "population": 4,
+        "generations": 2,
+        "seed": 4,
+        "runner": {"name": runner},
+        "evaluation_timeout_s": 60,
+        "retries": 0,
+        **extra,
+    }
+
+
+def test_command_runners_through_the_service(processes, tmp_path):
+    _, url = processes.api()
+    processes.worker("--runners", str(_runner_file(tmp_path)))
+    wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "the worker")
+    workers = httpx.get(f"{url}/workers").json()
+    assert workers[0]["runners"] == ["hangs_on_odd", "mogaslam_cli"]  # only what its file configures
+
+    study = httpx.post(f"{url}/studies", json=_study("mogaslam_cli")).json()["id"]
+    status = finish(url, study, timeout_s=120)
+    assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
+    last = httpx.get(f"{url}/studies/{study}/generations/1").json()
+    assert all(m["objectives"]["n_c"] > 0 for m in last["members"])
+
+    # a hung command is killed at its timeout, recorded as failed, and the study goes on
+    hung = httpx.post(f"{url}/studies", json=_study("hangs_on_odd", generations=1)).json()["id"]
+    status = finish(url, hung, timeout_s=120)
+    assert status["status"] == "finished"
+    record = httpx.get(f"{url}/studies/{hung}/generations/0").json()
+    failed = [m for m in record["members"] if m["objectives"] is None]
+    assert failed and all(m["candidate"] % 2 for m in failed)
+    assert all("timed out after 3 s (process group killed)" in m["error"] for m in failed)
+    assert [m["objectives"] is None for m in record["members"]] == sorted(
+        m["objectives"] is None for m in record["members"]
+    )
+
+
+def test_runners_no_worker_offers_and_commands_over_http_are_refused(processes):
+    _, url = processes.api()
+    response = httpx.post(f"{url}/studies", json=_study("gazebo_vm"))
+    assert response.status_code == 422
+    problem = response.json()
+    assert problem["errors"][0]["field"] == "runner.name"
+    assert "no live worker offers runner 'gazebo_vm'" in problem["detail"] and "simulator" in problem["detail"]
+    sneaky = _study("mogaslam_cli")
+    sneaky["runner"]["command"] = ["rm", "-rf", "/"]
+    response = httpx.post(f"{url}/studies", json=sneaky)
+    assert response.status_code == 422 and response.json()["errors"][0]["field"] == "runner.command"
