@@ -22,6 +22,8 @@ from rq import Queue, Worker
 from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
+from api import validation
+from api.baseline import BASELINE_CANDIDATE, baseline_request
 from api.schemas import StudyCreate
 from api.settings import Settings
 from api.store import Commit, EvaluationRecord, StudyStore
@@ -109,6 +111,7 @@ class Controller:
     # --- one pass over the studies ---------------------------------------------------------------------------
 
     def tick(self) -> None:
+        validation.drive(self, self.redis)
         running = self.store.running()
         if not running:
             return
@@ -116,7 +119,7 @@ class Controller:
         offset = self._round % len(running)  # rotate who enqueues first: fair shares of the queue
         workers = self._workers_per_queue()
         for study in running[offset:] + running[:offset]:
-            if self._hold_lease(study):
+            if self.hold_lease(study):
                 self.step(study, active=len(running), workers=workers)
 
     def _workers_per_queue(self) -> dict[str, int]:
@@ -131,7 +134,7 @@ class Controller:
         self._workers = (time.monotonic(), counts)
         return counts
 
-    def _hold_lease(self, study: str) -> bool:
+    def hold_lease(self, study: str) -> bool:
         key, ttl_ms = keys.study_lease(study), int(self.settings.lease_ttl_s * 1000)
         if self.redis.set(key, self.token, nx=True, px=ttl_ms):
             return True
@@ -161,11 +164,17 @@ class Controller:
             if pipe.hget(keys.study_meta(study), "cancel_requested"):
                 self._cancel(study, pipe, state, inflight)
                 return
-            collected = self._collect(study, spec, inflight)
+            collected = self.collect(study, spec.runner.name, inflight)
             new_state = tell(state, [r.evaluation for r in collected.records.values()])
             accepted = self._accepted(new_state, collected)
+            baseline = {k: r for k, r in collected.records.items() if r.evaluation.candidate == BASELINE_CANDIDATE}
+            attempts = [
+                EvaluationRecord.model_validate_json(v).evaluation.ok for v in pipe.hvals(keys.study_baseline(study))
+            ]
+            attempts += [r.evaluation.ok for r in baseline.values()]
+            pending_baseline = baseline_request(spec, attempts)
             remaining = {j: r for j, r in inflight.items() if j not in collected.done_jobs}
-            wanted = {job_id(study, r): r for r in ask(new_state)}
+            wanted = {job_id(study, r): r for r in [*filter(None, [pending_baseline]), *ask(new_state)]}
             stale = [j for j in remaining if j not in wanted]  # asked for no more (e.g. a past generation)
             serving = (workers or {}).get(keys.queue_name(spec.runner.name), 1)
             budget = self._budget(serving, active) - (len(remaining) - len(stale))
@@ -174,12 +183,13 @@ class Controller:
             change = Commit(
                 state=new_state,
                 records=accepted,
-                maps={k: v for k, v in collected.maps.items() if k in accepted},
+                baseline=baseline,
+                maps={k: v for k, v in collected.maps.items() if k in accepted or k in baseline},
                 generations=list(new_state.history),
                 candidates=[c for cid, c in new_state.candidates.items() if cid not in state.candidates],
                 inflight_added={j: r.model_dump_json() for j, r in fresh.items()},
                 inflight_removed=[*collected.done_jobs, *stale],
-                status="finished" if new_state.finished else None,
+                status="finished" if new_state.finished and pending_baseline is None else None,
             )
             self.store.commit(study, pipe, change)
             try:
@@ -196,8 +206,8 @@ class Controller:
                 record.hypervolume,
             )
         reconcile = {j: remaining[j] for j in collected.missing if j in wanted}
-        self._enqueue(study, spec, {**fresh, **reconcile}, maybe_enqueued=set(reconcile))
-        self._discard([*collected.done_jobs, *stale], collected.leftovers)
+        self.enqueue(study, spec, {**fresh, **reconcile}, maybe_enqueued=set(reconcile))
+        self.discard([*collected.done_jobs, *stale], collected.leftovers)
 
     def _spec(self, study: str, connection: redis.Redis | redis.client.Pipeline) -> StudyCreate:
         """A study's spec never changes: parse it once per process."""
@@ -211,7 +221,7 @@ class Controller:
         few enough that studies sharing a queue interleave (fair shares)."""
         return max(4, math.ceil(6 * max(workers, 1) / active))
 
-    def _collect(self, study: str, spec: StudyCreate, inflight: dict[str, EvaluationRequest]) -> Collected:
+    def collect(self, scope: str, runner: str, inflight: dict[str, EvaluationRequest]) -> Collected:
         """Outcomes posted by finished jobs (one MGET); every SCAN_INTERVAL_S, rq's view of the rest: failed,
         lost, or never enqueued."""
         collected = Collected()
@@ -226,13 +236,13 @@ class Controller:
                 self._record(collected, jid, inflight[jid], EvaluationOutcome.model_validate_json(raw), now)
             else:
                 pending.append(jid)
-        if not pending or time.monotonic() - self._scanned_at.get(study, 0.0) < SCAN_INTERVAL_S:
+        if not pending or time.monotonic() - self._scanned_at.get(scope, 0.0) < SCAN_INTERVAL_S:
             collected.running = len(pending)
             return collected
-        self._scanned_at[study] = time.monotonic()
+        self._scanned_at[scope] = time.monotonic()
         jobs = Job.fetch_many(pending, connection=self.redis, serializer=JSONSerializer)
         beats = self.redis.mget([keys.job_beat(j) for j in pending])
-        queue = Queue(keys.queue_name(spec.runner.name), connection=self.redis)
+        queue = Queue(keys.queue_name(runner), connection=self.redis)
         waiting: set[str] | None = None  # the queue's job ids, read only if a job claims to be queued
         for jid, job, beat in zip(pending, jobs, beats, strict=True):
             request = inflight[jid]
@@ -300,7 +310,7 @@ class Controller:
             k: r.model_copy(update={"evaluation": recorded[k]}) for k, r in collected.records.items() if k in recorded
         }
 
-    def _enqueue(
+    def enqueue(
         self, study: str, spec: StudyCreate, requests: dict[str, EvaluationRequest], maybe_enqueued: set[str]
     ) -> None:
         """Enqueue in one pipeline; ids in `maybe_enqueued` (reconciled after a crash) are skipped if rq has them."""
@@ -329,7 +339,7 @@ class Controller:
                 queue.enqueue_many(data, pipeline=pipe)
                 pipe.execute()
 
-    def _discard(self, job_ids: list[str], leftovers: list[Job]) -> None:
+    def discard(self, job_ids: list[str], leftovers: list[Job]) -> None:
         """Drop what recorded jobs left behind: posted outcomes, beats, and rq jobs that failed or were lost
         (rq deletes a successful job itself: result_ttl 0)."""
         if not job_ids:

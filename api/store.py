@@ -36,6 +36,7 @@ class Commit:
 
     state: StudyState
     records: dict[str, EvaluationRecord] = field(default_factory=dict)
+    baseline: dict[str, EvaluationRecord] = field(default_factory=dict)
     maps: dict[str, str] = field(default_factory=dict)
     generations: list[GenerationRecord] = field(default_factory=list)
     candidates: list[Candidate] = field(default_factory=list)
@@ -129,6 +130,16 @@ class StudyStore:
         raws = self.redis.hmget(keys.study_evaluations(study), evaluation_keys)
         return {k: EvaluationRecord.model_validate_json(r) for k, r in zip(evaluation_keys, raws, strict=True) if r}
 
+    def baseline_records(self, study: str) -> list[EvaluationRecord]:
+        """The attempts at evaluating the parameter space's defaults (the baseline, outside the GA)."""
+        records = [EvaluationRecord.model_validate_json(v) for v in self.redis.hvals(keys.study_baseline(study))]
+        return sorted(records, key=lambda r: r.evaluation.attempt)
+
+    def baseline(self, study: str) -> EvaluationRecord | None:
+        """The defaults' successful evaluation, if any."""
+        ok = [r for r in self.baseline_records(study) if r.evaluation.ok]
+        return ok[0] if ok else None
+
     def map_zlib(self, study: str, evaluation_key: str) -> str | None:
         raw = self.redis.hget(keys.study_maps(study), evaluation_key)
         return raw.decode() if raw else None
@@ -158,6 +169,8 @@ class StudyStore:
             failed = sum(not r.evaluation.ok for r in change.records.values())
             if failed:
                 pipe.hincrby(keys.study_meta(study), "failed", failed)
+        if change.baseline:
+            pipe.hset(keys.study_baseline(study), mapping={k: r.model_dump_json() for k, r in change.baseline.items()})
         if change.maps:
             pipe.hset(keys.study_maps(study), mapping=change.maps)
         for record in change.generations:

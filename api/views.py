@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+from api.baseline import BASELINE_CANDIDATE
 from api.schemas import (
     CandidateBrief,
     CandidatePublic,
@@ -17,7 +18,7 @@ from api.schemas import (
     StudySummary,
 )
 from api.store import EvaluationRecord, StudyStore
-from ga import GenerationRecord, StudyState, ask
+from ga import Candidate, GenerationRecord, StudyState, ask
 
 
 def generation_progress(state: StudyState) -> GenerationProgress:
@@ -151,11 +152,21 @@ def generation_public(store: StudyStore, study: str, record: GenerationRecord) -
     )
 
 
+def _records_of(store: StudyStore, study: str, cid: int) -> list[EvaluationRecord]:
+    """A candidate's evaluation records; candidate −1 is the defaults' baseline evaluation."""
+    if cid == BASELINE_CANDIDATE:
+        return store.baseline_records(study)
+    return [r for r in store.records(study).values() if r.evaluation.candidate == cid]
+
+
 def candidate_public(store: StudyStore, study: str, cid: int) -> CandidatePublic | None:
-    candidate = store.candidate(study, cid)
+    if cid == BASELINE_CANDIDATE:
+        candidate = Candidate(id=cid, params=store.spec(study).parameter_space().defaults(), parent=None, born=0)
+    else:
+        candidate = store.candidate(study, cid)
     if candidate is None:
         return None
-    records = [r for r in store.records(study).values() if r.evaluation.candidate == cid]
+    records = _records_of(store, study, cid)
     records.sort(key=lambda r: (r.evaluation.generation, r.evaluation.attempt))
     base = f"/studies/{study}/candidates/{cid}"
     evaluations = [
@@ -193,7 +204,7 @@ def candidate_public(store: StudyStore, study: str, cid: int) -> CandidatePublic
 
 def map_key(store: StudyStore, study: str, cid: int, generation: int | None) -> str | None:
     """The evaluation key of the candidate's map: its successful evaluation in `generation` (or its latest)."""
-    ok = [r.evaluation for r in store.records(study).values() if r.evaluation.candidate == cid and r.evaluation.ok]
+    ok = [r.evaluation for r in _records_of(store, study, cid) if r.evaluation.ok]
     if generation is not None:
         ok = [e for e in ok if e.generation == generation]
     if not ok:

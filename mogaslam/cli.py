@@ -16,6 +16,7 @@ ADDERS = (
     commands_service.add_submit,
     commands_service.add_status,
     commands_service.add_results,
+    commands_service.add_report,
     commands_service.add_demo,
 )
 

@@ -33,6 +33,15 @@ class Client:
             message = response.text[:300]
         raise ApiError(f"{response.request.method} {response.request.url.path}: {response.status_code} {message}")
 
+    def get_json(self, path: str) -> Any:
+        return self._json(self.http.get(path))
+
+    def get_bytes(self, path: str) -> bytes:
+        response = self.http.get(path)
+        if not response.is_success:
+            self._json(response)
+        return response.content
+
     def submit(self, spec: dict) -> str:
         return self._json(self.http.post("/studies", json=spec))["id"]
 

@@ -204,6 +204,38 @@ def add_results(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_results)
 
 
+def _report(args: argparse.Namespace) -> int:
+    from mogaslam.client import ApiError, dump
+
+    client = _client(args)
+    try:
+        if args.json:
+            print(dump(client.get_json(f"/studies/{args.id}/report")))
+            return 0
+        markdown = client.get_bytes(f"/studies/{args.id}/report?format=md").decode()
+        print(markdown)
+        if args.out:
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "report.md").write_text(markdown)
+            for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):
+                (out / f"{name}.png").write_bytes(client.get_bytes(f"/studies/{args.id}/plots/{name}.png"))
+            print(f"wrote {out}/report.md and fittest, pareto, hypervolume, parameters, maps .png")
+    except ApiError as exc:
+        print(f"mogaslam report: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def add_report(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("report", help="a study's thesis-style report (Markdown), and its figures with --out")
+    p.add_argument("id")
+    p.add_argument("--out", help="directory for report.md and the figures (PNG)")
+    p.add_argument("--json", action="store_true")
+    _api_argument(p)
+    p.set_defaults(handler=_report)
+
+
 def _demo(args: argparse.Namespace) -> int:
     from mogaslam.client import Client, load_spec, print_front, print_status, watch
     from mogaslam.embedded import Stack

@@ -143,7 +143,7 @@ def test_a_worker_killed_mid_job_loses_nothing(processes, clean_redis, worker_cl
     # every pool member of every generation evaluated, and counted once
     assert all(r["failed"] == 0 and len(r["members"]) == 12 for r in records)
     assert status["evaluations"]["done"] == status["evaluations"]["expected"] == 2 * 6 * 3
-    lost = [e for cid in range(60) for e in _evaluations(url, study, cid) if e["error"]]
+    lost = [e for cid in range(-1, 60) for e in _evaluations(url, study, cid) if e["error"]]  # −1: the defaults
     assert lost and all("worker lost" in e["error"] for e in lost)
     assert time.monotonic() - started < 60  # recovery well inside the documented bound
     # and the result is the one the engine computes without any crash

@@ -32,6 +32,11 @@ def study_evaluations(study: str) -> str:
     return f"{PREFIX}:study:{study}:evaluations"
 
 
+def study_baseline(study: str) -> str:
+    """Hash: evaluation key → the recorded evaluation of the parameter space's defaults (outside the GA)."""
+    return f"{PREFIX}:study:{study}:baseline"
+
+
 def study_maps(study: str) -> str:
     """Hash: evaluation key → the map's PGM, zlib-compressed and base64-encoded."""
     return f"{PREFIX}:study:{study}:maps"

@@ -1,0 +1,134 @@
+"""Pictures of a study (matplotlib, Agg): the thesis's figures, as PNG bytes."""
+
+from __future__ import annotations
+
+import io
+import itertools
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from api.store import StudyStore
+from ga import GenerationRecord
+from slam_runner.mapcodec import occupancy_from_zlib
+
+PLOTS = ("fittest", "pareto", "hypervolume", "parameters", "maps")
+LABELS = {"n_c": "corners $n_c$", "n_e": "contours $n_e$", "eta": r"occupied proportion $\eta$"}
+
+
+def _png(figure: plt.Figure) -> bytes:
+    figure.tight_layout()
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
+    plt.close(figure)
+    return buffer.getvalue()
+
+
+def _empty(message: str) -> bytes:
+    figure, axis = plt.subplots(figsize=(6, 1.5))
+    axis.axis("off")
+    axis.text(0.5, 0.5, message, ha="center", va="center")
+    return _png(figure)
+
+
+def fittest_plot(records: list[GenerationRecord], objectives: list[str], title: str) -> bytes:
+    """Figures 32–48: the fittest candidate's objectives over generations, one panel per objective."""
+    if not records:
+        return _empty("no generation finished yet")
+    figure, axes = plt.subplots(len(objectives), 1, figsize=(7, 2.2 * len(objectives)), sharex=True, squeeze=False)
+    generations = [r.generation for r in records]
+    for axis, name in zip(axes[:, 0], objectives, strict=True):
+        values = [r.member(r.fittest).objectives[name] if r.fittest is not None else np.nan for r in records]
+        axis.plot(generations, values, marker="o", markersize=3)
+        axis.set_ylabel(LABELS.get(name, name))
+        axis.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("generation")
+    axes[0, 0].set_title(f"{title}: evolution of the fittest candidate")
+    return _png(figure)
+
+
+def pareto_plot(record: GenerationRecord | None, objectives: list[str]) -> bytes:
+    """Figures 39 and 46: a generation's pool, the non-dominated (rank 0) members highlighted."""
+    if record is None:
+        return _empty("no generation finished yet")
+    members = [m for m in record.members if m.objectives is not None]
+    pairs = list(itertools.combinations(objectives, 2)) or [(objectives[0], objectives[0])]
+    figure, axes = plt.subplots(1, len(pairs), figsize=(4.6 * len(pairs), 3.8), squeeze=False)
+    for axis, (a, b) in zip(axes[0], pairs, strict=True):
+        for front, colour, label in ((False, "#9aa", "dominated"), (True, "#d33", "rank 0 (Pareto front)")):
+            chosen = [m for m in members if m.nondominated == front]
+            axis.scatter(
+                [m.objectives[a] for m in chosen],
+                [m.objectives[b] for m in chosen],
+                c=colour,
+                s=22,
+                label=label,
+                edgecolors="none",
+            )
+        axis.set_xlabel(LABELS.get(a, a))
+        axis.set_ylabel(LABELS.get(b, b))
+        axis.grid(alpha=0.3)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="lower center", ncol=2, fontsize=9, bbox_to_anchor=(0.5, -0.06))
+    figure.suptitle(f"generation {record.generation}: pool of {len(record.members)}, Pareto front in red")
+    return _png(figure)
+
+
+def hypervolume_plot(records: list[GenerationRecord], reference: list[float] | None) -> bytes:
+    if not records:
+        return _empty("no generation finished yet")
+    figure, axis = plt.subplots(figsize=(7, 3))
+    axis.plot([r.generation for r in records], [r.hypervolume or 0 for r in records], marker="o", markersize=3)
+    axis.set_xlabel("generation")
+    axis.set_ylabel("hypervolume")
+    ref = ", ".join(f"{v:.3g}" for v in reference) if reference else "–"
+    axis.set_title(f"hypervolume of each generation's front (reference {ref})")
+    axis.grid(alpha=0.3)
+    return _png(figure)
+
+
+def parameters_plot(store: StudyStore, study: str, records: list[GenerationRecord]) -> bytes:
+    """Every surviving parameter value per generation (dots) and the fittest's (line)."""
+    if not records:
+        return _empty("no generation finished yet")
+    ids = sorted({m.candidate for r in records for m in r.members if m.survived})
+    candidates = store.candidates(study, ids)
+    names = list(store.spec(study).parameter_space().names)
+    figure, axes = plt.subplots(len(names), 1, figsize=(7, 2.1 * len(names)), sharex=True, squeeze=False)
+    for axis, name in zip(axes[:, 0], names, strict=True):
+        xs, ys = [], []
+        for r in records:
+            for m in r.members:
+                if m.survived:
+                    xs.append(r.generation)
+                    ys.append(candidates[m.candidate].params[name])
+        axis.scatter(xs, ys, s=6, c="#9aa", edgecolors="none", label="survivors")
+        fittest = [candidates[r.fittest].params[name] if r.fittest in candidates else np.nan for r in records]
+        axis.plot([r.generation for r in records], fittest, c="#d33", label="fittest")
+        axis.set_ylabel(name)
+        axis.grid(alpha=0.3)
+    axes[0, 0].legend(loc="upper right", fontsize=8)
+    axes[-1, 0].set_xlabel("generation")
+    axes[0, 0].set_title("parameter values over generations")
+    return _png(figure)
+
+
+def maps_plot(maps: list[tuple[str, str | None]]) -> bytes:
+    """Figures 51–52: maps side by side; `maps` holds (caption, zlib PGM or None)."""
+    figure, axes = plt.subplots(1, len(maps), figsize=(4 * len(maps), 4.3), squeeze=False)
+    for axis, (caption, encoded) in zip(axes[0], maps, strict=True):
+        axis.set_xticks([])
+        axis.set_yticks([])
+        axis.set_title(caption, fontsize=10)
+        if encoded is None:
+            axis.text(0.5, 0.5, "no map", ha="center", va="center", transform=axis.transAxes)
+            continue
+        image = occupancy_from_zlib(encoded).to_image()
+        rows, cols = np.nonzero(image != 205)
+        if rows.size:
+            image = image[max(rows.min() - 8, 0) : rows.max() + 8, max(cols.min() - 8, 0) : cols.max() + 8]
+        axis.imshow(image, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
+    return _png(figure)

@@ -1,0 +1,241 @@
+"""The thesis-style report of a study: default / best / worst (Tables 13–21), convergence, and whether the proxy
+objectives track the ground truth the simulator knows (the question the thesis could not answer)."""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel
+from scipy.stats import spearmanr
+
+from api.store import EvaluationRecord, StudyStore
+from ga import GenerationRecord
+
+PROXIES = ("n_c", "n_e", "eta")
+TRUTHS = {"ate_m": ("ATE", +1), "occupied_precision": ("occupied precision", -1)}
+"""truth metric → (label, the sign of ρ a proxy has when lower proxy means a truer map)."""
+TRUTH_COLUMNS = ("ate_m", "occupied_precision", "occupied_recall", "free_iou", "closures_accepted", "closures_wrong")
+
+
+class ReportRow(BaseModel):
+    role: Literal["default", "best", "worst"]
+    candidate: int | None
+    params: dict[str, float | int]
+    objectives: dict[str, float] | None
+    ground_truth: dict[str, float] | None
+
+
+class Correlation(BaseModel):
+    proxy: str
+    truth: str
+    rho: float | None
+    p_value: float | None
+    n: int
+
+
+class Report(BaseModel):
+    study: str
+    name: str
+    setup: int
+    ranking: str
+    objectives: list[str]
+    generation: int | None
+    """The generation the table describes (the last finished)."""
+    converged_generation: int | None
+    """The first generation from which the fittest candidate stayed the fittest to the end."""
+    table: list[ReportRow]
+    proxy_vs_truth: list[Correlation]
+    verdicts: list[str]
+    evaluations_with_truth: int
+
+    def markdown(self) -> str:
+        return render_markdown(self)
+
+
+def _truth(record: EvaluationRecord | None) -> dict[str, float] | None:
+    if record is None or not record.outcome.ground_truth:
+        return None
+    return {k: float(record.outcome.ground_truth[k]) for k in TRUTH_COLUMNS if k in record.outcome.ground_truth}
+
+
+def converged_generation(records: list[GenerationRecord]) -> int | None:
+    if not records or records[-1].fittest is None:
+        return None
+    final = records[-1].fittest
+    generation = records[-1].generation
+    for record in reversed(records):
+        if record.fittest != final:
+            break
+        generation = record.generation
+    return generation
+
+
+def _strength(rho: float) -> str:
+    magnitude = abs(rho)
+    return (
+        "barely"
+        if magnitude < 0.2
+        else "weakly"
+        if magnitude < 0.4
+        else "moderately"
+        if magnitude < 0.6
+        else "strongly"
+    )
+
+
+def verdicts(correlations: list[Correlation]) -> list[str]:
+    """Plain words: does minimising each proxy give truer maps?"""
+    lines = []
+    for proxy in PROXIES:
+        mine = [c for c in correlations if c.proxy == proxy and c.rho is not None]
+        if not mine:
+            continue
+        parts = []
+        for c in mine:
+            label, good_sign = next((lbl, s) for key, (lbl, s) in TRUTHS.items() if lbl == c.truth)
+            direction = "truer" if c.rho * good_sign > 0 else "worse"
+            parts.append(f"{_strength(c.rho)} tracks {label} (ρ = {c.rho:+.2f}; lower {proxy} → {direction} maps)")
+        lines.append(f"{proxy} " + "; ".join(parts) + ".")
+    return lines
+
+
+def proxy_correlations(records: list[EvaluationRecord]) -> tuple[list[Correlation], int]:
+    rows = [r for r in records if r.evaluation.ok and r.outcome.ground_truth]
+    result = []
+    for proxy in PROXIES:
+        x = np.array([r.outcome.metrics.get(proxy, np.nan) for r in rows], dtype=float)
+        for key, (label, _) in TRUTHS.items():
+            y = np.array([r.outcome.ground_truth.get(key, np.nan) for r in rows], dtype=float)
+            ok = np.isfinite(x) & np.isfinite(y)
+            rho = p = None
+            if ok.sum() >= 3 and np.ptp(x[ok]) > 0 and np.ptp(y[ok]) > 0:
+                statistic = spearmanr(x[ok], y[ok])
+                rho, p = float(statistic.statistic), float(statistic.pvalue)
+                rho = rho if math.isfinite(rho) else None
+            result.append(Correlation(proxy=proxy, truth=label, rho=rho, p_value=p, n=int(ok.sum())))
+    return result, len(rows)
+
+
+def build_report(store: StudyStore, study: str) -> Report:
+    spec = store.spec(study)
+    count = int(store.meta(study).get("generations_done", 0))
+    generations = store.generations(study, count)
+    records = store.records(study)
+    table = []
+    baseline = store.baseline(study)
+    table.append(
+        ReportRow(
+            role="default",
+            candidate=None,
+            params=spec.parameter_space().defaults(),
+            objectives=baseline.evaluation.objectives if baseline else None,
+            ground_truth=_truth(baseline),
+        )
+    )
+    last = generations[-1] if generations else None
+    if last is not None:
+        for role, cid in (("best", last.best), ("worst", last.worst)):
+            if cid is None:
+                continue
+            member = last.member(cid)
+            record = _member_record(records, cid, last.generation)
+            table.append(
+                ReportRow(
+                    role=role,
+                    candidate=cid,
+                    params=store.candidate(study, cid).params,
+                    objectives=member.objectives,
+                    ground_truth=_truth(record),
+                )
+            )
+    correlations, with_truth = proxy_correlations(list(records.values()))
+    return Report(
+        study=study,
+        name=spec.name,
+        setup=spec.setup,
+        ranking=spec.ranking,
+        objectives=list(spec.objectives),
+        generation=last.generation if last else None,
+        converged_generation=converged_generation(generations),
+        table=table,
+        proxy_vs_truth=correlations,
+        verdicts=verdicts(correlations),
+        evaluations_with_truth=with_truth,
+    )
+
+
+def _member_record(records: dict[str, EvaluationRecord], cid: int, generation: int) -> EvaluationRecord | None:
+    mine = [r for r in records.values() if r.evaluation.candidate == cid and r.evaluation.ok]
+    here = [r for r in mine if r.evaluation.generation == generation]
+    return (here or mine or [None])[0]
+
+
+def _cell(value: float | int | None, name: str = "") -> str:
+    if value is None:
+        return "–"
+    if name == "eta" or name.startswith("occupied") or name == "free_iou":
+        return f"{value:.4f}" if name == "eta" else f"{value:.3f}"
+    if name == "ate_m":
+        return f"{value * 100:.1f} cm"
+    return f"{value:.3g}" if isinstance(value, float) and not float(value).is_integer() else f"{value:g}"
+
+
+def render_markdown(report: Report) -> str:
+    roles = {row.role: row for row in report.table}
+    columns = [r for r in ("default", "best", "worst") if r in roles]
+    lines = [
+        f"# {report.name}",
+        "",
+        f"Study `{report.study}`: thesis setup {report.setup}, ranking {report.ranking.upper()}, objectives "
+        f"{', '.join(report.objectives)}.",
+    ]
+    if report.generation is not None:
+        converged = report.converged_generation
+        lines.append(
+            f"Table for generation {report.generation}; the fittest candidate converged in generation {converged}."
+            if converged is not None
+            else ""
+        )
+    lines += ["", "| | " + " | ".join(c.capitalize() for c in columns) + " |", "|---" * (len(columns) + 1) + "|"]
+    params = list(roles[columns[0]].params) if columns else []
+    for name in params:
+        lines.append(f"| {name} | " + " | ".join(_cell(roles[c].params.get(name)) for c in columns) + " |")
+    symbols = {"n_c": "n_c (corners)", "n_e": "n_e (contours)", "eta": "η (occupied proportion)"}
+    for name in PROXIES:
+        lines.append(
+            f"| {symbols[name]} | "
+            + " | ".join(_cell((roles[c].objectives or {}).get(name), name) for c in columns)
+            + " |"
+        )
+    if any(roles[c].ground_truth for c in columns):
+        labels = {
+            "ate_m": "ATE (truth)",
+            "occupied_precision": "occupied precision (truth)",
+            "occupied_recall": "occupied recall (truth)",
+            "free_iou": "free-space IoU (truth)",
+            "closures_accepted": "loop closures",
+            "closures_wrong": "wrong loop closures",
+        }
+        for key, label in labels.items():
+            lines.append(
+                f"| {label} | " + " | ".join(_cell((roles[c].ground_truth or {}).get(key), key) for c in columns) + " |"
+            )
+    lines += ["", "## Do the proxies track the truth?", ""]
+    if report.evaluations_with_truth < 3:
+        lines.append("No ground truth: this study's runner reports none (only simulated runs know the truth).")
+    else:
+        lines.append(
+            f"Spearman correlation over all {report.evaluations_with_truth} evaluations of this study "
+            "(a proxy that tracks the truth has ρ > 0 with ATE and ρ < 0 with occupied precision):"
+        )
+        lines += ["", "| proxy | vs ATE | vs occupied precision |", "|---|---|---|"]
+        for proxy in PROXIES:
+            cells = []
+            for label in ("ATE", "occupied precision"):
+                c = next(c for c in report.proxy_vs_truth if c.proxy == proxy and c.truth == label)
+                cells.append("–" if c.rho is None else f"ρ = {c.rho:+.2f} (p = {c.p_value:.2g})")
+            lines.append(f"| {proxy} | " + " | ".join(cells) + " |")
+        lines += ["", *[f"- {v}" for v in report.verdicts]]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,89 @@
+"""/studies/{id}/report and /studies/{id}/plots/{name}.png: the thesis's tables and figures for a study."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from fastapi import APIRouter, HTTPException, Query, Response
+
+from api import plots
+from api.deps import StoreDep
+from api.problems import PROBLEM_RESPONSES
+from api.report import Report, build_report
+from api.store import StudyStore
+from api.views import map_key
+from ga import EvaluationPolicy
+
+router = APIRouter(prefix="/studies/{study}", tags=["reports"])
+RESPONSES = {404: PROBLEM_RESPONSES[404], 503: PROBLEM_RESPONSES[503]}
+PNG = {200: {"content": {"image/png": {}}, "description": "A PNG figure"}, **RESPONSES}
+
+
+def _require(store: StudyStore, study: str) -> None:
+    if not store.exists(study):
+        raise HTTPException(404, f"no study {study!r}")
+
+
+@router.get(
+    "/report",
+    response_model=Report,
+    responses={
+        200: {"content": {"application/json": {}, "text/markdown": {}}, "description": "The report"},
+        **RESPONSES,
+    },
+)
+def get_report(study: str, store: StoreDep, format: Literal["json", "md"] = "json") -> Response | Report:
+    _require(store, study)
+    report = build_report(store, study)
+    if format == "md":
+        return Response(report.markdown(), media_type="text/markdown; charset=utf-8")
+    return report
+
+
+def _generations(store: StudyStore, study: str):
+    return store.generations(study, int(store.meta(study).get("generations_done", 0)))
+
+
+def study_maps(store: StudyStore, study: str, generation: int | None = None) -> list[tuple[str, str | None]]:
+    """(caption, map) of the default, best and worst candidates of a generation (default: the last)."""
+    records = _generations(store, study)
+    record = (
+        records[generation]
+        if generation is not None and 0 <= generation < len(records)
+        else (records[-1] if records else None)
+    )
+    baseline = store.baseline(study)
+    default_key = f"g0-c{baseline.evaluation.candidate}-a{baseline.evaluation.attempt}" if baseline else None
+    maps: list[tuple[str, str | None]] = [("default", store.map_zlib(study, default_key) if default_key else None)]
+    if record is not None:
+        every = store.spec(study).moga_config().policy is EvaluationPolicy.EVERY_GENERATION
+        for role, cid in (("best", record.best), ("worst", record.worst)):
+            key = map_key(store, study, cid, record.generation if every else None) if cid is not None else None
+            maps.append(
+                (f"{role} (#{cid}, generation {record.generation})", store.map_zlib(study, key) if key else None)
+            )
+    return maps
+
+
+@router.get("/plots/{name}.png", response_class=Response, responses=PNG)
+def get_plot(
+    study: str,
+    name: Literal["fittest", "pareto", "hypervolume", "parameters", "maps"],
+    store: StoreDep,
+    generation: int | None = Query(default=None, ge=0, description="pareto and maps: which generation"),
+) -> Response:
+    _require(store, study)
+    spec = store.spec(study)
+    records = _generations(store, study)
+    if name == "fittest":
+        png = plots.fittest_plot(records, list(spec.objectives), spec.name)
+    elif name == "pareto":
+        record = store.generation(study, generation) if generation is not None else (records[-1] if records else None)
+        png = plots.pareto_plot(record, list(spec.objectives))
+    elif name == "hypervolume":
+        png = plots.hypervolume_plot(records, store.state(study).hv_reference)
+    elif name == "parameters":
+        png = plots.parameters_plot(store, study, records)
+    else:
+        png = plots.maps_plot(study_maps(store, study, generation))
+    return Response(png, media_type="image/png")

@@ -1,0 +1,131 @@
+// mogaslam dashboard: no build step, no CDN. Hash routes: #/ (studies) and #/studies/<id> (one study, live).
+"use strict";
+const app = document.getElementById("app");
+const POLL_MS = 2000;
+let timer = null, state = { sort: { key: "place", asc: true }, selected: null, lastDone: -1 };
+
+const api = async (path) => {
+  const r = await fetch(path);
+  if (!r.ok) throw new Error(`${path}: ${r.status}`);
+  return r.json();
+};
+const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" }[c]));
+const fmt = (v, k) => v === null || v === undefined ? "–" : (k === "eta" ? Number(v).toFixed(5)
+  : typeof v === "number" && !Number.isInteger(v) ? Number(v).toPrecision(3) : String(v));
+const eta = (s) => s === null ? "–" : `${Math.floor(s / 60)}m${String(Math.floor(s % 60)).padStart(2, "0")}s`;
+
+async function studiesPage() {
+  const studies = await api("/studies");
+  const rows = await Promise.all(studies.map((s) => api(`/studies/${s.id}`)));
+  app.innerHTML = `<h1>Studies</h1>` + (rows.length === 0 ? `<p class="muted">No study yet: <code>mogaslam submit examples/demo.yaml</code></p>` :
+    `<table id="studies"><thead><tr><th>study</th><th>status</th><th>setup</th><th>ranking</th><th>generation</th>
+     <th>evaluations</th><th>eval/s</th><th>ETA</th></tr></thead><tbody>` +
+    rows.map((s) => `<tr data-id="${s.id}"><td><a href="#/studies/${s.id}">${esc(s.name)}</a> <span class="muted">${s.id}</span></td>
+      <td><span class="status ${s.status}">${s.status}</span></td><td>${s.spec.setup}</td><td>${s.spec.ranking.toUpperCase()}</td>
+      <td>${s.generations_done}/${s.generations}</td><td>${s.evaluations.done}/${s.evaluations.expected}</td>
+      <td>${s.throughput_per_s.toFixed(1)}</td><td>${eta(s.eta_s)}</td></tr>`).join("") + `</tbody></table>`);
+  app.querySelectorAll("#studies tbody tr").forEach((tr) => tr.onclick = () => location.hash = `#/studies/${tr.dataset.id}`);
+}
+
+function poolTable(record) {
+  const names = record.members.length ? Object.keys(record.members[0].params) : [];
+  const objectives = record.members.find((m) => m.objectives) ? Object.keys(record.members.find((m) => m.objectives).objectives) : [];
+  const value = (m, key) => key in m.params ? m.params[key] : (m.objectives && key in m.objectives ? m.objectives[key]
+    : key === "ate" ? (m.ground_truth ? m.ground_truth.ate_m : null) : m[key]);
+  const { key, asc } = state.sort;
+  const members = [...record.members].sort((a, b) => {
+    const x = value(a, key), y = value(b, key);
+    if (x === y) return a.place - b.place;
+    if (x === null || x === undefined) return 1;
+    if (y === null || y === undefined) return -1;
+    return (x < y ? -1 : 1) * (asc ? 1 : -1);
+  });
+  const cols = ["place", "candidate", "score", ...names, ...objectives, "ate", "survived"];
+  const head = cols.map((c) => `<th data-key="${esc(c)}" class="${c === key ? "sorted" + (asc ? " asc" : "") : ""}">${esc(c)}</th>`).join("");
+  const body = members.map((m) => `<tr data-cid="${m.candidate}" class="${m.nondominated ? "front" : ""} ${m.candidate === state.selected ? "selected" : ""}">` +
+    cols.map((c) => `<td>${c === "survived" ? (m.survived ? "yes" : "") : c === "ate" ? fmt(value(m, c) === null ? null : value(m, c) * 100) + (value(m, c) === null ? "" : " cm")
+      : fmt(value(m, c), c)}</td>`).join("") + `</tr>`).join("");
+  return `<table id="pool"><thead><tr>${head}</tr></thead><tbody>${body}</tbody></table>`;
+}
+
+function showCandidate(id, cid, generation) {
+  state.selected = cid;
+  document.querySelectorAll("#pool tr").forEach((tr) => tr.classList.toggle("selected", Number(tr.dataset.cid) === cid));
+  const box = document.getElementById("candidate");
+  box.innerHTML = `<b>candidate #${cid}</b> <span class="muted">generation ${generation}</span>
+    <img alt="map of candidate ${cid}" src="/studies/${id}/candidates/${cid}/map.png?generation=${generation}&t=${Date.now()}">`;
+  api(`/studies/${id}/candidates/${cid}`).then((c) => {
+    const e = c.evaluations.filter((x) => x.objectives).pop();
+    box.insertAdjacentHTML("beforeend", `<p>${Object.entries(c.params).map(([k, v]) => `${esc(k)} = ${fmt(v)}`).join("<br>")}</p>` +
+      (e && e.ground_truth ? `<p class="muted">truth: ATE ${(e.ground_truth.ate_m * 100).toFixed(1)} cm, occupied precision ${e.ground_truth.occupied_precision.toFixed(3)}</p>` : ""));
+  }).catch(() => {});
+}
+
+async function studyPage(id) {
+  const s = await api(`/studies/${id}`);
+  const p = s.generation_progress;
+  const pct = s.status === "running" && p.total ? Math.round(100 * p.evaluated / p.total) : 100;
+  const facts = `<div class="facts" id="facts"><span><span class="status ${s.status}">${s.status}</span></span>
+    <span>generation <b id="generation">${s.generation}</b> (${s.generations_done}/${s.generations} done)</span>
+    <span><span class="bar"><span style="width:${pct}%"></span></span> ${p.evaluated}/${p.total} this generation</span>
+    <span>evaluations <b>${s.evaluations.done}</b>/${s.evaluations.expected}, ${s.evaluations.failed} failed, ${s.evaluations.running} in flight</span>
+    <span>${s.throughput_per_s.toFixed(1)} eval/s, ETA ${eta(s.eta_s)}</span>
+    <span>setup ${s.spec.setup}, ${s.spec.ranking.toUpperCase()}, population ${s.spec.population}</span>
+    <span><a href="/studies/${id}/report?format=md">report</a></span></div>`;
+  const changed = s.generations_done !== state.lastDone;
+  if (!document.getElementById("facts") || state.id !== id) {
+    state = { sort: { key: "place", asc: true }, selected: null, lastDone: -1, id };
+    app.innerHTML = `<p><a href="#/">← studies</a></p><h1>${esc(s.name)} <span class="muted">${id}</span></h1><div id="factsbox"></div>
+      <h2>Figures</h2><div class="plots" id="plots"></div>
+      <h2 id="pooltitle">Pool</h2><div class="split"><div class="pool" id="poolbox"><p class="muted">no generation finished yet</p></div>
+      <div id="candidate" class="muted">Click a candidate to see its map.</div></div>`;
+  }
+  document.getElementById("factsbox").innerHTML = facts;
+  if (changed && s.generations_done > 0) {
+    state.lastDone = s.generations_done;
+    const g = s.generations_done - 1;
+    const captions = { fittest: "fittest candidate's objectives over generations", pareto: `generation ${g}: pool, rank 0 in red`,
+      hypervolume: "hypervolume over generations", parameters: "parameter values over generations", maps: `default, best and worst maps (generation ${g})` };
+    const plots = document.getElementById("plots");
+    if (!plots.children.length) {
+      plots.innerHTML = Object.keys(captions).map((name) =>
+        `<figure><img alt="${name}" id="plot-${name}"><figcaption></figcaption></figure>`).join("");
+    }
+    for (const [name, caption] of Object.entries(captions)) {
+      // swap in the new figure once it has loaded, so the old one stays until then (no flicker)
+      const img = document.getElementById(`plot-${name}`), next = new Image(), ticket = String(g);
+      img.dataset.wanted = ticket;  // a slower, older response must not replace a newer figure
+      next.onload = () => { if (img.dataset.wanted === ticket) { img.src = next.src; img.nextElementSibling.textContent = caption; } };
+      next.src = `/studies/${id}/plots/${name}.png?t=${Date.now()}`;
+    }
+    const record = await api(`/studies/${id}/generations/${g}`);
+    state.record = record;
+    renderPool(id);
+  }
+  if (s.status === "running") timer = setTimeout(() => route(), POLL_MS);
+}
+
+function renderPool(id) {
+  const record = state.record;
+  document.getElementById("pooltitle").textContent = `Pool of generation ${record.generation} (red: Pareto front; click a header to sort)`;
+  document.getElementById("poolbox").innerHTML = poolTable(record);
+  document.querySelectorAll("#pool th").forEach((th) => th.onclick = () => {
+    const key = th.dataset.key;
+    state.sort = { key, asc: state.sort.key === key ? !state.sort.asc : true };
+    renderPool(id);
+  });
+  document.querySelectorAll("#pool tbody tr").forEach((tr) => tr.onclick = () => showCandidate(id, Number(tr.dataset.cid), record.generation));
+}
+
+async function route() {
+  clearTimeout(timer);
+  const m = location.hash.match(/^#\/studies\/([A-Za-z0-9]+)/);
+  try {
+    if (m) await studyPage(m[1]); else { state.id = null; await studiesPage(); timer = setTimeout(route, POLL_MS * 2); }
+  } catch (err) {
+    app.innerHTML = `<p>Could not load: ${esc(err.message)}</p>`;
+    timer = setTimeout(route, POLL_MS * 2);
+  }
+}
+window.addEventListener("hashchange", route);
+route();

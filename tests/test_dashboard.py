@@ -1,0 +1,97 @@
+"""The dashboard in a real headless browser (Debian's chromium, driven by Playwright)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import httpx
+import pytest
+from conftest import finish
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+FIGURES_LOADED = "[...document.querySelectorAll('#plots img')].every(i => i.complete && i.naturalWidth > 0)"
+SCREENSHOTS = Path(os.environ.get("MOGASLAM_SCREENSHOTS", Path(__file__).resolve().parents[1] / "screenshots"))
+
+
+def _browser_missing() -> str | None:
+    try:
+        import playwright  # noqa: F401
+    except ImportError:
+        return "playwright is not installed (pip install -e '.[test]')"
+    if not Path(CHROMIUM).exists():
+        return "no chromium (apt-get install chromium; .ci/run does)"
+    return None
+
+
+@pytest.fixture
+def browser():
+    missing = _browser_missing()
+    if missing:
+        if os.environ.get("CI"):
+            pytest.fail(f"the browser test must run in CI: {missing}")
+        pytest.skip(missing)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        instance = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+        yield instance
+        instance.close()
+
+
+def test_the_dashboard_shows_a_study_advance_live(processes, browser):
+    _, url = processes.api()
+    processes.workers(2, url)
+    study = httpx.post(
+        f"{url}/studies",
+        json={
+            "name": "dashboard test",
+            "setup": 3,
+            "ranking": "dr",
+            "population": 6,
+            "generations": 12,
+            "seed": 3,
+            "runner": {"name": "simulator", "simulator": {"world": "roboticslab", "odometry": "kobuki"}},
+        },
+    ).json()["id"]
+    page = browser.new_page(viewport={"width": 1300, "height": 1000})
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(f"{url}/")
+    page.wait_for_selector(f"#studies tr[data-id='{study}']", timeout=15_000)
+    page.click(f"#studies tr[data-id='{study}'] a")
+    page.wait_for_selector("#pool tbody tr", timeout=60_000)  # a generation finished and its pool is shown
+    first = int(page.inner_text("#generation"))
+    page.wait_for_function(f"Number(document.getElementById('generation').textContent) > {first}", timeout=60_000)
+    # the figures load, the table sorts, a click shows the candidate's map
+    page.wait_for_function(FIGURES_LOADED, timeout=30_000)
+    assert page.locator("#plots img").count() == 5
+    page.click("#pool th[data-key='n_c']")
+    values = [float(t) for t in page.locator("#pool tbody tr td:nth-child(7)").all_inner_texts()]
+    assert values == sorted(values)
+    page.click("#pool tbody tr >> nth=0")
+    page.wait_for_function(
+        "(() => { const i = document.querySelector('#candidate img');"
+        " return i && i.complete && i.naturalWidth > 0; })()",
+        timeout=15_000,
+    )
+    status = finish(url, study, timeout_s=120)
+    assert status["status"] == "finished"
+    page.wait_for_function("document.querySelector('#facts .status').textContent === 'finished'", timeout=15_000)
+    page.wait_for_function(FIGURES_LOADED, timeout=30_000)
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SCREENSHOTS / "dashboard-study.png"), full_page=True)
+    page.goto(f"{url}/#/")
+    page.wait_for_selector(f"#studies tr[data-id='{study}'] .finished", timeout=15_000)
+    page.screenshot(path=str(SCREENSHOTS / "dashboard-studies.png"))
+    assert not errors, errors

@@ -1,0 +1,86 @@
+"""Reports, figures and validation runs of a finished study, over HTTP."""
+
+from __future__ import annotations
+
+import time
+
+import httpx
+import numpy as np
+from conftest import finish, wait_until
+from scipy.stats import spearmanr
+
+
+def test_report_figures_and_validation_of_a_finished_study(processes):
+    _, url = processes.api()
+    processes.workers(2, url)
+    study = httpx.post(
+        f"{url}/studies",
+        json={
+            "name": "report",
+            "setup": 3,
+            "ranking": "sf",
+            "switch_every": 2,
+            "population": 6,
+            "generations": 4,
+            "seed": 8,
+            "runner": {"name": "simulator", "simulator": {"world": "roboticslab", "odometry": "kobuki"}},
+        },
+    ).json()["id"]
+    finish(url, study)
+
+    report = httpx.get(f"{url}/studies/{study}/report").json()
+    roles = {row["role"]: row for row in report["table"]}
+    assert set(roles) == {"default", "best", "worst"}
+    assert roles["default"]["params"] == {"Mem/RehearsalSimilarity": 0.3, "Kp/MaxDepth": 4.0, "Vis/MinInliers": 15}
+    assert roles["default"]["objectives"] and roles["default"]["ground_truth"]["ate_m"] >= 0
+    assert report["generation"] == 3 and 0 <= report["converged_generation"] <= 3
+    # the proxy-versus-truth numbers come from this study's own evaluations
+    evaluations = [
+        e
+        for cid in range(100)
+        for e in (httpx.get(f"{url}/studies/{study}/candidates/{cid}").json().get("evaluations") or [])
+    ]
+    assert report["evaluations_with_truth"] == len(evaluations) == 2 * 6 * 4
+    x = np.array([e["metrics"]["n_e"] for e in evaluations])
+    y = np.array([e["ground_truth"]["ate_m"] for e in evaluations])
+    rho = next(c["rho"] for c in report["proxy_vs_truth"] if c["proxy"] == "n_e" and c["truth"] == "ATE")
+    assert rho == spearmanr(x, y).statistic
+    assert len(report["verdicts"]) == 3 and all("tracks" in v for v in report["verdicts"])
+
+    markdown = httpx.get(f"{url}/studies/{study}/report?format=md")
+    assert markdown.headers["content-type"].startswith("text/markdown")
+    text = markdown.text
+    assert "| | Default | Best | Worst |" in text and "## Do the proxies track the truth?" in text
+    assert "ATE (truth)" in text
+
+    for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):
+        png = httpx.get(f"{url}/studies/{study}/plots/{name}.png")
+        assert png.status_code == 200 and png.content[:4] == b"\x89PNG" and len(png.content) > 5000, name
+    assert httpx.get(f"{url}/studies/{study}/plots/nope.png").status_code == 422
+
+    response = httpx.post(f"{url}/studies/{study}/validate", json={"repeats": 2})
+    assert response.status_code == 202
+    validation = response.json()["id"]
+
+    def finished() -> dict | None:
+        body = httpx.get(f"{url}/studies/{study}/validations/{validation}").json()
+        return body if body["status"] == "finished" else None
+
+    body = wait_until(finished, 60, "the validation")
+    assert [row["role"] for row in body["rows"]] == ["default", "best", "worst"]
+    assert all(row["runs"] == 2 and row["failed"] == 0 for row in body["rows"])
+    assert body["spec"]["runner"]["simulator"]["world"] == "qbot2_room"
+    assert all(set(row["mean"]) >= {"n_c", "n_e", "eta", "ate_m"} for row in body["rows"])
+    table = httpx.get(f"{url}/studies/{study}/validations/{validation}?format=md").text
+    assert "± " in table and "qbot2_room" in table
+    bad = httpx.post(f"{url}/studies/{study}/validate", json={"runner": {"name": "qbot2"}})
+    assert bad.status_code == 422 and bad.json()["errors"][0]["field"] == "runner.name"
+
+
+def test_a_study_without_finished_generations_cannot_be_validated(processes):
+    _, url = processes.api()
+    study = httpx.post(f"{url}/studies", json={"name": "young", "population": 4, "generations": 2}).json()["id"]
+    time.sleep(0.2)
+    assert httpx.post(f"{url}/studies/{study}/validate", json={}).status_code == 409
+    report = httpx.get(f"{url}/studies/{study}/report?format=md").text
+    assert "young" in report
