@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable, Sequence
 
 from mogaslam import commands_local, commands_service
@@ -30,10 +31,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from mogaslam.client import ApiError
+
     args = build_parser().parse_args(argv)
     handler: Command = args.handler
     try:
         return handler(args)
+    except ApiError as exc:  # the API said no, or cannot be reached: one line, no traceback
+        print(f"mogaslam {args.command}: {exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         return 130
 

@@ -23,6 +23,12 @@ class Client:
     def __init__(self, base_url: str = DEFAULT_API, timeout_s: float = 30.0) -> None:
         self.http = httpx.Client(base_url=base_url, timeout=timeout_s)
 
+    def _request(self, method: str, path: str, **kwargs: Any) -> httpx.Response:
+        try:
+            return self.http.request(method, path, **kwargs)
+        except httpx.HTTPError as exc:
+            raise ApiError(f"cannot reach the API at {self.http.base_url} ({exc})") from None
+
     def _json(self, response: httpx.Response) -> Any:
         if response.is_success:
             return response.json()
@@ -34,28 +40,28 @@ class Client:
         raise ApiError(f"{response.request.method} {response.request.url.path}: {response.status_code} {message}")
 
     def get_json(self, path: str) -> Any:
-        return self._json(self.http.get(path))
+        return self._json(self._request("GET", path))
 
     def get_bytes(self, path: str) -> bytes:
-        response = self.http.get(path)
+        response = self._request("GET", path)
         if not response.is_success:
             self._json(response)
         return response.content
 
     def submit(self, spec: dict) -> str:
-        return self._json(self.http.post("/studies", json=spec))["id"]
+        return self._json(self._request("POST", "/studies", json=spec))["id"]
 
     def study(self, study: str) -> dict:
-        return self._json(self.http.get(f"/studies/{study}"))
+        return self._json(self._request("GET", f"/studies/{study}"))
 
     def studies(self) -> list[dict]:
-        return self._json(self.http.get("/studies"))
+        return self._json(self._request("GET", "/studies"))
 
     def generations(self, study: str) -> list[dict]:
-        return self._json(self.http.get(f"/studies/{study}/generations"))
+        return self._json(self._request("GET", f"/studies/{study}/generations"))
 
     def generation(self, study: str, generation: int) -> dict:
-        return self._json(self.http.get(f"/studies/{study}/generations/{generation}"))
+        return self._json(self._request("GET", f"/studies/{study}/generations/{generation}"))
 
 
 def load_spec(path: Path) -> dict:

@@ -91,7 +91,12 @@ def _up(args: argparse.Namespace) -> int:
     from mogaslam.embedded import Stack
 
     stack = Stack(home=Path(args.home), api_port=args.port, workers=args.workers)
-    stack.start()
+    try:
+        stack.start()
+    except (RuntimeError, TimeoutError) as exc:
+        stack.stop()
+        print(f"mogaslam up: {exc}", file=sys.stderr)
+        return 2
     where = stack.redis_url if os.environ.get("REDIS_URL") else f"{stack.redis_url} (data in {stack.home}/valkey)"
     print(
         f"mogaslam is up: API {stack.api_url} (docs at {stack.api_url}/docs), Redis {where}, "
@@ -128,18 +133,14 @@ def _api_argument(p: argparse.ArgumentParser) -> None:
 
 
 def _submit(args: argparse.Namespace) -> int:
-    from mogaslam.client import ApiError, load_spec, print_front, print_status, watch
+    from mogaslam.client import load_spec, print_front, print_status, watch
 
     client = _client(args)
-    try:
-        study = client.submit(load_spec(Path(args.spec)))
-        print(f"submitted study {study}", flush=True)
-        if args.watch:
-            print_status(watch(client, study))
-            print_front(client, study)
-    except ApiError as exc:
-        print(f"mogaslam submit: {exc}", file=sys.stderr)
-        return 2
+    study = client.submit(load_spec(Path(args.spec)))
+    print(f"submitted study {study}", flush=True)
+    if args.watch:
+        print_status(watch(client, study))
+        print_front(client, study)
     return 0
 
 
@@ -152,18 +153,11 @@ def add_submit(sub: argparse._SubParsersAction) -> None:
 
 
 def _status(args: argparse.Namespace) -> int:
-    from mogaslam.client import ApiError, print_status
+    from mogaslam.client import print_status
 
     client = _client(args)
-    try:
-        if args.id:
-            print_status(client.study(args.id))
-        else:
-            for summary in client.studies():
-                print_status(client.study(summary["id"]))
-    except ApiError as exc:
-        print(f"mogaslam status: {exc}", file=sys.stderr)
-        return 2
+    for study in [args.id] if args.id else [s["id"] for s in client.studies()]:
+        print_status(client.study(study))
     return 0
 
 
@@ -175,19 +169,15 @@ def add_status(sub: argparse._SubParsersAction) -> None:
 
 
 def _results(args: argparse.Namespace) -> int:
-    from mogaslam.client import ApiError, dump, print_generation
+    from mogaslam.client import dump, print_generation
 
     client = _client(args)
-    try:
-        status = client.study(args.id)
-        generation = args.generation if args.generation is not None else status["generations_done"] - 1
-        if generation < 0:
-            print("no generation has finished yet", file=sys.stderr)
-            return 1
-        record = client.generation(args.id, generation)
-    except ApiError as exc:
-        print(f"mogaslam results: {exc}", file=sys.stderr)
-        return 2
+    status = client.study(args.id)
+    generation = args.generation if args.generation is not None else status["generations_done"] - 1
+    if generation < 0:
+        print("no generation has finished yet", file=sys.stderr)
+        return 1
+    record = client.generation(args.id, generation)
     if args.json:
         print(dump(record))
     else:
@@ -205,25 +195,21 @@ def add_results(sub: argparse._SubParsersAction) -> None:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from mogaslam.client import ApiError, dump
+    from mogaslam.client import dump
 
     client = _client(args)
-    try:
-        if args.json:
-            print(dump(client.get_json(f"/studies/{args.id}/report")))
-            return 0
-        markdown = client.get_bytes(f"/studies/{args.id}/report?format=md").decode()
-        print(markdown)
-        if args.out:
-            out = Path(args.out)
-            out.mkdir(parents=True, exist_ok=True)
-            (out / "report.md").write_text(markdown)
-            for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):
-                (out / f"{name}.png").write_bytes(client.get_bytes(f"/studies/{args.id}/plots/{name}.png"))
-            print(f"wrote {out}/report.md and fittest, pareto, hypervolume, parameters, maps .png")
-    except ApiError as exc:
-        print(f"mogaslam report: {exc}", file=sys.stderr)
-        return 2
+    if args.json:
+        print(dump(client.get_json(f"/studies/{args.id}/report")))
+        return 0
+    markdown = client.get_bytes(f"/studies/{args.id}/report?format=md").decode()
+    print(markdown)
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "report.md").write_text(markdown)
+        for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):
+            (out / f"{name}.png").write_bytes(client.get_bytes(f"/studies/{args.id}/plots/{name}.png"))
+        print(f"wrote {out}/report.md and fittest, pareto, hypervolume, parameters, maps .png")
     return 0
 
 
@@ -246,7 +232,11 @@ def _demo(args: argparse.Namespace) -> int:
     print(f"Starting the embedded stack (Valkey, API on 127.0.0.1:{args.port}, {args.workers} workers)...", flush=True)
     stack = Stack(home=home, api_port=args.port, workers=args.workers)
     try:
-        stack.start()
+        try:
+            stack.start()
+        except (RuntimeError, TimeoutError) as exc:
+            print(f"mogaslam demo: {exc} (is port {args.port} taken? try --port)", file=sys.stderr)
+            return 2
         client = Client(stack.api_url)
         study = client.submit(spec)
         print(

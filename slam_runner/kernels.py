@@ -9,6 +9,19 @@ import numba
 import numpy as np
 
 
+@numba.njit(cache=True, inline="always")
+def _crossing(ox: float, oy: float, dx: float, dy: float, segment: np.ndarray) -> tuple[float, float]:
+    """Where the line (ox, oy) + t·(dx, dy) meets the segment: (t along the line, u along the segment in [0, 1]);
+    t = −1 for parallel lines."""
+    x0, y0 = segment[0], segment[1]
+    ex, ey = segment[2] - x0, segment[3] - y0
+    denom = dx * ey - dy * ex
+    if abs(denom) < 1e-12:
+        return -1.0, -1.0
+    wx, wy = x0 - ox, y0 - oy
+    return (wx * ey - wy * ex) / denom, (wx * dy - wy * dx) / denom
+
+
 @numba.njit(cache=True, fastmath=False)
 def cast_rays(ox: float, oy: float, angles: np.ndarray, segments: np.ndarray, max_range: float) -> np.ndarray:
     """Distance from (ox, oy) along each world-frame bearing to the nearest segment, inf if none within reach."""
@@ -17,14 +30,7 @@ def cast_rays(ox: float, oy: float, angles: np.ndarray, segments: np.ndarray, ma
         dx, dy = np.cos(angles[i]), np.sin(angles[i])
         best = max_range
         for k in range(segments.shape[0]):
-            x0, y0 = segments[k, 0], segments[k, 1]
-            ex, ey = segments[k, 2] - x0, segments[k, 3] - y0
-            denom = dx * ey - dy * ex
-            if abs(denom) < 1e-12:
-                continue
-            wx, wy = x0 - ox, y0 - oy
-            t = (wx * ey - wy * ex) / denom  # along the ray
-            u = (wx * dy - wy * dx) / denom  # along the segment
+            t, u = _crossing(ox, oy, dx, dy, segments[k])
             if 0.0 < t < best and 0.0 <= u <= 1.0:
                 best = t
         if best < max_range:
@@ -43,14 +49,7 @@ def occluded(cx: float, cy: float, cz: float, points: np.ndarray, segments: np.n
     for i in range(points.shape[0]):
         dx, dy, dz = points[i, 0] - cx, points[i, 1] - cy, points[i, 2] - cz
         for k in range(segments.shape[0]):
-            x0, y0 = segments[k, 0], segments[k, 1]
-            ex, ey = segments[k, 2] - x0, segments[k, 3] - y0
-            denom = dx * ey - dy * ex
-            if abs(denom) < 1e-12:
-                continue
-            wx, wy = x0 - cx, y0 - cy
-            t = (wx * ey - wy * ex) / denom
-            u = (wx * dy - wy * dx) / denom
+            t, u = _crossing(cx, cy, dx, dy, segments[k])
             if 0.0 < t < 0.99 and 0.0 <= u <= 1.0:
                 z = cz + dz * t
                 if segments[k, 4] <= z <= segments[k, 5]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fastapi import APIRouter
+from fastapi import APIRouter, HTTPException
 from fastapi.responses import FileResponse
 
 STATIC = Path(__file__).resolve().parent.parent / "static"
@@ -22,7 +22,5 @@ def index() -> FileResponse:
 def static(name: str) -> FileResponse:
     path = STATIC / name
     if path.parent != STATIC or not path.is_file() or path.suffix not in MEDIA:
-        from fastapi import HTTPException
-
         raise HTTPException(404, f"no static file {name!r}")
     return FileResponse(path, media_type=MEDIA[path.suffix])
