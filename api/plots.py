@@ -15,7 +15,6 @@ from api.store import StudyStore
 from ga import GenerationRecord
 from slam_runner.mapcodec import occupancy_from_zlib
 
-PLOTS = ("fittest", "pareto", "hypervolume", "parameters", "maps")
 LABELS = {"n_c": "corners $n_c$", "n_e": "contours $n_e$", "eta": r"occupied proportion $\eta$"}
 
 

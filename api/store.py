@@ -125,6 +125,7 @@ class StudyStore:
         }
 
     def records_for(self, study: str, evaluation_keys: list[str]) -> dict[str, EvaluationRecord]:
+        """The records among `evaluation_keys` that exist (one HMGET, however large the study)."""
         if not evaluation_keys:
             return {}
         raws = self.redis.hmget(keys.study_evaluations(study), evaluation_keys)

@@ -19,7 +19,6 @@ from worker import keys
 from worker.protocol import RunnerChoice, SimulatorOptions, job_id
 
 Role = Literal["default", "best", "worst"]
-ROLES: tuple[Role, ...] = ("default", "best", "worst")
 VALIDATION_STREAM = 0x76616C  # keeps validation seeds apart from the study's own
 
 

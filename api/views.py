@@ -18,7 +18,7 @@ from api.schemas import (
     StudySummary,
 )
 from api.store import EvaluationRecord, StudyStore
-from ga import Candidate, GenerationRecord, StudyState, ask
+from ga import Candidate, EvaluationPolicy, GenerationRecord, StudyState, ask
 
 
 def generation_progress(state: StudyState) -> GenerationProgress:
@@ -112,10 +112,24 @@ def _member_record(record: GenerationRecord, cid: int, records: dict[str, Evalua
     return ok[0] if ok else (here[-1] if here else None)
 
 
+def _evaluation_keys(store: StudyStore, study: str, candidate: Candidate, generation: int | None) -> list[str]:
+    """Every key a candidate's evaluations can have: setups 1–2 evaluate it in its birth generation only,
+    setup 3 in every generation it lives (`generation` narrows that to one); attempts up to the retries."""
+    spec = store.spec(study)
+    if spec.moga_config().policy is EvaluationPolicy.ONCE:
+        generations = [candidate.born]
+    elif generation is not None:
+        generations = [generation]
+    else:
+        generations = list(range(candidate.born, store.state(study).generation + 1))
+    return [f"g{g}-c{candidate.id}-a{a}" for g in generations for a in range(spec.retries + 1)]
+
+
 def generation_public(store: StudyStore, study: str, record: GenerationRecord) -> GenerationPublic:
     ids = [m.candidate for m in record.members]
     candidates = store.candidates(study, ids)
-    records = store.records(study)
+    wanted = [k for c in candidates.values() for k in _evaluation_keys(store, study, c, record.generation)]
+    records = store.records_for(study, wanted)
     members = []
     for m in record.members:
         r = _member_record(record, m.candidate, records)
@@ -156,7 +170,10 @@ def _records_of(store: StudyStore, study: str, cid: int) -> list[EvaluationRecor
     """A candidate's evaluation records; candidate −1 is the defaults' baseline evaluation."""
     if cid == BASELINE_CANDIDATE:
         return store.baseline_records(study)
-    return [r for r in store.records(study).values() if r.evaluation.candidate == cid]
+    candidate = store.candidate(study, cid)
+    if candidate is None:
+        return []
+    return list(store.records_for(study, _evaluation_keys(store, study, candidate, None)).values())
 
 
 def candidate_public(store: StudyStore, study: str, cid: int) -> CandidatePublic | None:
