@@ -194,22 +194,30 @@ def add_results(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_results)
 
 
+FIGURES = ("fittest", "pareto", "hypervolume", "parameters", "maps")
+
+
+def _write_report(client, study: str, out: Path) -> str:
+    """report.md and the figures of a study into `out`; returns the Markdown."""
+    markdown = client.get_bytes(f"/studies/{study}/report?format=md").decode()
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "report.md").write_text(markdown)
+    for name in FIGURES:
+        (out / f"{name}.png").write_bytes(client.get_bytes(f"/studies/{study}/plots/{name}.png"))
+    return markdown
+
+
 def _report(args: argparse.Namespace) -> int:
     from mogaslam.client import dump
 
     client = _client(args)
     if args.json:
         print(dump(client.get_json(f"/studies/{args.id}/report")))
-        return 0
-    markdown = client.get_bytes(f"/studies/{args.id}/report?format=md").decode()
-    print(markdown)
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "report.md").write_text(markdown)
-        for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):
-            (out / f"{name}.png").write_bytes(client.get_bytes(f"/studies/{args.id}/plots/{name}.png"))
-        print(f"wrote {out}/report.md and fittest, pareto, hypervolume, parameters, maps .png")
+    elif args.out:
+        print(_write_report(client, args.id, Path(args.out)))
+        print(f"wrote {args.out}/report.md and {', '.join(FIGURES)} (.png)")
+    else:
+        print(client.get_bytes(f"/studies/{args.id}/report?format=md").decode())
     return 0
 
 
@@ -248,13 +256,19 @@ def _demo(args: argparse.Namespace) -> int:
         final = watch(client, study)
         print_status(final)
         print_front(client, study)
+        out = Path(args.report_dir)
+        _write_report(client, study, out)
+        print(
+            f"\nThe report (default / best / worst; do the proxies track the truth?) and its figures: "
+            f"{out}/report.md, {', '.join(f'{n}.png' for n in FIGURES)}"
+        )
         print(
             "\nWhere to look next:\n"
             "  mogaslam run --world roboticslab --mode noisy --odometry kobuki --out runs/one\n"
             "      one mapping run: map.png shows the map with the true and estimated paths\n"
             "  mogaslam up   (keeps the stack running), then in another shell:\n"
             "      mogaslam submit examples/setup3_dr.yaml --watch   (a thesis run at Table 12's size)\n"
-            f"      the API: {stack.api_url}/studies, {stack.api_url}/docs\n"
+            f"      the dashboard: {stack.api_url}/   the API: {stack.api_url}/docs\n"
             "  README.md: the three setups, the metrics, adding workers on other machines"
         )
     finally:
@@ -266,6 +280,7 @@ def _demo(args: argparse.Namespace) -> int:
 def add_demo(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="bring the embedded stack up, run the demo study to the end, print results")
     p.add_argument("--spec", default=str(EXAMPLES / "demo.yaml"))
+    p.add_argument("--report-dir", default="mogaslam-demo", help="where the report and figures go (mogaslam-demo)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--port", type=int, default=8000)
     p.set_defaults(handler=_demo)
