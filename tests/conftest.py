@@ -16,6 +16,30 @@ import pytest
 import redis
 
 
+def mogaslam_run_template(mode: str) -> list[str]:
+    """A command-runner argv template that runs `mogaslam run` as the external program (kobuki, RoboticsLab)."""
+    return [
+        sys.executable,
+        "-m",
+        "mogaslam.cli",
+        "run",
+        "--world",
+        "roboticslab",
+        "--mode",
+        mode,
+        "--odometry",
+        "kobuki",
+        "--seed",
+        "{seed}",
+        "--param",
+        "Vis/MinInliers={param[Vis/MinInliers]}",
+        "--param",
+        "Kp/MaxDepth={param[Kp/MaxDepth]}",
+        "--out",
+        "{out}",
+    ]
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import mogaslam_run_template
 
 from slam_runner import simulate
 from slam_runner.external import (
@@ -27,26 +28,7 @@ from worker.runner_config import RunnerFileError, load_runner_file
 
 PARAMS = {"Mem/RehearsalSimilarity": 0.3, "Kp/MaxDepth": 4.0, "Vis/MinInliers": 12}
 VALUES = {"seed": 3, "study": "s", "generation": 0, "candidate": 1, "attempt": 0}
-MOGASLAM_RUN = [
-    sys.executable,
-    "-m",
-    "mogaslam.cli",
-    "run",
-    "--world",
-    "roboticslab",
-    "--mode",
-    "deterministic",
-    "--odometry",
-    "kobuki",
-    "--seed",
-    "{seed}",
-    "--param",
-    "Vis/MinInliers={param[Vis/MinInliers]}",
-    "--param",
-    "Kp/MaxDepth={param[Kp/MaxDepth]}",
-    "--out",
-    "{out}",
-]
+MOGASLAM_RUN = mogaslam_run_template("deterministic")
 
 
 def test_templates_expand_parameters_and_refuse_anything_else():

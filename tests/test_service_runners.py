@@ -8,28 +8,9 @@ from pathlib import Path
 
 import httpx
 import yaml
-from conftest import finish, wait_until
+from conftest import finish, mogaslam_run_template, wait_until
 
-RUN = [
-    sys.executable,
-    "-m",
-    "mogaslam.cli",
-    "run",
-    "--world",
-    "roboticslab",
-    "--mode",
-    "noisy",
-    "--odometry",
-    "kobuki",
-    "--seed",
-    "{seed}",
-    "--param",
-    "Vis/MinInliers={param[Vis/MinInliers]}",
-    "--param",
-    "Kp/MaxDepth={param[Kp/MaxDepth]}",
-    "--out",
-    "{out}",
-]
+RUN = mogaslam_run_template("noisy")
 HANG_ODD = textwrap.dedent("""
     import os, subprocess, sys, time
     if int(sys.argv[1]) % 2:
