@@ -10,6 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 
 from api.store import StudyStore
 from ga import GenerationRecord
@@ -45,6 +46,7 @@ def fittest_plot(records: list[GenerationRecord], objectives: list[str], title: 
         axis.set_ylabel(LABELS.get(name, name))
         axis.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("generation")
+    axes[-1, 0].xaxis.set_major_locator(MaxNLocator(integer=True))
     axes[0, 0].set_title(f"{title}: evolution of the fittest candidate")
     return _png(figure)
 
@@ -82,6 +84,7 @@ def hypervolume_plot(records: list[GenerationRecord], reference: list[float] | N
     figure, axis = plt.subplots(figsize=(7, 3))
     axis.plot([r.generation for r in records], [r.hypervolume or 0 for r in records], marker="o", markersize=3)
     axis.set_xlabel("generation")
+    axis.xaxis.set_major_locator(MaxNLocator(integer=True))
     axis.set_ylabel("hypervolume")
     ref = ", ".join(f"{v:.3g}" for v in reference) if reference else "–"
     axis.set_title(f"hypervolume of each generation's front (reference {ref})")
@@ -111,6 +114,7 @@ def parameters_plot(store: StudyStore, study: str, records: list[GenerationRecor
         axis.grid(alpha=0.3)
     axes[0, 0].legend(loc="upper right", fontsize=8)
     axes[-1, 0].set_xlabel("generation")
+    axes[-1, 0].xaxis.set_major_locator(MaxNLocator(integer=True))
     axes[0, 0].set_title("parameter values over generations")
     return _png(figure)
 
