@@ -6,49 +6,33 @@ library's where the launch sets nothing. A parameter space may name and vary any
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
-# RTAB-Map name -> (field, type)
-NAMES: dict[str, tuple[str, type]] = {
-    "Mem/RehearsalSimilarity": ("rehearsal_similarity", float),
-    "Kp/MaxDepth": ("kp_max_depth", float),
-    "Vis/MinInliers": ("vis_min_inliers", int),
-    "Kp/MaxFeatures": ("kp_max_features", int),
-    "Vis/MaxFeatures": ("vis_max_features", int),
-    "Kp/BadSignRatio": ("kp_bad_sign_ratio", float),
-    "Mem/STMSize": ("stm_size", int),
-    "Rtabmap/LoopThr": ("loop_thr", float),
-    "RGBD/LinearUpdate": ("linear_update", float),
-    "RGBD/AngularUpdate": ("angular_update", float),
-    "RGBD/ProximityBySpace": ("proximity_by_space", bool),
-    "RGBD/ProximityPathFilteringRadius": ("proximity_radius", float),
-    "RGBD/ProximityAngle": ("proximity_angle_deg", float),
-    "RGBD/OptimizeMaxError": ("optimize_max_error", float),
-    "Vis/PnPReprojError": ("pnp_reproj_error", float),
-    "Vis/Iterations": ("vis_iterations", int),
-    "Grid/CellSize": ("grid_cell_size", float),
-}
+
+def _param(rtabmap_name: str, default: float | int | bool):
+    """A field that knows its RTAB-Map name, so the name table below cannot drift from the fields."""
+    return field(default=default, metadata={"rtabmap": rtabmap_name})
 
 
 @dataclass(frozen=True)
 class RtabmapParams:
-    rehearsal_similarity: float = 0.30
-    kp_max_depth: float = 4.0
-    vis_min_inliers: int = 15
-    kp_max_features: int = 500
-    vis_max_features: int = 1000
-    kp_bad_sign_ratio: float = 0.5
-    stm_size: int = 10
-    loop_thr: float = 0.11
-    linear_update: float = 0.1
-    angular_update: float = 0.1
-    proximity_by_space: bool = True
-    proximity_radius: float = 1.0
-    proximity_angle_deg: float = 45.0
-    optimize_max_error: float = 3.0
-    pnp_reproj_error: float = 2.0
-    vis_iterations: int = 300
-    grid_cell_size: float = 0.05
+    rehearsal_similarity: float = _param("Mem/RehearsalSimilarity", 0.30)
+    kp_max_depth: float = _param("Kp/MaxDepth", 4.0)
+    vis_min_inliers: int = _param("Vis/MinInliers", 15)
+    kp_max_features: int = _param("Kp/MaxFeatures", 500)
+    vis_max_features: int = _param("Vis/MaxFeatures", 1000)
+    kp_bad_sign_ratio: float = _param("Kp/BadSignRatio", 0.5)
+    stm_size: int = _param("Mem/STMSize", 10)
+    loop_thr: float = _param("Rtabmap/LoopThr", 0.11)
+    linear_update: float = _param("RGBD/LinearUpdate", 0.1)
+    angular_update: float = _param("RGBD/AngularUpdate", 0.1)
+    proximity_by_space: bool = _param("RGBD/ProximityBySpace", True)
+    proximity_radius: float = _param("RGBD/ProximityPathFilteringRadius", 1.0)
+    proximity_angle_deg: float = _param("RGBD/ProximityAngle", 45.0)
+    optimize_max_error: float = _param("RGBD/OptimizeMaxError", 3.0)
+    pnp_reproj_error: float = _param("Vis/PnPReprojError", 2.0)
+    vis_iterations: int = _param("Vis/Iterations", 300)
+    grid_cell_size: float = _param("Grid/CellSize", 0.05)
 
     @classmethod
     def from_names(cls, params: dict[str, float | int | bool]) -> RtabmapParams:
@@ -62,6 +46,7 @@ class RtabmapParams:
             values[attr] = kind(round(value)) if kind is int else kind(value)
         return cls(**values)
 
-    def to_names(self) -> dict[str, float | int | bool]:
-        by_attr = {attr: name for name, (attr, _) in NAMES.items()}
-        return {by_attr[f.name]: getattr(self, f.name) for f in fields(self)}
+
+_TYPES = {"float": float, "int": int, "bool": bool}
+NAMES: dict[str, tuple[str, type]] = {f.metadata["rtabmap"]: (f.name, _TYPES[f.type]) for f in fields(RtabmapParams)}
+"""RTAB-Map name → (field, type)."""
