@@ -16,7 +16,12 @@ from api.store import StudyStore
 from ga import GenerationRecord
 from slam_runner.mapcodec import occupancy_from_zlib
 
-LABELS = {"n_c": "corners $n_c$", "n_e": "contours $n_e$", "eta": r"occupied proportion $\eta$"}
+LABELS = {
+    "n_c": "corners $n_c$",
+    "n_e": "contours $n_e$",
+    "eta": r"occupied share of local maps $\eta$",
+    "eta_canvas": r"occupied share of the map $\eta_{canvas}$",
+}
 
 
 def _png(figure: plt.Figure) -> bytes:

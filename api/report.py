@@ -101,11 +101,17 @@ def verdicts(correlations: list[Correlation]) -> list[str]:
     return lines
 
 
+def _proxy(record: EvaluationRecord, proxy: str) -> float:
+    """A proxy's value in one evaluation: the run's objectives (η comes from its local maps), else its map's."""
+    value = (record.outcome.objectives or {}).get(proxy, record.outcome.metrics.get(proxy))
+    return np.nan if value is None else float(value)
+
+
 def proxy_correlations(records: list[EvaluationRecord]) -> tuple[list[Correlation], int]:
     rows = [r for r in records if r.evaluation.ok and r.outcome.ground_truth]
     result = []
     for proxy in PROXIES:
-        x = np.array([r.outcome.metrics.get(proxy, np.nan) for r in rows], dtype=float)
+        x = np.array([_proxy(r, proxy) for r in rows], dtype=float)
         for key, (label, _) in TRUTHS.items():
             y = np.array([r.outcome.ground_truth.get(key, np.nan) for r in rows], dtype=float)
             ok = np.isfinite(x) & np.isfinite(y)
@@ -175,8 +181,8 @@ def _member_record(records: dict[str, EvaluationRecord], cid: int, generation: i
 def _cell(value: float | int | None, name: str = "") -> str:
     if value is None:
         return "–"
-    if name == "eta" or name.startswith("occupied") or name == "free_iou":
-        return f"{value:.4f}" if name == "eta" else f"{value:.3f}"
+    if name.startswith("eta") or name.startswith("occupied") or name == "free_iou":
+        return f"{value:.4f}" if name.startswith("eta") else f"{value:.3f}"
     if name == "ate_m":
         return f"{value * 100:.1f} cm"
     return f"{value:.3g}" if isinstance(value, float) and not float(value).is_integer() else f"{value:g}"
@@ -202,7 +208,12 @@ def render_markdown(report: Report) -> str:
     params = list(roles[columns[0]].params) if columns else []
     for name in params:
         lines.append(f"| {name} | " + " | ".join(_cell(roles[c].params.get(name)) for c in columns) + " |")
-    symbols = {"n_c": "n_c (corners)", "n_e": "n_e (contours)", "eta": "η (occupied proportion)"}
+    symbols = {
+        "n_c": "n_c (corners)",
+        "n_e": "n_e (contours)",
+        "eta": "η (occupied share of the local maps)",
+        "eta_canvas": "η_canvas (occupied share of the saved map)",
+    }
     for name in PROXIES:
         lines.append(
             f"| {symbols[name]} | "

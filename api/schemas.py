@@ -7,10 +7,13 @@ from typing import Any, Literal, Self
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
+from slam_runner.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
 from slam_runner.rtabmap_params import NAMES as RTABMAP_NAMES
 from worker.protocol import RunnerChoice
 
-Objective = Literal["n_c", "n_e", "eta"]
+Objective = Literal["n_c", "n_e", "eta", "eta_canvas"]
+"""eta: the thesis's η, the mean occupied share of the run's local maps; eta_canvas: occupied / all cells of
+the saved map (needs no local maps, so any runner gives it)."""
 StudyStatus = Literal["running", "finished", "cancelled"]
 SETUP_POLICY = {1: EvaluationPolicy.ONCE, 2: EvaluationPolicy.ONCE, 3: EvaluationPolicy.EVERY_GENERATION}
 MAX_EVALUATIONS = 2_000_000
@@ -23,7 +26,7 @@ class StudyCreate(BaseModel):
 
     name: str = Field(min_length=1, max_length=100)
     space: ParameterSpace | Literal["rtabmap", "gmapping"] = "rtabmap"
-    objectives: list[Objective] = Field(default=["n_c", "n_e", "eta"], min_length=1, max_length=3)
+    objectives: list[Objective] = Field(default=["n_c", "n_e", "eta"], min_length=1, max_length=4)
     ranking: Literal["dc", "dr", "sf", "nsga2"] = "dr"
     setup: Literal[1, 2, 3] = 3
     """1: replay one recording; 2: deterministic runs, children only; 3: noisy runs, everyone every generation."""
@@ -44,6 +47,10 @@ class StudyCreate(BaseModel):
             unknown = [g for g in self.parameter_space().names if g not in RTABMAP_NAMES]
             if unknown:
                 raise ValueError(f"the simulator runner knows RTAB-Map parameters only; unknown: {', '.join(unknown)}")
+        if self.runner.name == "rtabmap_sim":  # the worker's RTAB-Map checks the names against its own table
+            malformed = [g for g in self.parameter_space().names if not RTABMAP_NAME.match(g)]
+            if malformed:
+                raise ValueError(f"not RTAB-Map parameter names (Group/Name): {', '.join(malformed)}")
         if self.expected_evaluations() > MAX_EVALUATIONS:
             raise ValueError(f"population × generations asks for more than {MAX_EVALUATIONS:,} evaluations")
         return self

@@ -33,7 +33,7 @@ def row(params: dict, odometry: str, world: str, seeds: int) -> np.ndarray:
             [
                 r.metrics.n_c,
                 r.metrics.n_e,
-                r.metrics.eta * 1e3,
+                r.objectives["eta"] * 1e3,
                 gt.ate_m * 100,
                 gt.occupied_precision,
                 gt.closures_accepted,

@@ -12,6 +12,7 @@ Command = Callable[[argparse.Namespace], int]
 ADDERS = (
     commands_local.add_metrics,
     commands_local.add_run,
+    commands_local.add_rtabmap,
     commands_service.add_worker,
     commands_service.add_up,
     commands_service.add_submit,

@@ -22,8 +22,9 @@ def _metrics(args: argparse.Namespace) -> int:
     print(f"{args.map}: {metrics.width}x{metrics.height} cells at {metrics.resolution_m:g} m")
     print(f"  n_c (Harris corners)     {metrics.n_c}")
     print(f"  n_e (contours)           {metrics.n_e}")
-    print(f"  eta (occupied / all)     {metrics.eta:.5f}")
+    print(f"  eta_canvas (occ / all)   {metrics.eta_canvas:.5f}")
     print(f"  eta_known (occ / known)  {metrics.eta_known:.5f}")
+    print("  (the thesis's eta averages the run's local maps: a saved map alone cannot give it)")
     print(f"  coverage                 {metrics.coverage_m2:.2f} m² known")
     return 0
 
@@ -56,7 +57,9 @@ def _run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from slam_runner import simulate
+    from slam_runner.process import RunFailed
     from slam_runner.render import map_picture
+    from slam_runner.rtabmap.locate import RtabmapMissing
     from slam_runner.world import WorldError
 
     try:
@@ -67,10 +70,14 @@ def _run(args: argparse.Namespace) -> int:
             odometry=args.odometry,
             seed=args.seed,
             time_cap_s=args.time_cap,
+            backend=args.backend,
         )
-    except (ValueError, WorldError) as exc:
+    except (ValueError, WorldError, RtabmapMissing) as exc:
         print(f"mogaslam run: {exc}", file=sys.stderr)
         return 2
+    except RunFailed as exc:
+        print(f"mogaslam run: the mapping run failed: {exc}", file=sys.stderr)
+        return 1
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "map.pgm").write_bytes(result.pgm_bytes())
@@ -87,22 +94,33 @@ def _run(args: argparse.Namespace) -> int:
         f"{gt.exploration_time_s:.0f} s simulated ({result.stats['stop_reason']})"
     )
     print(
-        f"  objectives  n_c {result.metrics.n_c}  n_e {result.metrics.n_e}  eta {result.metrics.eta:.5f}  "
-        f"coverage {result.metrics.coverage_m2:.1f} m²"
+        f"  objectives  n_c {result.metrics.n_c}  n_e {result.metrics.n_e}  eta {result.objectives['eta']:.5f} "
+        f"(local maps)  eta_canvas {result.metrics.eta_canvas:.5f}  coverage {result.metrics.coverage_m2:.1f} m²"
     )
     print(
         f"  truth       ATE {gt.ate_m * 100:.1f} cm  occupied precision {gt.occupied_precision:.3f}  "
         f"recall {gt.occupied_recall:.3f}  free IoU {gt.free_iou:.3f}"
     )
     print(f"  closures    {gt.closures_accepted} accepted ({gt.closures_wrong} wrong), {gt.closures_rejected} rejected")
+    if args.backend == "rtabmap":
+        print(
+            f"  RTAB-Map    {result.stats['backend']}: {result.stats.get('words_per_frame', 0):.0f} words/frame, "
+            f"{result.stats['nodes']} nodes, map from {result.stats.get('map_from', 'the bridge (OccupancyGrid)')}"
+        )
     print(f"  wrote {out}/map.pgm, map.yaml, map.png, metrics.json")
     return 0
 
 
 def add_run(sub: argparse._SubParsersAction) -> None:
-    from slam_runner.simulate import DEFAULT_TIME_CAP_S, MODES
+    from slam_runner.simulate import BACKENDS, DEFAULT_TIME_CAP_S, MODES
 
     p = sub.add_parser("run", help="one simulated mapping run; writes map.pgm, map.yaml, map.png, metrics.json")
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="mimic",
+        help="who makes the map: the fast built-in mimic, or real RTAB-Map 0.23.8 (mogaslam rtabmap install)",
+    )
     p.add_argument("--world", default="roboticslab", help="built-in world (roboticslab, qbot2_room) or a YAML file")
     p.add_argument("--mode", choices=MODES, default="deterministic")
     p.add_argument("--odometry", choices=("gazebo", "kobuki"), default="gazebo")
@@ -118,3 +136,33 @@ def add_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--time-cap", type=float, default=DEFAULT_TIME_CAP_S, help="simulated seconds at most")
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(handler=_run)
+
+
+def _rtabmap_install(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from slam_runner.rtabmap.install import InstallError, install
+    from slam_runner.rtabmap.locate import RtabmapMissing
+
+    try:
+        install(
+            src=Path(args.src) if args.src else None,
+            prefix=Path(args.prefix) if args.prefix else None,
+            jobs=args.jobs,
+        )
+    except (InstallError, RtabmapMissing) as exc:
+        print(f"mogaslam rtabmap install: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def add_rtabmap(sub: argparse._SubParsersAction) -> None:
+    from slam_runner.rtabmap.locate import RTABMAP_VERSION
+
+    p = sub.add_parser("rtabmap", help=f"real RTAB-Map {RTABMAP_VERSION}: install it and mogaslam's bridge")
+    actions = p.add_subparsers(dest="action", required=True)
+    i = actions.add_parser("install", help="build and install RTAB-Map and the bridge (does nothing if done)")
+    i.add_argument("--src", help=f"the rtabmap-{RTABMAP_VERSION} source tarball (default: download the release)")
+    i.add_argument("--prefix", help="install prefix (default: $MOGASLAM_RTABMAP_PREFIX or ~/.mogaslam/rtabmap)")
+    i.add_argument("--jobs", type=int, help="parallel compile jobs (default: one per core)")
+    i.set_defaults(handler=_rtabmap_install)

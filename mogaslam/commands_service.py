@@ -22,7 +22,7 @@ def _worker(args: argparse.Namespace) -> int:
     from worker import jobs
     from worker.rqworker import make_worker
     from worker.runner_config import RunnerFileError, load_runner_file
-    from worker.runners import configured_runners
+    from worker.runners import BUILTIN_RUNNERS, RtabmapSimRunner, configured_runners
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     url = args.url or os.environ.get("REDIS_URL") or "redis://127.0.0.1:6379/0"
@@ -36,7 +36,8 @@ def _worker(args: argparse.Namespace) -> int:
         return 2
     runners = configured_runners(runner_file, confirm=args.confirm)
     # beside a robot or a Gazebo VM, a worker serves only the runners its file configures, unless told otherwise
-    queues = args.queues or (sorted(runner_file.runners) if runner_file else ["simulator"])
+    built_in = [name for name in runners if name in BUILTIN_RUNNERS or name == RtabmapSimRunner.name]
+    queues = args.queues or (sorted(runner_file.runners) if runner_file else built_in)
     missing = [q for q in queues if q not in runners]
     if missing:
         print(f"mogaslam worker: no runner configured for queue(s) {', '.join(missing)}", file=sys.stderr)
@@ -45,6 +46,10 @@ def _worker(args: argparse.Namespace) -> int:
     from slam_runner.kernels import warm_up
 
     warm_up()  # compile (or load) the numba kernels before the first job, not during it
+    if RtabmapSimRunner.name in queues:
+        from slam_runner.kinect import warm_up as warm_up_renderer
+
+        warm_up_renderer()
     connection = redis.Redis.from_url(url)
     worker = make_worker(connection, queues, args.worker_class, name=args.name)
     worker.work(burst=args.burst, with_scheduler=False, logging_level="WARNING")

@@ -8,7 +8,7 @@ and the sensors use the world; the navigation sees only the SLAM estimate (map â
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -18,6 +18,7 @@ from slam_runner.backend import RtabmapMimic
 from slam_runner.explorer import Explorer, Plan
 from slam_runner.features import FeatureBank, observe
 from slam_runner.grid import LogOddsGrid
+from slam_runner.kinect import render_rgbd
 from slam_runner.occupancy import OccupancyMap
 from slam_runner.platform import (
     CAMERA_OFFSET_X_M,
@@ -30,6 +31,7 @@ from slam_runner.platform import (
     Platform,
 )
 from slam_runner.recording import Frame
+from slam_runner.rtabmap.backend import RtabmapBackend
 from slam_runner.scan import SCAN_BEAMS, depth_scan
 from slam_runner.se2 import between, compose, wrap
 from slam_runner.world import World
@@ -44,7 +46,7 @@ YAW_GOAL_TOLERANCE_RAD = 0.3
 PROGRESS_TIMEOUT_S = 30.0
 FINAL_STILL_S = 3.0
 CLEARANCE_RESOLUTION_M = 0.02
-PHYSICS_STREAM, SENSOR_STREAM = 1, 2
+PHYSICS_STREAM, SENSOR_STREAM, IMAGE_STREAM = 1, 2, 4
 
 
 @dataclass
@@ -108,6 +110,28 @@ class Odometry:
         self.pose = np.array(
             [self.pose[0] + d * math.cos(mid), self.pose[1] + d * math.sin(mid), float(wrap(self.pose[2] + dtheta))]
         )
+
+
+class ScanLiveMap:
+    """The mimic's live /map: its nodes' scans at its optimised poses on a 10 cm grid, added incrementally and
+    rebuilt whenever the graph moves. (A back-end that serves its own map, real RTAB-Map, has `live_window`.)"""
+
+    def __init__(self, backend: RtabmapMimic, bearings: np.ndarray) -> None:
+        self.backend = backend
+        self.bearings = bearings
+        self.grid = LogOddsGrid(LIVE_MAP_RESOLUTION_M)
+        self.nodes = 0
+        self.version = backend.version
+
+    def live_window(self) -> OccupancyMap:
+        backend = self.backend
+        if backend.version != self.version:  # the graph moved: rebuild the live map at the new poses
+            self.grid, self.nodes, self.version = LogOddsGrid(LIVE_MAP_RESOLUTION_M), 0, backend.version
+        poses = backend.poses
+        for node in backend.nodes[self.nodes :]:
+            self.grid.add_scan(poses[node.id], self.bearings, node.ranges)
+        self.nodes = len(backend.nodes)
+        return _live_window(self.grid)
 
 
 def _live_window(grid: LogOddsGrid) -> OccupancyMap:
@@ -178,7 +202,7 @@ def explore(
     world: World,
     platform: Platform,
     bank: FeatureBank,
-    backend: RtabmapMimic,
+    backend: RtabmapMimic | RtabmapBackend,
     physical_seed: int,
     time_cap_s: float,
 ) -> Trace:
@@ -192,8 +216,8 @@ def explore(
     max_steps = int(time_cap_s / CONTROL_DT_S) + int(FINAL_STILL_S / CONTROL_DT_S) + 2
     odometry = Odometry(platform, np.random.default_rng([physical_seed, PHYSICS_STREAM]), max_steps)
     explorer, follower = Explorer(), PathFollower()
-    live = LogOddsGrid(LIVE_MAP_RESOLUTION_M)
-    live_nodes, live_version = 0, backend.version
+    live_window = getattr(backend, "live_window", None) or ScanLiveMap(backend, bearings).live_window
+    wants_images = getattr(backend, "wants_images", False)
     true_pose = start.copy()
     plan: Plan | None = None
     best_distance, last_progress_s = math.inf, 0.0
@@ -203,30 +227,27 @@ def explore(
         nonlocal keyframe
         camera_pose = compose(true_pose, np.array([CAMERA_OFFSET_X_M, 0.0, 0.0]))
         rng = np.random.default_rng([physical_seed, SENSOR_STREAM, keyframe])
+        image_rng = np.random.default_rng([physical_seed, IMAGE_STREAM, keyframe])
         frame = Frame(
             t_s=step * CONTROL_DT_S,
             odom=odometry.pose.copy(),
             truth=between(start, true_pose),
             ranges=depth_scan(platform.camera, bearings, camera_pose, scan_plane, rng),
             observation=observe(bank, platform.camera, camera_pose, occluders, rng),
+            rgbd=render_rgbd(world, platform.camera, camera_pose, image_rng) if wants_images else None,
         )
         keyframe += 1
         backend.process(frame)
-        trace.frames.append(frame)
+        trace.frames.append(replace(frame, rgbd=None))  # images are big and the recording never keeps them
 
     while True:
         t = step * CONTROL_DT_S
         if step % STEPS_PER_KEYFRAME == 0:
             sense()
         if step % STEPS_PER_PLAN == 0:
-            if backend.version != live_version:  # the graph moved: rebuild the live map at the new poses
-                live, live_nodes, live_version = LogOddsGrid(LIVE_MAP_RESOLUTION_M), 0, backend.version
-            poses = backend.poses
-            for node in backend.nodes[live_nodes:]:
-                live.add_scan(poses[node.id], bearings, node.ranges)
-            live_nodes = len(backend.nodes)
             estimate = backend.estimate(odometry.pose)
-            new_plan = explorer.plan(_live_window(live), estimate[:2])
+            window = live_window()
+            new_plan = explorer.plan(window, estimate[:2]) if window is not None else None
             if new_plan is None:
                 trace.stop_reason = "no frontier left"
                 break

@@ -90,3 +90,25 @@ def assemble(
     for pose, ranges in zip(poses, scans, strict=True):
         grid.add_scan(pose, bearings, ranges)
     return grid.to_map()
+
+
+def local_grid_counts(
+    bearings: np.ndarray, ranges: np.ndarray, resolution_m: float, points_per_beam: float = 1.0
+) -> tuple[float, int]:
+    """(obstacles, empty cells) of one node's local grid from its scan, as RTAB-Map's 2D local grid counts them
+    (util3d::occupancy2DFromLaserScan): obstacles are the scan's hit *points* (not deduplicated into cells) and
+    empty the ray-traced free cells. These are the counts the thesis's η averages. `points_per_beam` scales a
+    thinned scan to the points the full depthimage_to_laserscan scan would have (640 / 160 for the mimic)."""
+    hits = int(np.isfinite(ranges).sum())
+    if hits == 0:
+        return 0.0, 0
+    grid = LogOddsGrid(resolution_m, half_size_m=float(np.nanmax(ranges)) + 1.0)
+    grid.add_scan(np.zeros(3), bearings, ranges)
+    occupied_cells = int((grid.touched & (grid.logodds > 0)).sum())
+    return hits * points_per_beam, int(grid.touched.sum()) - occupied_cells
+
+
+def local_map_eta(counts: list[tuple[float, float]]) -> float:
+    """The thesis's η (§6.2.2): the mean over local maps of occupied / (occupied + empty) cells."""
+    ratios = [o / (o + e) for o, e in counts if o + e > 0]
+    return float(np.mean(ratios)) if ratios else 0.0

@@ -9,8 +9,11 @@ map read from any file and a map built in memory are measured alike.
   too, so n_c also measures frontier raggedness. An image with no positive response has 0 corners.
 - n_e: contours. `cv2.findContours` on the binary occupied mask with RETR_LIST (every outer border and every
   hole border counts once) and CHAIN_APPROX_SIMPLE.
-- eta: occupied cells / all cells of the saved grid (thesis Eq. 5.4: the denominator is the whole canvas, so
-  eta depends on the canvas size). eta_known divides by known (free + occupied) cells instead.
+- eta: the thesis's η (§6.2.2) is not a property of the saved map: it is the mean over the local maps added to
+  the global map of occupied / total cells, read from rtabmap_ros's logs. A run computes it from its local
+  grids (slam_runner.grid.local_map_eta; the real RTAB-Map bridge from RTAB-Map's own local grids).
+- eta_canvas: occupied cells / all cells of the saved grid (thesis Eq. 5.4 read literally: the denominator is
+  the whole canvas, so it depends on the canvas size). eta_known divides by known (free + occupied) cells.
 - coverage_m2: the known area. An empty or aborted map has no corners, no contours and eta = 0 — the proxies
   alone would call it perfect; coverage shows it for what it is.
 """
@@ -28,7 +31,9 @@ HARRIS_KSIZE = 3
 HARRIS_K = 0.04
 HARRIS_RELATIVE_THRESHOLD = 0.01
 
-OBJECTIVES = ("n_c", "n_e", "eta")
+OBJECTIVES = ("n_c", "n_e", "eta", "eta_canvas")
+MAP_OBJECTIVES = ("n_c", "n_e", "eta_canvas")
+"""What any saved map yields; `eta` needs the run's local maps."""
 
 
 class MapMetrics(BaseModel):
@@ -38,7 +43,7 @@ class MapMetrics(BaseModel):
 
     n_c: int
     n_e: int
-    eta: float
+    eta_canvas: float
     eta_known: float
     coverage_m2: float
     occupied_cells: int
@@ -49,7 +54,8 @@ class MapMetrics(BaseModel):
     resolution_m: float
 
     def objectives(self) -> dict[str, float]:
-        return {"n_c": float(self.n_c), "n_e": float(self.n_e), "eta": self.eta}
+        """The objectives the map alone gives (a run adds `eta` from its local maps)."""
+        return {"n_c": float(self.n_c), "n_e": float(self.n_e), "eta_canvas": self.eta_canvas}
 
 
 def corner_count(image: np.ndarray) -> int:
@@ -78,7 +84,7 @@ def map_metrics(occupancy: OccupancyMap) -> MapMetrics:
     return MapMetrics(
         n_c=corner_count(occupancy.to_image()),
         n_e=contour_count(occupied),
-        eta=n_occupied / total,
+        eta_canvas=n_occupied / total,
         eta_known=n_occupied / known if known else 0.0,
         coverage_m2=known * occupancy.resolution_m**2,
         occupied_cells=n_occupied,

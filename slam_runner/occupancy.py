@@ -55,3 +55,20 @@ class OccupancyMap:
         image[self.free] = PGM_FREE
         image[self.occupied] = PGM_OCCUPIED
         return np.flipud(image)
+
+
+def on_canvas(source: OccupancyMap, like: OccupancyMap) -> OccupancyMap:
+    """`source` placed on `like`'s canvas (same resolution, origins a whole number of cells apart, as two grids
+    of one RTAB-Map run are); cells outside `source` are unknown. Needed to compare two maps cell by cell."""
+    if abs(source.resolution_m - like.resolution_m) > 1e-9:
+        raise ValueError(f"resolutions differ: {source.resolution_m} vs {like.resolution_m}")
+    res = like.resolution_m
+    col0 = round((source.origin_m[0] - like.origin_m[0]) / res)
+    row0 = round((source.origin_m[1] - like.origin_m[1]) / res)
+    out = np.full(like.grid.shape, UNKNOWN, dtype=np.int8)
+    rows, cols = source.grid.shape
+    r_lo, c_lo = max(row0, 0), max(col0, 0)
+    r_hi, c_hi = min(row0 + rows, out.shape[0]), min(col0 + cols, out.shape[1])
+    if r_hi > r_lo and c_hi > c_lo:
+        out[r_lo:r_hi, c_lo:c_hi] = source.grid[r_lo - row0 : r_hi - row0, c_lo - col0 : c_hi - col0]
+    return OccupancyMap(out, res, like.origin_m)

@@ -15,6 +15,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from slam_runner.features import Observation
+from slam_runner.kinect import RgbdFrame
 
 
 @dataclass(frozen=True)
@@ -26,6 +27,8 @@ class Frame:
     truth: np.ndarray
     ranges: np.ndarray
     observation: Observation
+    rgbd: RgbdFrame | None = None
+    """The Kinect's rendered images, for a back-end that wants them (real RTAB-Map); never recorded."""
 
 
 class Recording(BaseModel):

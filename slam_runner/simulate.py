@@ -29,7 +29,7 @@ from pydantic import BaseModel, ConfigDict
 from slam_runner.backend import RtabmapMimic
 from slam_runner.closed_loop import explore
 from slam_runner.features import FeatureBank, build_feature_bank
-from slam_runner.grid import assemble, canvas_half_size
+from slam_runner.grid import assemble, canvas_half_size, local_grid_counts, local_map_eta
 from slam_runner.groundtruth import GroundTruth, absolute_trajectory_error, final_error, map_errors
 from slam_runner.mapcodec import occupancy_from_zlib, pgm_from_zlib, zlib_from_map
 from slam_runner.mapio import map_yaml
@@ -43,6 +43,8 @@ from slam_runner.world import World, load_world
 
 Mode = Literal["replay", "deterministic", "noisy"]
 MODES: tuple[str, ...] = ("replay", "deterministic", "noisy")
+Backend = Literal["mimic", "rtabmap"]
+BACKENDS: tuple[str, ...] = ("mimic", "rtabmap")
 DEFAULT_TIME_CAP_S = 300.0
 DETERMINISTIC_PHYSICAL_SEED = 0
 ALGORITHM_STREAM = 3
@@ -117,14 +119,29 @@ def simulate(
     seed: int = 0,
     recording: Recording | None = None,
     time_cap_s: float = DEFAULT_TIME_CAP_S,
+    backend: Backend = "mimic",
+    recording_seed: int = 0,
 ) -> RunResult:
-    """Run one candidate; `params` are RTAB-Map names (any not given keep the demo launch's values)."""
+    """Run one candidate; `params` are RTAB-Map names (any not given keep the demo launch's values).
+
+    `backend="mimic"` is the fast built-in RTAB-Map-like back-end; `backend="rtabmap"` makes the map with real
+    RTAB-Map 0.23.8 through the bridge (slam_runner.rtabmap.run; needs `mogaslam rtabmap install`)."""
     started = time.perf_counter()
     if mode not in MODES:
         raise ValueError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}")
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
+    if backend == "rtabmap":
+        from slam_runner.rtabmap import run as real
+
+        if mode == "replay":
+            return real.run_replay(
+                params, world=world, odometry=odometry, seed=seed, time_cap_s=time_cap_s, recording_seed=recording_seed
+            )
+        return real.run_closed_loop(params, world=world, mode=mode, odometry=odometry, seed=seed, time_cap_s=time_cap_s)
     rtabmap = RtabmapParams.from_names(params)
     if mode == "replay":
-        recording = recording or make_recording(world, odometry, 0, time_cap_s)
+        recording = recording or make_recording(world, odometry, recording_seed, time_cap_s)
         if (recording.world, recording.odometry) != (world, odometry):
             raise ValueError(f"the recording is of {recording.world}/{recording.odometry}, not {world}/{odometry}")
     loaded, bank = world_and_bank(world)
@@ -158,6 +175,7 @@ def _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap,
     estimated_map = assemble(estimated, scans, bearings, rtabmap.grid_cell_size, half)
     reference_map = assemble(truth, scans, bearings, rtabmap.grid_cell_size, half)
     metrics = map_metrics(estimated_map)
+    points = plat.camera.width_px / SCAN_BEAMS  # the full scan's points per beam of the thinned one
     ate, ate_aligned = absolute_trajectory_error(estimated, truth)
     attempts = backend.stats.attempts
     accepted = [a for a in attempts if a.accepted]
@@ -188,7 +206,10 @@ def _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap,
         mode=mode,
         odometry=odometry,
         seed=seed,
-        objectives=metrics.objectives(),
+        objectives={
+            **metrics.objectives(),
+            "eta": local_map_eta([local_grid_counts(bearings, r, rtabmap.grid_cell_size, points) for r in scans]),
+        },
         metrics=metrics,
         ground_truth=ground_truth,
         map_pgm_zlib=zlib_from_map(estimated_map),

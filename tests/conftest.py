@@ -98,8 +98,9 @@ class Processes:
         wait_until(lambda: _healthy(url), 30, f"API on {url}")
         return process, url
 
-    def worker(self, *args: str) -> subprocess.Popen:
-        return self._spawn([sys.executable, "-m", "mogaslam.cli", "worker", "--url", self.redis_url, *args], "worker")
+    def worker(self, *args: str, **env: str) -> subprocess.Popen:
+        argv = [sys.executable, "-m", "mogaslam.cli", "worker", "--url", self.redis_url, *args]
+        return self._spawn(argv, "worker", **env)
 
     def workers(self, count: int, url: str, *args: str) -> list[subprocess.Popen]:
         started = [self.worker(*args) for _ in range(count)]

@@ -23,6 +23,7 @@ from slam_runner.external import (
     run_rtabmap,
 )
 from slam_runner.mapio import encode_pgm, read_map, read_rtabmap_g2_pgm
+from slam_runner.metrics import MAP_OBJECTIVES
 from slam_runner.process import RunFailed, render
 from worker.runner_config import RunnerFileError, load_runner_file
 
@@ -59,7 +60,7 @@ def test_command_runner_runs_a_real_program_and_measures_its_map():
     direct = simulate(
         {"Vis/MinInliers": 12, "Kp/MaxDepth": 4.0}, world="roboticslab", mode="deterministic", odometry="kobuki", seed=3
     )
-    assert result.objectives == direct.objectives
+    assert result.objectives == {name: direct.objectives[name] for name in MAP_OBJECTIVES}  # η needs local maps
     assert result.metrics.coverage_m2 > 30
 
 

@@ -24,7 +24,7 @@ def test_one_filled_square_has_four_corners_one_contour():
     grid[20:30, 20:30] = 100
     m = map_metrics(OccupancyMap(grid, 0.05))
     assert (m.n_c, m.n_e) == (4, 1)
-    assert m.eta == pytest.approx(100 / 3600)
+    assert m.eta_canvas == pytest.approx(100 / 3600)
     assert m.coverage_m2 == pytest.approx(3600 * 0.05**2)
 
 
@@ -40,7 +40,7 @@ def test_a_closed_room_has_eight_corners_and_two_contours():
 def test_empty_and_unknown_maps_look_perfect_to_the_proxies_but_not_to_coverage():
     unknown = np.full((50, 50), -1, dtype=np.int8)
     m = map_metrics(OccupancyMap(unknown, 0.05))
-    assert (m.n_c, m.n_e, m.eta, m.coverage_m2) == (0, 0, 0.0, 0.0)
+    assert (m.n_c, m.n_e, m.eta_canvas, m.coverage_m2) == (0, 0, 0.0, 0.0)
     assert m.eta_known == 0.0
 
 
@@ -49,7 +49,7 @@ def test_eta_known_divides_by_known_cells():
     grid[:5] = 0
     grid[0, :5] = 100
     m = map_metrics(OccupancyMap(grid, 0.1))
-    assert m.eta == 0.05 and m.eta_known == pytest.approx(5 / 50)
+    assert m.eta_canvas == 0.05 and m.eta_known == pytest.approx(5 / 50)
 
 
 def test_separate_blobs_count_separately():
@@ -150,7 +150,7 @@ def test_real_maps_metrics_are_sane_and_editing_improves_the_proxies():
     assert raw.occupied_cells + raw.free_cells + raw.unknown_cells == 384 * 384
     assert 100 < raw.coverage_m2 < 200 and abs(edited.coverage_m2 - raw.coverage_m2) < 10  # the same office
     assert edited.n_c < raw.n_c and edited.n_e < raw.n_e and edited.eta_known < raw.eta_known
-    assert 0 < world.eta < 0.05 and world.n_c > 0 and world.n_e > 0
+    assert 0 < world.eta_canvas < 0.05 and world.n_c > 0 and world.n_e > 0
 
 
 @needs_real_maps
@@ -162,7 +162,7 @@ def test_metrics_command_prints_json():
         check=True,
     ).stdout
     metrics = json.loads(out)
-    assert {"n_c", "n_e", "eta", "coverage_m2"} <= set(metrics)
+    assert {"n_c", "n_e", "eta_canvas", "coverage_m2"} <= set(metrics)
 
 
 def test_metrics_command_reports_bad_files_without_a_traceback(tmp_path):

@@ -11,6 +11,7 @@ import yaml
 from conftest import finish, mogaslam_run_template, wait_until
 
 RUN = mogaslam_run_template("noisy")
+ETA_FROM_METRICS = {"file": "{out}/metrics.json", "pattern": '"eta": (?P<eta>[0-9.e-]+)'}
 HANG_ODD = textwrap.dedent("""
     import os, subprocess, sys, time
     if int(sys.argv[1]) % 2:
@@ -26,10 +27,17 @@ def _runner_file(tmp_path: Path) -> Path:
         yaml.safe_dump(
             {
                 "runners": {
-                    "mogaslam_cli": {"kind": "command", "command": RUN, "map": "{out}/map.yaml", "timeout_s": 120},
+                    "mogaslam_cli": {
+                        "kind": "command",
+                        "command": RUN,
+                        "map": "{out}/map.yaml",
+                        "eta_from_log": ETA_FROM_METRICS,
+                        "timeout_s": 120,
+                    },
                     "hangs_on_odd": {
                         "kind": "command",
                         "command": [sys.executable, "-c", HANG_ODD, "{candidate}", *RUN],
+                        "eta_from_log": ETA_FROM_METRICS,
                         "timeout_s": 3,
                     },
                 }

@@ -34,26 +34,26 @@ class Runner(ABC):
 
 
 class SimulatorRunner(Runner):
-    """slam_runner's simulated RTAB-Map run; setup 1 replays one recording made (and cached) in-process."""
+    """slam_runner's simulated mapping run with the fast built-in mimic making the map; setup 1 replays one
+    recording made (and cached) in-process."""
 
     name = "simulator"
+    backend = "mimic"
 
     def run(self, job: EvaluationJob) -> EvaluationOutcome:
-        from slam_runner import make_recording, simulate
+        from slam_runner import simulate
 
         options = job.runner.simulator
-        mode = SETUP_MODES[job.setup]
-        recording = None
-        if mode == "replay":
-            recording = make_recording(options.world, options.odometry, options.recording_seed, options.time_cap_s)
         result = simulate(
             dict(job.request.params),
             world=options.world,
-            mode=mode,
+            mode=SETUP_MODES[job.setup],
             odometry=options.odometry,
             seed=job.request.seed,
-            recording=recording,
+            recording=self._recording(job),
             time_cap_s=options.time_cap_s,
+            backend=self.backend,
+            recording_seed=options.recording_seed,
         )
         return EvaluationOutcome(
             objectives=result.objectives,
@@ -62,6 +62,26 @@ class SimulatorRunner(Runner):
             stats=result.stats,
             map_pgm_zlib=result.map_pgm_zlib,
         )
+
+    def _recording(self, job: EvaluationJob):
+        from slam_runner import make_recording
+
+        options = job.runner.simulator
+        if SETUP_MODES[job.setup] != "replay":
+            return None
+        return make_recording(options.world, options.odometry, options.recording_seed, options.time_cap_s)
+
+
+class RtabmapSimRunner(SimulatorRunner):
+    """The same simulated robot with real RTAB-Map 0.23.8 making the map (closed loop through the bridge;
+    setup 1: `rtabmap-reprocess -g2` on a database recorded once per worker machine). Offered by every worker
+    whose machine has `mogaslam rtabmap install`'s build."""
+
+    name = "rtabmap_sim"
+    backend = "rtabmap"
+
+    def _recording(self, job: EvaluationJob):
+        return None  # setup 1 reprocesses the recorded database (slam_runner.rtabmap.run)
 
 
 class ExternalRunner(Runner):
@@ -131,8 +151,12 @@ BUILTIN_RUNNERS: dict[str, type[Runner]] = {SimulatorRunner.name: SimulatorRunne
 
 
 def configured_runners(file: RunnerFile | None, confirm: bool = False) -> dict[str, Runner]:
-    """The built-in simulator plus the runners of this machine's runner file."""
+    """The built-in simulator, real RTAB-Map's if this machine has it installed, and the runner file's."""
+    from slam_runner.rtabmap.locate import find_rtabmap
+
     runners: dict[str, Runner] = {name: cls() for name, cls in BUILTIN_RUNNERS.items()}
+    if find_rtabmap() is not None:
+        runners[RtabmapSimRunner.name] = RtabmapSimRunner()
     if file is not None:
         runners.update({name: ExternalRunner(name, config, confirm) for name, config in file.runners.items()})
     return runners

@@ -10,7 +10,7 @@ const api = async (path) => {
   return r.json();
 };
 const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" }[c]));
-const fmt = (v, k) => v === null || v === undefined ? "–" : (k === "eta" ? Number(v).toFixed(5)
+const fmt = (v, k) => v === null || v === undefined ? "–" : (String(k).startsWith("eta") ? Number(v).toFixed(5)
   : typeof v === "number" && !Number.isInteger(v) ? Number(v).toPrecision(3) : String(v));
 const eta = (s) => s === null ? "–" : `${Math.floor(s / 60)}m${String(Math.floor(s % 60)).padStart(2, "0")}s`;
 

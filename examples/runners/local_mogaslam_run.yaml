@@ -10,4 +10,6 @@ runners:
               --param, "Kp/MaxDepth={param[Kp/MaxDepth]}",
               --param, "Vis/MinInliers={param[Vis/MinInliers]}", --out, "{out}"]
     map: "{out}/map.yaml"
+    # the thesis's eta averages the run's local maps: `mogaslam run` writes it to metrics.json
+    eta_from_log: {file: "{out}/metrics.json", pattern: '"eta": (?P<eta>[0-9.e-]+)'}
     timeout_s: 120

@@ -1,0 +1,199 @@
+"""Real RTAB-Map 0.23.8 in the loop: the bridge, the thesis's reprocess command, studies through the service.
+
+Skipped where `mogaslam rtabmap install` has not run; in CI (.ci/run installs it) a missing build fails.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import stat
+import textwrap
+from pathlib import Path
+
+import httpx
+import numpy as np
+import pytest
+from conftest import finish, wait_until
+
+from slam_runner import simulate
+from slam_runner.mapio import read_rtabmap_g2_pgm
+from slam_runner.process import RunFailed
+from slam_runner.rtabmap.bridge import Bridge, BridgeFailed
+from slam_runner.rtabmap.install import install
+from slam_runner.rtabmap.locate import BRIDGE, RtabmapInstall, find_rtabmap
+from slam_runner.rtabmap.params import bridge_parameters, check_names
+from slam_runner.rtabmap.run import reprocess_argv
+
+INSTALLED = find_rtabmap()
+SHORT_S = 12.0  # simulated seconds: a dozen keyframes, enough for a map
+
+
+@pytest.fixture(scope="module")
+def rtabmap() -> RtabmapInstall:
+    if INSTALLED is None:
+        if os.environ.get("CI"):
+            pytest.fail("RTAB-Map must be installed in CI (.ci/run runs `mogaslam rtabmap install`)")
+        pytest.skip("RTAB-Map is not installed (mogaslam rtabmap install --src rtabmap-0.23.8-src.tar.gz)")
+    return INSTALLED
+
+
+def test_a_second_install_does_nothing(rtabmap, capsys):
+    install(prefix=rtabmap.prefix)
+    assert "nothing to do" in capsys.readouterr().out
+
+
+def test_bridge_round_trip_makes_rtabmap_maps(rtabmap, tmp_path):
+    result = simulate(
+        {}, backend="rtabmap", world="qbot2_room", mode="noisy", odometry="kobuki", seed=2, time_cap_s=SHORT_S
+    )
+    assert result.stats["backend"] == "rtabmap 0.23.8"
+    assert result.stats["nodes"] >= 5 and result.stats["words_per_frame"] > 100
+    assert result.metrics.coverage_m2 > 5 and result.objectives["n_e"] > 0
+    assert 0 < result.objectives["eta"] < 1 and 0 < result.objectives["eta_canvas"] < result.objectives["eta"]
+    assert result.ground_truth.ate_m < 0.5 and result.ground_truth.occupied_precision > 0.5
+    again = simulate(
+        {}, backend="rtabmap", world="qbot2_room", mode="noisy", odometry="kobuki", seed=2, time_cap_s=SHORT_S
+    )
+    assert len(again.estimated_path) == len(result.estimated_path)  # the same seed drives the same robot
+
+
+def test_parameters_reach_rtabmap_and_change_the_map(rtabmap):
+    runs = [
+        simulate(
+            params,
+            backend="rtabmap",
+            world="roboticslab",
+            mode="deterministic",
+            odometry="gazebo",
+            seed=0,
+            time_cap_s=SHORT_S,
+        )
+        for params in ({"Kp/MaxDepth": 4.0}, {"Kp/MaxDepth": 0.3})
+    ]
+    # 0.3 m leaves no keypoint with depth (Gazebo's depth starts at 0.4 m): no words, every signature bad
+    assert runs[0].stats["words_per_frame"] > 100 and runs[1].stats["words_per_frame"] == 0
+
+
+def test_unknown_or_malformed_parameter_names_are_refused(rtabmap):
+    with pytest.raises(ValueError, match=r"unknown RTAB-Map 0\.23\.8 parameter.*Vis/NoSuchThing"):
+        check_names({"Vis/NoSuchThing": 1}, rtabmap)
+    with pytest.raises(ValueError, match="not an RTAB-Map parameter name"):
+        check_names({"-help": 1}, rtabmap)
+    with Bridge(rtabmap) as bridge, pytest.raises(BridgeFailed, match=r"unknown RTAB-Map 0\.23\.8 parameter: Kp/Nope"):
+        bridge.init(bridge_parameters({"Kp/Nope": 1}))
+
+
+def test_reprocess_argv_is_the_thesis_command(rtabmap, tmp_path):
+    argv = reprocess_argv(rtabmap, {"Vis/MinInliers": 12, "Kp/MaxDepth": 2.5}, tmp_path / "in.db", tmp_path / "o.db")
+    assert argv[1:] == [
+        "-g2",
+        "--Kp/MaxDepth",
+        "2.5",
+        "--Vis/MinInliers",
+        "12",
+        str(tmp_path / "in.db"),
+        str(tmp_path / "o.db"),
+    ]
+
+
+def test_setup_1_runs_the_real_rtabmap_reprocess(rtabmap):
+    result = simulate(
+        {"Vis/MinInliers": 12},
+        backend="rtabmap",
+        world="qbot2_room",
+        mode="replay",
+        odometry="gazebo",
+        seed=0,
+        time_cap_s=SHORT_S,
+    )
+    assert result.stats["map_from"] == "rtabmap-reprocess -g2"
+    assert result.stats["nodes"] >= 5 and result.metrics.coverage_m2 > 5
+    assert result.ground_truth.ate_m < 0.5 and 0 < result.objectives["eta"] < 1
+
+
+def test_g2_map_is_read_by_its_raw_grey_values(tmp_path):
+    image = np.full((4, 5), 89, np.uint8)
+    image[1, 1:4], image[2, 1:4] = 178, 0
+    path = tmp_path / "o_map.pgm"
+    path.write_bytes(b"P5\n5 4\n255\n" + image.tobytes())
+    occupancy = read_rtabmap_g2_pgm(path, 0.05)
+    assert occupancy.occupied.sum() == 3 and occupancy.free.sum() == 3
+
+
+# --- failures: a crashed or hung bridge is a failed evaluation, never a dead worker --------------------------
+
+
+def _fake_prefix(tmp_path: Path, real: RtabmapInstall, script: str) -> RtabmapInstall:
+    """A prefix whose bridge is `script` and whose RTAB-Map tools are the real ones."""
+    bin_dir = tmp_path / "prefix" / "bin"
+    bin_dir.mkdir(parents=True)
+    for tool in ("rtabmap-reprocess", "rtabmap-export"):
+        (bin_dir / tool).symlink_to(real.binary(tool))
+    (tmp_path / "prefix" / "lib").symlink_to(real.prefix / "lib")
+    bridge = bin_dir / BRIDGE
+    delegate = f'[ "$1" = --parameters ] && exec {real.binary(BRIDGE)} --parameters\n'  # the name check
+    bridge.write_text("#!/bin/sh\n" + delegate + textwrap.dedent(script))
+    bridge.chmod(bridge.stat().st_mode | stat.S_IEXEC)
+    return RtabmapInstall(tmp_path / "prefix")
+
+
+def test_a_crashing_bridge_is_a_failure_with_its_reason(rtabmap, tmp_path):
+    fake = _fake_prefix(tmp_path, rtabmap, "echo 'segfault coming' >&2\nkill -SEGV $$\n")
+    with Bridge(fake) as bridge, pytest.raises(BridgeFailed, match=r"signal SIGSEGV.*segfault coming"):
+        bridge.init(bridge_parameters({}))
+
+
+def test_a_hung_bridge_is_killed_at_its_deadline(rtabmap):
+    with Bridge(rtabmap, timeout_s=3) as bridge:
+        os.kill(bridge._process.pid, signal.SIGSTOP)  # it can never answer, however fast the machine
+        with pytest.raises(BridgeFailed, match="did not answer within 3 s"):
+            bridge.init(bridge_parameters({}))
+        assert bridge._process.poll() is not None  # and its process group is gone
+    assert issubclass(BridgeFailed, RunFailed)
+
+
+# --- through the service ---------------------------------------------------------------------------------------
+
+
+def _study(**extra) -> dict:
+    return {
+        "name": "real RTAB-Map",
+        "setup": 3,
+        "population": 3,
+        "generations": 1,
+        "seed": 5,
+        "runner": {
+            "name": "rtabmap_sim",
+            "simulator": {"world": "qbot2_room", "odometry": "kobuki", "time_cap_s": SHORT_S},
+        },
+        "evaluation_timeout_s": 300,
+        "retries": 0,
+        **extra,
+    }
+
+
+def test_a_study_on_real_rtabmap_through_the_service(rtabmap, processes):
+    _, url = processes.api()
+    processes.workers(2, url)
+    offered = wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "workers")
+    assert all("rtabmap_sim" in w["runners"] for w in offered)
+    study = httpx.post(f"{url}/studies", json=_study()).json()["id"]
+    status = finish(url, study, timeout_s=600)
+    assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
+    last = httpx.get(f"{url}/studies/{study}/generations/0").json()
+    assert all(m["objectives"]["n_c"] > 0 and 0 < m["objectives"]["eta"] < 1 for m in last["members"])
+
+
+def test_a_bridge_crash_in_a_study_is_recorded_and_the_worker_lives(rtabmap, processes, tmp_path):
+    fake = _fake_prefix(tmp_path, rtabmap, "kill -SEGV $$\n")
+    _, url = processes.api()
+    worker = processes.worker(MOGASLAM_RTABMAP_PREFIX=str(fake.prefix))
+    wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "the worker")
+    study = httpx.post(f"{url}/studies", json=_study()).json()["id"]
+    status = finish(url, study, timeout_s=300)
+    assert status["status"] == "finished" and worker.poll() is None
+    record = httpx.get(f"{url}/studies/{study}/generations/0").json()
+    errors = [m["error"] for m in record["members"]]
+    assert all(m["objectives"] is None for m in record["members"])
+    assert all("RTAB-Map bridge exited with signal SIGSEGV" in e for e in errors), errors
