@@ -1,10 +1,11 @@
 """One-parameter-at-a-time sensitivity of the simulated run, in both odometry models.
 
-    python bench/sweep.py [--seeds 8] [--world roboticslab]
+    python bench/sweep.py [--seeds 8] [--world roboticslab] [--backend mimic|rtabmap] [--odometry gazebo kobuki]
 
 Each row: one parameter value (the others at the demo launch's defaults), averaged over `--seeds` noisy runs
 (seeds 0..N-1, the same seeds for every row: common random numbers). Columns: the thesis objectives and the
-ground truth — ATE, occupied precision, accepted and wrong loop closures.
+ground truth — ATE, occupied precision, accepted and wrong loop closures. `--backend rtabmap` makes every map
+with real RTAB-Map 0.23.8 (seconds per run instead of a tenth: use fewer seeds).
 """
 
 from __future__ import annotations
@@ -24,10 +25,10 @@ SWEEPS = {
 COLUMNS = ("n_c", "n_e", "eta", "ATE cm", "occ prec", "closures", "wrong")
 
 
-def row(params: dict, odometry: str, world: str, seeds: int) -> np.ndarray:
+def row(params: dict, odometry: str, world: str, seeds: int, backend: str) -> np.ndarray:
     values = []
     for seed in range(seeds):
-        r = simulate(params, world=world, mode="noisy", odometry=odometry, seed=seed)
+        r = simulate(params, world=world, mode="noisy", odometry=odometry, seed=seed, backend=backend)
         gt = r.ground_truth
         values.append(
             [
@@ -47,14 +48,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=8)
     parser.add_argument("--world", default="roboticslab")
+    parser.add_argument("--backend", choices=("mimic", "rtabmap"), default="mimic")
+    parser.add_argument("--odometry", nargs="+", choices=("gazebo", "kobuki"), default=["gazebo", "kobuki"])
     args = parser.parse_args()
     started = time.perf_counter()
-    for odometry in ("gazebo", "kobuki"):
+    for odometry in args.odometry:
         for name, values in SWEEPS.items():
-            print(f"\n{name}  ({odometry} odometry, {args.world}, mean of {args.seeds} noisy runs; eta in 1e-3)")
+            print(
+                f"\n{name}  ({args.backend}, {odometry} odometry, {args.world}, mean of {args.seeds} noisy runs; "
+                "eta in 1e-3)"
+            )
             print(f"{'value':>8} " + " ".join(f"{c:>9}" for c in COLUMNS))
             for value in values:
-                cells = row({name: value}, odometry, args.world, args.seeds)
+                cells = row({name: value}, odometry, args.world, args.seeds, args.backend)
                 text = " ".join(f"{c:>9.3f}" if i in (2, 4) else f"{c:>9.2f}" for i, c in enumerate(cells))
                 print(f"{value:>8g} {text}")
     print(f"\n{time.perf_counter() - started:.0f} s")

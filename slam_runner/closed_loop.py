@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
@@ -31,10 +32,12 @@ from slam_runner.platform import (
     Platform,
 )
 from slam_runner.recording import Frame
-from slam_runner.rtabmap.backend import RtabmapBackend
 from slam_runner.scan import SCAN_BEAMS, depth_scan
 from slam_runner.se2 import between, compose, wrap
 from slam_runner.world import World
+
+if TYPE_CHECKING:
+    from slam_runner.rtabmap.backend import RtabmapBackend
 
 CONTROL_DT_S = 0.2
 STEPS_PER_KEYFRAME = 5

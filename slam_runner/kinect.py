@@ -62,13 +62,9 @@ def _colour_of(name: str) -> np.ndarray:
 
 
 @lru_cache(maxsize=8)
-def _scene_cached(world_key: int, world: World) -> Scene:
-    return _build_scene(world)
-
-
 def scene_of(world: World) -> Scene:
-    """The render arrays of a world, cached per world object."""
-    return _scene_cached(id(world), world)
+    """The render arrays of a world, cached per world object (worlds are themselves cached per process)."""
+    return _build_scene(world)
 
 
 def _build_scene(world: World) -> Scene:
@@ -178,6 +174,7 @@ def render_kernel(
     t_out = np.empty(parts)
     entry = np.empty(parts, dtype=np.int64)
     crossings = np.empty(parts, dtype=np.int64)
+    crossed = np.empty(parts, dtype=np.int64)  # the parts this column's ray crosses
     texel = np.empty(3)
     floor_tex, ceiling_tex = texture.shape[0] - 2, texture.shape[0] - 1
     for col in range(width):
@@ -205,17 +202,21 @@ def render_kernel(
                 t_in[p] = t
                 entry[p] = e
             t_out[p] = max(t_out[p], t)
+        seen = 0
         for p in range(parts):
+            if crossings[p] == 0:
+                continue
             if crossings[p] % 2 == 1:  # the camera stands inside this footprint (under a table top)
                 t_out[p] = t_in[p]
                 t_in[p] = 0.0
                 entry[p] = -1
+            crossed[seen] = p
+            seen += 1
         for row in range(height):
             k = (cy - (row + 0.5)) / fy  # height gained per metre of forward depth
             best, kind, hit_part = np.inf, -1, -1
-            for p in range(parts):
-                if crossings[p] == 0:
-                    continue
+            for j in range(seen):
+                p = crossed[j]
                 z_in, z_out = t_in[p] * cos_b, t_out[p] * cos_b
                 h_in = cam_h + k * z_in
                 z_min, z_max = part_z[p, 0], part_z[p, 1]
@@ -281,8 +282,8 @@ def render_rgbd(world: World, camera: CameraModel, camera_pose: np.ndarray, rng:
         camera.fx, camera.fx, camera.cx, camera.cy, camera.width_px, camera.height_px,
     )  # fmt: skip
     if camera.depth_noise_per_m2 > 0:
-        depth = depth + camera.depth_noise_per_m2 * depth**2 * rng.standard_normal(depth.shape).astype(np.float32)
-        image = image + (RGB_NOISE_GREY_LEVELS / 255.0) * rng.standard_normal(image.shape).astype(np.float32)
+        depth = depth + camera.depth_noise_per_m2 * depth**2 * rng.standard_normal(depth.shape, dtype=np.float32)
+        image = image + (RGB_NOISE_GREY_LEVELS / 255.0) * rng.standard_normal(image.shape, dtype=np.float32)
     valid = (depth > camera.depth_min_m) & (depth < camera.depth_max_m)
     depth_mm = np.where(valid, np.round(depth * 1000.0), 0).astype(np.uint16)
     bgr = np.clip(image * 255.0 + 0.5, 0, 255).astype(np.uint8)

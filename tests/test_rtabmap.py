@@ -197,3 +197,22 @@ def test_a_bridge_crash_in_a_study_is_recorded_and_the_worker_lives(rtabmap, pro
     errors = [m["error"] for m in record["members"]]
     assert all(m["objectives"] is None for m in record["members"])
     assert all("RTAB-Map bridge exited with signal SIGSEGV" in e for e in errors), errors
+
+
+@pytest.mark.parametrize("map_source", ["g2", "export"])
+def test_the_configured_rtabmap_runner_works_with_the_real_binaries(rtabmap, map_source):
+    """The worker-side `kind: rtabmap` runner (thesis setup 1 on any recorded database) against the real tools."""
+    from slam_runner.external import RtabmapRunnerConfig, run_rtabmap
+    from slam_runner.rtabmap.run import recording_database
+
+    database = recording_database("qbot2_room", "gazebo", 0, SHORT_S, rtabmap)
+    config = RtabmapRunnerConfig(
+        kind="rtabmap",
+        database=database,
+        reprocess=str(rtabmap.binary("rtabmap-reprocess")),
+        export=str(rtabmap.binary("rtabmap-export")),
+        map_source=map_source,
+        timeout_s=300,
+    )
+    result = run_rtabmap(config, {"Vis/MinInliers": 12, "Kp/MaxDepth": 3.0})
+    assert result.metrics.coverage_m2 > 5 and result.objectives["n_e"] > 0

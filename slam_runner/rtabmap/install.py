@@ -7,8 +7,9 @@ Steps, each skipped when already done (a second run does nothing):
 3. CMake configure with everything optional off (the line in ../shared/vendor/README.md), `make`, `make install`,
    with a progress bar fed by make's own percentages;
 4. the bridge (slam_runner/rtabmap/cpp), built with `find_package(RTABMap)` against that prefix;
-5. a stamp (`mogaslam-install.json`) recording the source's sha256 and the bridge's, so a changed bridge source
-   is rebuilt and nothing else is.
+5. a stamp (`mogaslam-install.json`) recording the sha256 of the source, of the configure options and of the
+   bridge's source, so whatever changed is rebuilt (make is incremental) and nothing else is, and how long each
+   step took (`python bench/rtabmap.py` prints it).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import shutil
 import subprocess
 import sys
 import tarfile
+import time
 import urllib.request
 from collections.abc import Callable
 from importlib import resources
@@ -149,15 +151,32 @@ def extract(tarball: Path, sha256: str, build_root: Path, say: Say) -> Path:
     return source
 
 
+def configure_options(prefix: Path) -> list[str]:
+    """RTAB-Map's CMake options: everything optional off; installed programs find the prefix's libraries."""
+    return [
+        "-DCMAKE_BUILD_TYPE=Release",
+        *(f"-D{name}=OFF" for name in CMAKE_OPTIONS_OFF),
+        f"-DCMAKE_INSTALL_PREFIX={prefix}",
+        f"-DCMAKE_INSTALL_RPATH={prefix / 'lib'}",
+    ]
+
+
+def configure_sha256(prefix: Path) -> str:
+    return hashlib.sha256("\0".join(configure_options(prefix)).encode()).hexdigest()
+
+
+def _extracted(build_root: Path) -> tuple[Path | None, str | None]:
+    """The source already extracted by an earlier install (and its tarball's sha256), if any."""
+    source, marker = build_root / f"rtabmap-{RTABMAP_VERSION}", build_root / "source.sha256"
+    if source.joinpath("CMakeLists.txt").is_file() and marker.is_file():
+        return source, marker.read_text().strip()
+    return None, None
+
+
 def build_rtabmap(source: Path, build: Path, prefix: Path, jobs: int, say: Say, logs: Path) -> None:
     build.mkdir(parents=True, exist_ok=True)
-    options = [f"-D{name}=OFF" for name in CMAKE_OPTIONS_OFF]
     say("configuring RTAB-Map")
-    _run(
-        ["cmake", str(source), "-DCMAKE_BUILD_TYPE=Release", *options, f"-DCMAKE_INSTALL_PREFIX={prefix}"],
-        logs / "rtabmap-cmake.log",
-        cwd=build,
-    )
+    _run(["cmake", str(source), *configure_options(prefix)], logs / "rtabmap-cmake.log", cwd=build)
     _make(build, jobs, f"building RTAB-Map {RTABMAP_VERSION}", logs / "rtabmap-make.log")
     _run(["make", "install"], logs / "rtabmap-install.log", cwd=build)
 
@@ -196,26 +215,40 @@ def install(src: Path | None = None, prefix: Path | None = None, jobs: int | Non
     bridge_hash = bridge_sha256()
     found = RtabmapInstall(prefix)
     source_sha = _sha256(src) if src is not None and src.is_file() else stamp.get("source_sha256")
-    rtabmap_done = found.has_rtabmap() and source_sha is not None and stamp.get("source_sha256") == source_sha
+    rtabmap_done = (
+        found.has_rtabmap()
+        and source_sha is not None
+        and stamp.get("source_sha256") == source_sha
+        and stamp.get("configure_sha256") == configure_sha256(prefix)
+    )
     if rtabmap_done and found.has_bridge() and stamp.get("bridge_sha256") == bridge_hash:
         say(f"RTAB-Map {RTABMAP_VERSION} and the bridge are installed in {prefix}: nothing to do")
         return prefix
+    timings = dict(stamp.get("seconds", {}))
+    started = time.monotonic()
     ensure_packages(say, logs)
+    timings["packages"] = round(time.monotonic() - started, 1)
     if not rtabmap_done:
-        tarball = fetch_source(src, home / "downloads", say)
-        source_sha = _sha256(tarball)
-        source = extract(tarball, source_sha, build_root, say)
+        started = time.monotonic()
+        source, source_sha = _extracted(build_root) if src is None else (None, None)
+        if source is None:
+            tarball = fetch_source(src, home / "downloads", say)
+            source_sha = _sha256(tarball)
+            source = extract(tarball, source_sha, build_root, say)
         build_rtabmap(source, build_root / "build", prefix, jobs, say, logs)
-        stamp = {"rtabmap": RTABMAP_VERSION, "source_sha256": source_sha}
-        _write_stamp(stamp_path, stamp)
+        timings["rtabmap"] = round(time.monotonic() - started, 1)
+        stamp = {"rtabmap": RTABMAP_VERSION, "source_sha256": source_sha, "configure_sha256": configure_sha256(prefix)}
+        _write_stamp(stamp_path, {**stamp, "seconds": timings})
+    started = time.monotonic()
     build_bridge(build_root / "bridge", prefix, jobs, say, logs)
-    _write_stamp(stamp_path, {**stamp, "bridge_sha256": bridge_hash})
+    timings["bridge"] = round(time.monotonic() - started, 1)
+    _write_stamp(stamp_path, {**stamp, "bridge_sha256": bridge_hash, "seconds": timings})
     version = found.check()
     say(f"installed: {version} in {prefix}")
     return prefix
 
 
-def _write_stamp(path: Path, stamp: dict[str, str]) -> None:
+def _write_stamp(path: Path, stamp: dict) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(stamp, indent=2) + "\n")
 

@@ -15,7 +15,7 @@ the recording's local grids of the nodes the candidate's reprocessed graph kept.
 
 from __future__ import annotations
 
-import importlib
+import fcntl
 import json
 import tempfile
 import time
@@ -23,7 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from slam_runner.closed_loop import explore
+from slam_runner.closed_loop import Trace, explore
+from slam_runner.grid import local_map_eta
 from slam_runner.groundtruth import GroundTruth, absolute_trajectory_error, final_error, map_errors
 from slam_runner.mapcodec import zlib_from_map
 from slam_runner.mapio import map_yaml, read_map_yaml, read_rtabmap_g2_pgm, write_map
@@ -32,10 +33,12 @@ from slam_runner.occupancy import OccupancyMap, on_canvas
 from slam_runner.platform import platform
 from slam_runner.process import RunFailed, check, run, tail
 from slam_runner.rtabmap.backend import STAMP_EPOCH_S, NodeFrame, RtabmapBackend
-from slam_runner.rtabmap.bridge import Bridge, LoopLink
+from slam_runner.rtabmap.bridge import Bridge, FinishReply, LoopLink
 from slam_runner.rtabmap.locate import RTABMAP_VERSION, RtabmapInstall, mogaslam_home, require_rtabmap
 from slam_runner.rtabmap.params import DEMO_TURTLEBOT_MAPPING, bridge_parameters, check_names
 from slam_runner.se2 import between, wrap
+from slam_runner.simulate import DETERMINISTIC_PHYSICAL_SEED, RunResult, world_and_bank
+from slam_runner.world import World
 
 CLOSURE_KINDS = {1: "global", 2: "proximity", 3: "proximity_time"}
 WRONG_CLOSURE_M, WRONG_CLOSURE_RAD = 0.2, np.radians(5)
@@ -43,18 +46,22 @@ RECORDING_FORMAT = 3  # bump when what a recording holds changes: old ones are t
 TOOL_TIMEOUT_S = 600.0
 
 
-def _simulate_module():
-    """slam_runner.simulate, imported late: it dispatches to this module (and the package exports a function of
-    the same name, so `from slam_runner import simulate` would give the function)."""
-    return importlib.import_module("slam_runner.simulate")
-
-
-def _closed_loop(params, world, mode, odometry, seed, time_cap_s, install, database, out_dir, timeout_s):
-    """Explore with the bridge as back-end; returns (backend, trace, finish reply) with the maps in out_dir."""
-    sim = _simulate_module()
-    loaded, bank = sim.world_and_bank(world)
+def _closed_loop(
+    params: dict[str, float | int | bool],
+    world: str,
+    mode: str,
+    odometry: str,
+    seed: int,
+    time_cap_s: float,
+    install: RtabmapInstall,
+    database: Path | None,
+    out_dir: Path,
+    timeout_s: float,
+) -> tuple[World, RtabmapBackend, Trace, FinishReply, dict[int, NodeFrame]]:
+    """Explore with the bridge as back-end (writing `database` if given); the maps land in `out_dir`."""
+    loaded, bank = world_and_bank(world)
     plat = platform(odometry)
-    physical = sim.DETERMINISTIC_PHYSICAL_SEED if mode == "deterministic" else seed
+    physical = DETERMINISTIC_PHYSICAL_SEED if mode == "deterministic" else seed
     with Bridge(install, timeout_s=timeout_s) as bridge:
         bridge.init(bridge_parameters(params), database)
         backend = RtabmapBackend(bridge, plat.camera)
@@ -74,7 +81,7 @@ def run_closed_loop(
     time_cap_s: float,
     install: RtabmapInstall | None = None,
     bridge_timeout_s: float = 120.0,
-):
+) -> RunResult:
     """Setups 2 and 3 with real RTAB-Map; the same RunResult as the mimic's."""
     started = time.perf_counter()
     install = install or require_rtabmap()
@@ -103,26 +110,36 @@ def run_closed_loop(
 
 
 def recording_database(world: str, odometry: str, seed: int, time_cap_s: float, install: RtabmapInstall) -> Path:
-    """The setup-1 database: a closed-loop run with the default parameters, recorded once and cached.
-
-    Beside it, a JSON of every node's stamp, true pose and local-grid cell counts (ground truth by stamp)."""
+    """The setup-1 database: a closed-loop run with the default parameters, recorded once per machine and cached
+    (a file lock: two workers on one machine record it once). Beside it, a JSON of every node's stamp, true pose
+    and local-grid cell counts (ground truth by stamp), and the reference map of its local grids at true poses."""
     key = f"{Path(world).stem}-{odometry}-s{seed}-t{time_cap_s:g}-f{RECORDING_FORMAT}"
     folder = mogaslam_home() / "recordings" / f"rtabmap-{RTABMAP_VERSION}"
-    database, sidecar = folder / f"{key}.db", folder / f"{key}.json"
+    database = folder / f"{key}.db"
     if database.is_file():
         return database
     folder.mkdir(parents=True, exist_ok=True)
+    with (folder / f"{key}.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not database.is_file():  # nobody recorded it while we waited
+            _record(world, odometry, seed, time_cap_s, install, folder, key)
+    return database
+
+
+def _record(
+    world: str, odometry: str, seed: int, time_cap_s: float, install: RtabmapInstall, folder: Path, key: str
+) -> None:
     with tempfile.TemporaryDirectory(prefix="mogaslam-record-", dir=folder) as tmp:
         partial = Path(tmp) / "recording.db"
         _, _, _, _, frames = _closed_loop(
             {}, world, "noisy", odometry, seed, time_cap_s, install, partial, Path(tmp), TOOL_TIMEOUT_S
         )
         nodes = [_node_json(f) for f in frames.values()]
-        (Path(tmp) / "recording.json").write_text(json.dumps({"world": world, "odometry": odometry, "nodes": nodes}))
+        sidecar = {"world": world, "odometry": odometry, "nodes": nodes}
+        (Path(tmp) / "recording.json").write_text(json.dumps(sidecar))
         write_map(read_map_yaml(Path(tmp) / "reference.yaml"), folder, stem=f"{key}-reference")
-        (Path(tmp) / "recording.json").rename(sidecar)
-        partial.rename(database)  # the database last: its presence means the recording is complete
-    return database
+        (Path(tmp) / "recording.json").rename(folder / f"{key}.json")
+        partial.rename(folder / f"{key}.db")  # the database last: its presence means the recording is complete
 
 
 def _node_json(frame: NodeFrame) -> dict:
@@ -153,7 +170,7 @@ def run_replay(
     time_cap_s: float,
     recording_seed: int = 0,
     install: RtabmapInstall | None = None,
-):
+) -> RunResult:
     """Setup 1 with the real `rtabmap-reprocess` on the recorded database."""
     started = time.perf_counter()
     install = install or require_rtabmap()
@@ -188,7 +205,7 @@ def run_replay(
             grid = tuple(known["local_grid"]) if known["local_grid"] else None
             truth = np.array(known["truth"])
             frames[node] = NodeFrame(node, stamp - STAMP_EPOCH_S, np.zeros(3), truth, np.zeros(0), grid)
-    loaded = _simulate_module().world_and_bank(world)[0]
+    loaded = world_and_bank(world)[0]
     reference_map = read_map_yaml(database.with_name(database.stem + "-reference.yaml"))
     stats = {"stop_reason": "end of recording", "recording": database.name, "map_from": "rtabmap-reprocess -g2"}
     result = _result(
@@ -244,10 +261,7 @@ def _result(
     params, world, mode, odometry, seed, loaded, estimated_map: OccupancyMap, reference_map: OccupancyMap,
     poses: dict[int, np.ndarray], links: list[LoopLink], frames: dict[int, NodeFrame], sim_time: float,
     stats: dict, started: float, objective_map: OccupancyMap | None = None,
-):  # fmt: skip
-    from slam_runner.grid import local_map_eta
-    from slam_runner.simulate import RunResult
-
+) -> RunResult:  # fmt: skip
     ids = [i for i in sorted(poses) if i in frames]
     index = {node: k for k, node in enumerate(ids)}  # closures are reported as positions on the path
     estimated = np.array([poses[i] for i in ids]).reshape(-1, 3)
