@@ -10,7 +10,11 @@ from slam_runner.occupancy import OccupancyMap
 
 
 def zlib_from_map(occupancy: OccupancyMap) -> str:
-    pgm = encode_pgm(occupancy.to_image(), occupancy.resolution_m)
+    return zlib_from_pgm(encode_pgm(occupancy.to_image(), occupancy.resolution_m))
+
+
+def zlib_from_pgm(pgm: bytes) -> str:
+    """A PGM file's own bytes in transit (a map written by another program keeps its header as it was)."""
     return base64.b64encode(zlib.compress(pgm, 9)).decode("ascii")
 
 

@@ -48,6 +48,8 @@ def test_bridge_round_trip_makes_rtabmap_maps(rtabmap, tmp_path):
         {}, backend="rtabmap", world="qbot2_room", mode="noisy", odometry="kobuki", seed=2, time_cap_s=SHORT_S
     )
     assert result.stats["backend"] == "rtabmap 0.23.8"
+    assert result.pgm_bytes().startswith(b"P5\n# CREATOR: mogaslam-rtabmap-bridge (RTAB-Map 0.23.8)")
+    assert result.occupancy().occupied.sum() == result.metrics.occupied_cells  # RTAB-Map's file, as measured
     assert result.stats["nodes"] >= 5 and result.stats["words_per_frame"] > 100
     assert result.metrics.coverage_m2 > 5 and result.objectives["n_e"] > 0
     assert 0 < result.objectives["eta"] < 1 and 0 < result.objectives["eta_canvas"] < result.objectives["eta"]

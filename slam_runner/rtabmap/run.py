@@ -26,7 +26,7 @@ import numpy as np
 from slam_runner.closed_loop import Trace, explore
 from slam_runner.grid import local_map_eta
 from slam_runner.groundtruth import GroundTruth, absolute_trajectory_error, final_error, map_errors
-from slam_runner.mapcodec import zlib_from_map
+from slam_runner.mapcodec import zlib_from_map, zlib_from_pgm
 from slam_runner.mapio import map_yaml, read_map_yaml, read_rtabmap_g2_pgm, write_map
 from slam_runner.metrics import map_metrics
 from slam_runner.occupancy import OccupancyMap, on_canvas
@@ -93,6 +93,7 @@ def run_closed_loop(
         )
         estimated_map = read_map_yaml(out / "map.yaml")
         reference_map = read_map_yaml(out / "reference.yaml")
+        rtabmap_pgm = (out / "map.pgm").read_bytes()  # RTAB-Map's own file, its header naming the bridge's RTAB-Map
     stats = {
         "stop_reason": trace.stop_reason,
         "goals": trace.goals,
@@ -102,7 +103,7 @@ def run_closed_loop(
     }
     return _result(
         params, world, mode, odometry, seed, loaded, estimated_map, reference_map, final.poses, final.links, frames,
-        trace.sim_time_s, stats, started,
+        trace.sim_time_s, stats, started, pgm=rtabmap_pgm,
     )  # fmt: skip
 
 
@@ -260,7 +261,7 @@ def _is_wrong(link: LoopLink, frames: dict[int, NodeFrame]) -> bool:
 def _result(
     params, world, mode, odometry, seed, loaded, estimated_map: OccupancyMap, reference_map: OccupancyMap,
     poses: dict[int, np.ndarray], links: list[LoopLink], frames: dict[int, NodeFrame], sim_time: float,
-    stats: dict, started: float, objective_map: OccupancyMap | None = None,
+    stats: dict, started: float, objective_map: OccupancyMap | None = None, pgm: bytes | None = None,
 ) -> RunResult:  # fmt: skip
     ids = [i for i in sorted(poses) if i in frames]
     index = {node: k for k, node in enumerate(ids)}  # closures are reported as positions on the path
@@ -296,7 +297,7 @@ def _result(
         objectives={**metrics.objectives(), "eta": local_map_eta([(o, e + g) for o, e, g in grids])},
         metrics=metrics,
         ground_truth=ground_truth,
-        map_pgm_zlib=zlib_from_map(objective_map),
+        map_pgm_zlib=zlib_from_pgm(pgm) if pgm is not None else zlib_from_map(objective_map),
         map_yaml=map_yaml(objective_map, "map.pgm"),
         estimated_path=[tuple(map(float, p)) for p in estimated],
         true_path=[tuple(map(float, p)) for p in truth],
