@@ -10,6 +10,7 @@ and the engine asks for the next attempt, which any live worker takes.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import threading
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field
 
 import redis
 from rq import Queue, Worker
+from rq.exceptions import InvalidJobOperation
 from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
@@ -262,7 +264,10 @@ class Controller:
                 collected.leftovers.append(job)
             elif status == JobStatus.STARTED:
                 started = job.started_at.timestamp() if job.started_at else now
-                if beat is None and now - started > LOST_AFTER_S:
+                raw = self.redis.get(keys.job_outcome(jid)) if beat is None else None
+                if raw is not None:  # it finished between the outcome MGET and now
+                    self._record(collected, jid, request, EvaluationOutcome.model_validate_json(raw), now)
+                elif beat is None and now - started > LOST_AFTER_S:
                     reason = f"worker lost: no beat from {worker or 'its worker'} for over {BEAT_TTL_S} s"
                     self._record(collected, jid, request, EvaluationOutcome(error=reason, worker=worker), now)
                     collected.leftovers.append(job)
@@ -347,7 +352,8 @@ class Controller:
         with self.redis.pipeline() as pipe:
             pipe.delete(*[keys.job_outcome(j) for j in job_ids], *[keys.job_beat(j) for j in job_ids])
             for job in leftovers:
-                job.delete(pipeline=pipe)
+                with contextlib.suppress(InvalidJobOperation):  # rq deleted it meanwhile: nothing left to drop
+                    job.delete(pipeline=pipe)
             pipe.execute()
 
     def _cancel(

@@ -40,7 +40,11 @@ def offered() -> dict[str, Runner]:
 
 @contextmanager
 def beating(job_id: str) -> Iterator[None]:
-    """Refresh the job's beat key every BEAT_INTERVAL_S from a thread while the body runs."""
+    """Refresh the job's beat key every BEAT_INTERVAL_S from a thread while the body runs.
+
+    On success the beat is deleted after the body, which posts the outcome first: the controller never sees a
+    started job with neither beat nor outcome (it would call it lost). On an exception the beat is left to expire
+    (BEAT_TTL_S): rq marks the job failed meanwhile, so the controller records the real reason, not "lost"."""
     current = get_current_job()
     connection = current.connection if current is not None else None
     if connection is None:
@@ -57,10 +61,13 @@ def beating(job_id: str) -> Iterator[None]:
     thread.start()
     try:
         yield
-    finally:
+    except BaseException:
         stop.set()
         thread.join()
-        connection.delete(key)
+        raise
+    stop.set()
+    thread.join()
+    connection.delete(key)
 
 
 def evaluate(payload: dict) -> dict:
@@ -74,17 +81,17 @@ def evaluate(payload: dict) -> dict:
     if runner is None:
         raise LookupError(f"this worker does not offer runner {job.runner.name!r} (it offers {sorted(offered())})")
     started = time.perf_counter()
-    with beating(job.job_id):
-        outcome = runner.run(job)
     current = get_current_job()
     worker = (current.worker_name if current is not None else None) or f"{socket.gethostname()}:{os.getpid()}"
-    outcome = outcome.model_copy(update={"worker": worker, "duration_s": time.perf_counter() - started})
-    if current is not None:
-        with current.connection.pipeline() as pipe:
-            pipe.set(keys.job_outcome(job.job_id), outcome.model_dump_json(), ex=keys.OUTCOME_TTL_S)
-            pipe.lpush(keys.WAKE, 1)
-            pipe.ltrim(keys.WAKE, 0, 63)
-            pipe.execute()
+    with beating(job.job_id):
+        outcome = runner.run(job)
+        outcome = outcome.model_copy(update={"worker": worker, "duration_s": time.perf_counter() - started})
+        if current is not None:  # posted while the beat still runs: see beating()
+            with current.connection.pipeline() as pipe:
+                pipe.set(keys.job_outcome(job.job_id), outcome.model_dump_json(), ex=keys.OUTCOME_TTL_S)
+                pipe.lpush(keys.WAKE, 1)
+                pipe.ltrim(keys.WAKE, 0, 63)
+                pipe.execute()
     return outcome.model_dump()
 
 
