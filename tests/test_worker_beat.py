@@ -1,0 +1,58 @@
+"""A finished job never looks lost: it posts its outcome while its beat still runs (a real rq worker, a real Valkey,
+the order read off Valkey's own MONITOR stream, so nothing here depends on timing)."""
+
+from __future__ import annotations
+
+import threading
+
+import redis
+from rq import Queue
+from rq.serializers import JSONSerializer
+
+from ga import EvaluationRequest
+from worker import jobs, keys
+from worker.protocol import EVALUATE, EvaluationJob, RunnerChoice, job_id
+from worker.rqworker import make_worker
+from worker.runners import SimulatorRunner
+
+STOP = "test-monitor-stop"
+
+
+def _commands_during(connection: redis.Redis, action) -> list[str]:
+    """Every command Valkey executed while `action` ran, in order."""
+    seen: list[str] = []
+    ready = threading.Event()
+
+    def watch() -> None:
+        with connection.monitor() as monitor:
+            ready.set()
+            for entry in monitor.listen():
+                seen.append(entry["command"])
+                if STOP in entry["command"]:
+                    return
+
+    thread = threading.Thread(target=watch, daemon=True)
+    thread.start()
+    assert ready.wait(30)
+    connection.ping()  # MONITOR is registered once a command after it shows up
+    action()
+    connection.echo(STOP)
+    thread.join(30)
+    return seen
+
+
+def test_the_outcome_is_posted_before_the_beat_is_deleted(clean_redis):
+    request = EvaluationRequest(candidate=0, generation=0, attempt=0, seed=1, params={"Vis/MinInliers": 15})
+    job = EvaluationJob(study="s1", job_id=job_id("s1", request), request=request, setup=2, runner=RunnerChoice())
+    jobs.configure({"simulator": SimulatorRunner()})
+    queue = Queue(keys.queue_name("simulator"), connection=clean_redis, serializer=JSONSerializer)
+    queue.enqueue(EVALUATE, job.model_dump(mode="json"), job_id=job.job_id, result_ttl=0)
+    worker = make_worker(clean_redis, ["simulator"], "simple")
+
+    commands = _commands_during(clean_redis, lambda: worker.work(burst=True))
+
+    outcome, beat = keys.job_outcome(job.job_id), keys.job_beat(job.job_id)
+    posted = next(i for i, c in enumerate(commands) if c.startswith(f"SET {outcome}"))
+    stopped = next(i for i, c in enumerate(commands) if c.startswith("DEL") and beat in c)
+    assert posted < stopped
+    assert clean_redis.get(beat) is None and clean_redis.get(outcome) is not None
