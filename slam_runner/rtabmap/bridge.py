@@ -31,6 +31,7 @@ FRAME_HEAD = struct.Struct("<i4d d4d3d3i3df")
 POSE = np.dtype([("id", "<i4"), ("x", "<f8"), ("y", "<f8"), ("yaw", "<f8")])
 LINK = np.dtype([("from", "<i4"), ("to", "<i4"), ("type", "<i4"), ("x", "<f8"), ("y", "<f8"), ("yaw", "<f8")])
 DEFAULT_REPLY_TIMEOUT_S = 120.0
+EXIT_GRACE_S = 10.0  # how long a bridge that closed its pipes gets to exit before it is killed
 
 
 class BridgeFailed(RunFailed):
@@ -179,10 +180,16 @@ class Bridge:
             raise BridgeFailed(f"RTAB-Map bridge refused the request: {body.decode(errors='replace')}{detail}")
         return body
 
-    def _fail(self, what: str) -> BridgeFailed:
+    def _fail(self, what: str, hung: bool = False) -> BridgeFailed:
+        """The failure, with the exit status and stderr tail. A closed pipe usually means the bridge is dying:
+        its pipes close a moment before its exit status can be read, so wait for it (a bridge that closed its
+        pipes and lives on is killed after EXIT_GRACE_S); a hung bridge is killed at once."""
+        if not hung:
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self._process.wait(timeout=EXIT_GRACE_S)
         code = self._process.poll()
         if code is None:
-            os.killpg(self._process.pid, signal.SIGKILL)  # hung: kill it (and anything it started) first
+            os.killpg(self._process.pid, signal.SIGKILL)  # and anything it started
             self._process.wait()
         stderr = self.stderr_tail() or "(empty)"
         self.close()
@@ -197,7 +204,7 @@ class Bridge:
             selector.register(fd, selectors.EVENT_WRITE)
             while view:
                 if not selector.select(max(0.0, deadline - time.monotonic())):
-                    raise self._fail(f"did not read its input within {self.timeout_s:g} s (hung)")
+                    raise self._fail(f"did not read its input within {self.timeout_s:g} s (hung)", hung=True)
                 try:
                     written = os.write(fd, view[: 1 << 16])
                 except BrokenPipeError:
@@ -212,7 +219,7 @@ class Bridge:
             selector.register(fd, selectors.EVENT_READ)
             while remaining:
                 if not selector.select(max(0.0, deadline - time.monotonic())):
-                    raise self._fail(f"did not answer within {self.timeout_s:g} s (hung)")
+                    raise self._fail(f"did not answer within {self.timeout_s:g} s (hung)", hung=True)
                 chunk = os.read(fd, min(remaining, 1 << 20))
                 if not chunk:
                     raise self._fail("closed its output")
