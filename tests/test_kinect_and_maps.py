@@ -1,0 +1,89 @@
+"""The pieces between the simulated robot and real RTAB-Map that need no RTAB-Map: the rendered Kinect, the scan
+made from its depth image, the thesis's η on local grids, and maps moved between canvases."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from slam_runner.grid import local_grid_counts, local_map_eta
+from slam_runner.kinect import render_rgbd, scan_from_depth
+from slam_runner.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, on_canvas
+from slam_runner.platform import platform
+from slam_runner.rtabmap.backend import live_window_of
+from slam_runner.rtabmap.bridge import GridMap
+from slam_runner.world import load_world
+
+GAZEBO, KOBUKI = platform("gazebo").camera, platform("kobuki").camera
+
+
+def test_depth_of_a_wall_ahead_is_its_distance_along_the_axis():
+    world = load_world("roboticslab")  # interior [0, 6]²: the east wall's inner face is at x = 6
+    frame = render_rgbd(world, GAZEBO, np.array([3.0, 3.0, 0.0]), np.random.default_rng(0))
+    centre = frame.depth_mm[240, 320]
+    assert centre == pytest.approx(3000, abs=2)  # 3 m straight ahead, in millimetres
+    assert frame.bgr.shape == (480, 640, 3) and frame.depth_mm.dtype == np.uint16
+
+
+def test_rendering_is_deterministic_and_noise_follows_the_seed():
+    world = load_world("roboticslab")
+    pose = np.array([2.0, 2.5, 0.7])
+    a, b = (render_rgbd(world, KOBUKI, pose, np.random.default_rng(5)) for _ in range(2))
+    c = render_rgbd(world, KOBUKI, pose, np.random.default_rng(6))
+    assert np.array_equal(a.depth_mm, b.depth_mm) and np.array_equal(a.bgr, b.bgr)
+    assert not np.array_equal(a.depth_mm, c.depth_mm)  # the Kinect's noise is drawn from the seed
+    g1, g2 = (render_rgbd(world, GAZEBO, pose, np.random.default_rng(s)) for s in (5, 6))
+    assert np.array_equal(g1.depth_mm, g2.depth_mm)  # Gazebo's camera has none
+
+
+def test_identical_objects_look_identical():
+    """The two bookshelves share one layout: the same view of each gives the same pixels (aliasing)."""
+    world = load_world("roboticslab")  # bookshelves at (0.18, 2.6) and (0.18, 3.8), both facing east
+    views = [render_rgbd(world, GAZEBO, np.array([1.2, y, math.pi]), np.random.default_rng(0)) for y in (2.6, 3.8)]
+    middle = (slice(200, 280), slice(280, 360))  # the shelf fills the centre of both views
+    assert views[0].bgr[middle].std() > 10  # textured, not a flat colour
+    assert np.array_equal(views[0].bgr[middle], views[1].bgr[middle])
+
+
+def test_the_scan_is_depthimage_to_laserscan_of_the_depth_image():
+    depth = np.full((480, 640), 2000, np.uint16)  # a flat wall 2 m ahead
+    depth[:, :10] = 0  # no return in the first columns
+    ranges = scan_from_depth(depth, GAZEBO, range_min_m=0.45)
+    x = (np.arange(640) + 0.5 - GAZEBO.cx) / GAZEBO.fx
+    assert np.allclose(ranges[10:], 2.0 * np.sqrt(1 + x[10:] ** 2), atol=1e-6)
+    assert np.isnan(ranges[:10]).all()
+
+
+def test_local_map_eta_counts_hit_points_and_empty_cells_as_rtabmap_does():
+    bearings = np.linspace(-0.5, 0.5, 160)
+    ranges = np.full(160, 2.0, np.float32)
+    ranges[:20] = np.nan  # no returns
+    obstacles, empty = local_grid_counts(bearings, ranges, 0.05, points_per_beam=4.0)
+    assert obstacles == 140 * 4.0  # the hit points, not their cells
+    fan_m2 = 0.5 * 2.0**2 * (bearings[-1] - bearings[20])
+    assert empty * 0.05**2 == pytest.approx(fan_m2, rel=0.15)  # the traced free cells fill the fan
+    assert local_map_eta([(10, 90), (30, 70), (0, 0)]) == pytest.approx(0.2)  # empty local maps are skipped
+
+
+def test_rtabmap_grid_is_pooled_to_the_explorers_resolution():
+    cells = np.full((40, 40), UNKNOWN, np.int8)
+    cells[10:30, 10:30] = FREE
+    cells[15, 15] = OCCUPIED
+    live = live_window_of(GridMap(cells=cells, x_min_m=-1.0, y_min_m=-1.0, cell_m=0.05))
+    assert live.resolution_m == pytest.approx(0.10)
+    assert (live.grid == OCCUPIED).sum() == 1  # an occupied 5 cm cell makes its 10 cm cell occupied
+    assert (live.grid == FREE).sum() == 10 * 10 - 1
+    ox, oy, _ = live.origin_m
+    assert (ox, oy) == pytest.approx((-1.0 + 2 * 0.10, -1.0 + 2 * 0.10))  # cropped to known cells plus a margin
+
+
+def test_a_map_moves_onto_another_canvas_cell_for_cell():
+    small = OccupancyMap(np.full((2, 3), OCCUPIED, np.int8), 0.05, (0.10, 0.05, 0.0))
+    big = OccupancyMap(np.full((10, 10), UNKNOWN, np.int8), 0.05, (0.0, 0.0, 0.0))
+    placed = on_canvas(small, big)
+    assert placed.grid.shape == (10, 10) and placed.origin_m == big.origin_m
+    assert np.argwhere(placed.grid == OCCUPIED).tolist() == [[r, c] for r in (1, 2) for c in (2, 3, 4)]
+    with pytest.raises(ValueError, match="resolutions differ"):
+        on_canvas(OccupancyMap(np.zeros((2, 2), np.int8), 0.1), big)
