@@ -84,6 +84,9 @@ def test_unknown_or_malformed_parameter_names_are_refused(rtabmap):
         check_names({"-help": 1}, rtabmap)
     with Bridge(rtabmap) as bridge, pytest.raises(BridgeFailed, match=r"unknown RTAB-Map 0\.23\.8 parameter: Kp/Nope"):
         bridge.init(bridge_parameters({"Kp/Nope": 1}))
+    for smuggled in ({"Vis/MinInliers": "15\nbridge/database\t/tmp/x.db"}, {"bridge/database": "/tmp/x.db"}):
+        with Bridge(rtabmap) as bridge, pytest.raises(ValueError, match="plain, one-line text"):
+            bridge.init(bridge_parameters({}) | smuggled)
 
 
 def test_reprocess_argv_is_the_thesis_command(rtabmap, tmp_path):

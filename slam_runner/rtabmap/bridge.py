@@ -116,6 +116,11 @@ class Bridge:
     # --- requests ----------------------------------------------------------------------------------------
 
     def init(self, parameters: dict[str, str], database: Path | None = None) -> str:
+        """Start RTAB-Map with `parameters`; answers its version. A name or value holding a tab or a line break is
+        refused: it could smuggle another line (another parameter, or the bridge's own options) into INIT."""
+        for name, value in parameters.items():
+            if any(c in f"{name}{value}" for c in "\t\r\n") or name.startswith("bridge/"):
+                raise ValueError(f"parameter {name!r}: names and values must be plain, one-line text")
         lines = [f"{name}\t{value}" for name, value in parameters.items()]
         lines.append(f"bridge/database\t{database or ''}")
         return self._request(INIT, "\n".join(lines).encode()).decode()

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import fcntl
 import json
+import re
 import tempfile
 import time
 from pathlib import Path
@@ -41,6 +42,7 @@ from slam_runner.simulate import DETERMINISTIC_PHYSICAL_SEED, RunResult, world_a
 from slam_runner.world import World
 
 CLOSURE_KINDS = {1: "global", 2: "proximity", 3: "proximity_time"}
+CLOSURE_TOTAL = re.compile(r"Total loop closures = (\d+)")
 WRONG_CLOSURE_M, WRONG_CLOSURE_RAD = 0.2, np.radians(5)
 RECORDING_FORMAT = 3  # bump when what a recording holds changes: old ones are then made anew
 TOOL_TIMEOUT_S = 600.0
@@ -208,7 +210,14 @@ def run_replay(
             frames[node] = NodeFrame(node, stamp - STAMP_EPOCH_S, np.zeros(3), truth, np.zeros(0), grid)
     loaded = world_and_bank(world)[0]
     reference_map = read_map_yaml(database.with_name(database.stem + "-reference.yaml"))
-    stats = {"stop_reason": "end of recording", "recording": database.name, "map_from": "rtabmap-reprocess -g2"}
+    total = CLOSURE_TOTAL.search(done.stdout)
+    stats = {
+        "stop_reason": "end of recording",
+        "recording": database.name,
+        "map_from": "rtabmap-reprocess -g2",
+        "closures_from": "rtabmap-reprocess's total (links not read back: wrong closures are not judged in setup 1)",
+        "reprocess_closures": int(total.group(1)) if total else 0,
+    }
     result = _result(
         params, world, "replay", odometry, seed, loaded, estimated_map, reference_map, poses, [], frames,
         max((f.t_s for f in frames.values()), default=0.0), stats, started, objective_map=thesis_map,
@@ -276,7 +285,7 @@ def _result(
         ate_aligned_m=ate_aligned,
         final_error_m=final_error(estimated, truth),
         **map_errors(estimated_map, on_canvas(reference_map, estimated_map), loaded),
-        closures_accepted=len(closures),
+        closures_accepted=len(closures) or int(stats.get("reprocess_closures", 0)),
         closures_rejected=int(stats.get("rejected_hypotheses", 0)),
         closures_wrong=sum(_is_wrong(link, frames) for link in closures),
         exploration_time_s=sim_time,
