@@ -2,7 +2,7 @@
 
     python bench/rtabmap.py [--seeds 3] [--world roboticslab]
 
-- install: the seconds `mogaslam rtabmap install` recorded for each step (its stamp file);
+- install: the seconds `mogaslam rtabmap install` recorded for each step's last run (its stamp file);
 - the Kinect renderer: milliseconds per 640×480 RGB-D frame along a real exploration, both platforms;
 - per frame: GFTT keypoints OpenCV finds in the rendered image (RTAB-Map's detector, before its 500 cap), the
   words RTAB-Map's statistics report (Keypoint/Current_frame/words) and RTAB-Map's own time (Timing/Total/ms);
@@ -32,7 +32,8 @@ from slam_runner.simulate import world_and_bank
 def install_seconds() -> None:
     stamp = require_rtabmap().prefix / "mogaslam-install.json"
     seconds = json.loads(stamp.read_text()).get("seconds", {}) if stamp.is_file() else {}
-    print("install (mogaslam rtabmap install, seconds per step):")
+    print("install (mogaslam rtabmap install: seconds of each step's last run; make is incremental, so a re-run")
+    print("after a configure change shows a relink, not a full build):")
     for step in ("packages", "rtabmap", "bridge"):
         print(f"  {step:<10} {seconds[step]:>8.1f}" if step in seconds else f"  {step:<10} not recorded")
 
