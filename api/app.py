@@ -11,7 +11,7 @@ from fastapi import FastAPI
 
 from api import problems
 from api.controller import Controller
-from api.routers import dashboard, health, reports, studies, validations, workers
+from api.routers import dashboard, exports, health, reports, studies, validations, workers
 from api.settings import Settings
 
 
@@ -40,8 +40,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         description="Multi-objective genetic tuning of SLAM parameters: POST a study, workers evaluate it.",
     )
     problems.install(app)
-    for router in (studies.router, reports.router, validations.router, workers.router, health.router, dashboard.router):
-        app.include_router(router)
+    routers = (studies, reports, exports, validations, workers, health, dashboard)
+    for module in routers:
+        app.include_router(module.router)
     return app
 
 

@@ -67,6 +67,7 @@ def _title(status: int) -> str:
 
 PROBLEM_RESPONSES: dict[int | str, dict] = {
     404: {"model": Problem, "description": "No such study, generation or candidate"},
+    409: {"model": Problem, "description": "Not possible yet in the study's state (e.g. nothing ranked to export)"},
     422: {"model": Problem, "description": "Invalid request: the fields at fault are named"},
     503: {"model": Problem, "description": "Redis/Valkey unreachable"},
 }

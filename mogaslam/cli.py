@@ -19,6 +19,7 @@ ADDERS = (
     commands_service.add_status,
     commands_service.add_results,
     commands_service.add_report,
+    commands_service.add_export,
     commands_service.add_demo,
 )
 

@@ -235,6 +235,36 @@ def add_report(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_report)
 
 
+def _export(args: argparse.Namespace) -> int:
+    from urllib.parse import urlencode
+
+    query = {"format": args.format, **({"candidate": args.candidate} if args.candidate is not None else {})}
+    text = _client(args).get_bytes(f"/studies/{args.id}/export?{urlencode(query)}").decode()
+    if args.out:
+        Path(args.out).write_text(text)
+        print(f"wrote {args.out}")
+    else:
+        print(text, end="")
+    return 0
+
+
+def add_export(sub: argparse._SubParsersAction) -> None:
+    from api.export import FORMATS
+
+    p = sub.add_parser("export", help="a candidate's parameters as a file RTAB-Map or rtabmap_ros reads")
+    p.add_argument("id", help="the study")
+    p.add_argument("--candidate", type=int, help="a candidate id (default: the last generation's fittest)")
+    p.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="rtabmap-ini",
+        help="rtabmap-ini (rtabmap -c FILE), ros-params (ROS 2 --params-file), launch-args (ROS 1 rtabmap_args)",
+    )
+    p.add_argument("--out", help="write to this file instead of standard output")
+    _api_argument(p)
+    p.set_defaults(handler=_export)
+
+
 def _demo(args: argparse.Namespace) -> int:
     from mogaslam.client import Client, load_spec, print_front, print_status, watch
     from mogaslam.embedded import Stack

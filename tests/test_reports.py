@@ -6,6 +6,7 @@ import time
 
 import httpx
 import numpy as np
+import pytest
 from conftest import finish, wait_until
 from scipy.stats import spearmanr
 
@@ -27,6 +28,7 @@ def test_report_figures_and_validation_of_a_finished_study(processes):
         },
     ).json()["id"]
     finish(url, study)
+    _exports_the_fittest(url, study)
 
     report = httpx.get(f"{url}/studies/{study}/report").json()
     roles = {row["role"]: row for row in report["table"]}
@@ -84,3 +86,17 @@ def test_a_study_without_finished_generations_cannot_be_validated(processes):
     assert httpx.post(f"{url}/studies/{study}/validate", json={}).status_code == 409
     report = httpx.get(f"{url}/studies/{study}/report?format=md").text
     assert "young" in report
+
+
+def _exports_the_fittest(url: str, study: str) -> None:
+    """GET /studies/{id}/export: the last generation's fittest, or a chosen candidate, as RTAB-Map's INI."""
+    fittest = httpx.get(f"{url}/studies/{study}/generations").json()[-1]["fittest"]
+    params = fittest["params"]
+    exported = httpx.get(f"{url}/studies/{study}/export")
+    assert exported.status_code == 200 and "rtabmap.ini" in exported.headers["content-disposition"]
+    lines = dict(line.split("=", 1) for line in exported.text.splitlines() if "=" in line)
+    assert {k.replace("\\", "/"): float(v) for k, v in lines.items()} == pytest.approx(params)
+    assert f"candidate {fittest['id']}" in exported.text
+    assert httpx.get(f"{url}/studies/{study}/export", params={"candidate": 10**6}).status_code == 404
+    bad = httpx.get(f"{url}/studies/{study}/export", params={"format": "exe"})
+    assert bad.status_code == 422 and "format" in bad.text

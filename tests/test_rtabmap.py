@@ -6,6 +6,7 @@ Skipped where `mogaslam rtabmap install` has not run; in CI (.ci/run installs it
 from __future__ import annotations
 
 import os
+import re
 import signal
 import stat
 import textwrap
@@ -219,3 +220,28 @@ def test_the_configured_rtabmap_runner_works_with_the_real_binaries(rtabmap, map
     )
     result = run_rtabmap(config, {"Vis/MinInliers": 12, "Kp/MaxDepth": 3.0})
     assert result.metrics.coverage_m2 > 5 and result.objectives["n_e"] > 0
+
+
+def test_an_exported_ini_is_what_rtabmap_loads(rtabmap, tmp_path):
+    """`mogaslam export --format rtabmap-ini` → `rtabmap-reprocess -c FILE`: RTAB-Map runs with those values."""
+    import subprocess
+
+    from api.export import render
+    from slam_runner.rtabmap.run import recording_database
+
+    params = {"Vis/MinInliers": 17, "Kp/MaxDepth": 2.5, "Mem/RehearsalSimilarity": 0.42}
+    ini = tmp_path / "rtabmap.ini"
+    ini.write_text(render(params, "rtabmap-ini", "a test"))
+    database = recording_database("qbot2_room", "gazebo", 0, SHORT_S, rtabmap)
+    done = subprocess.run(
+        [str(rtabmap.binary("rtabmap-reprocess")), "-c", str(ini), str(database), str(tmp_path / "out.db")],
+        capture_output=True, text=True, env=rtabmap.env(), cwd=tmp_path, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0 and "Using 3 parameters from config file" in done.stdout
+    info = subprocess.run(
+        [str(rtabmap.binary("rtabmap-info")), str(tmp_path / "out.db")],
+        capture_output=True, text=True, env=rtabmap.env(), timeout=120,
+    ).stdout  # fmt: skip
+    plain = re.sub(r"\x1b\[[0-9;]*m", "", info)  # rtabmap-info colours its lines: `Name=   value  (default=…)`
+    used = dict(re.findall(r"^([A-Za-z]+/[A-Za-z0-9_]+)=\s*(\S+)", plain, flags=re.MULTILINE))
+    assert {name: float(used[name]) for name in params} == params

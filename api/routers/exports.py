@@ -1,0 +1,57 @@
+"""/studies/{id}/export: a candidate's parameters (the last generation's fittest by default) as a file RTAB-Map or
+rtabmap_ros reads as it is (api.export)."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, HTTPException, Query, Response
+
+from api.deps import StoreDep
+from api.export import FILE_NAMES, MEDIA_TYPES, ExportFormat, render
+from api.problems import PROBLEM_RESPONSES
+from api.store import StudyStore
+
+router = APIRouter(prefix="/studies/{study}", tags=["exports"])
+
+
+def _chosen(store: StudyStore, study: str, candidate: int | None) -> tuple[int, dict]:
+    """(candidate id, its parameters): the one asked for, else the last finished generation's fittest."""
+    if not store.exists(study):
+        raise HTTPException(404, f"no study {study!r}")
+    if candidate is None:
+        done = int(store.meta(study).get("generations_done", 0))
+        last = store.generation(study, done - 1) if done else None
+        if last is None or last.fittest is None:
+            raise HTTPException(409, f"study {study!r} has no ranked generation yet: name a candidate")
+        candidate = last.fittest
+    found = store.candidate(study, candidate)
+    if found is None:
+        raise HTTPException(404, f"study {study!r} has no candidate {candidate}")
+    return candidate, dict(found.params)
+
+
+@router.get(
+    "/export",
+    response_class=Response,
+    responses={
+        200: {"content": {t: {} for t in set(MEDIA_TYPES.values())}, "description": "The parameters file"},
+        404: PROBLEM_RESPONSES[404],
+        409: PROBLEM_RESPONSES[409],
+        422: PROBLEM_RESPONSES[422],
+    },
+)
+def export_parameters(
+    study: str,
+    store: StoreDep,
+    format: Annotated[ExportFormat, Query(description="rtabmap-ini | ros-params | launch-args")] = "rtabmap-ini",
+    candidate: Annotated[int | None, Query(ge=0, description="a candidate id; default: the fittest")] = None,
+) -> Response:
+    cid, params = _chosen(store, study, candidate)
+    spec = store.spec(study)
+    title = f"mogaslam study {study} ({spec.name}): candidate {cid}\nRTAB-Map parameters tuned for {spec.runner.name}"
+    return Response(
+        render(params, format, title),
+        media_type=MEDIA_TYPES[format],
+        headers={"Content-Disposition": f'attachment; filename="{FILE_NAMES[format]}"'},
+    )
