@@ -97,15 +97,23 @@ def local_grid_counts(
 ) -> tuple[float, int]:
     """(obstacles, empty cells) of one node's local grid from its scan, as RTAB-Map's 2D local grid counts them
     (util3d::occupancy2DFromLaserScan): obstacles are the scan's hit *points* (not deduplicated into cells) and
-    empty the ray-traced free cells. These are the counts the thesis's η averages. `points_per_beam` scales a
-    thinned scan to the points the full depthimage_to_laserscan scan would have (640 / 160 for the mimic)."""
-    hits = int(np.isfinite(ranges).sum())
+    empty the free cells between the sensor and the hits. These are the counts the thesis's η averages.
+    `points_per_beam` scales a thinned scan to the points the full depthimage_to_laserscan scan would have
+    (640 / 160 for the mimic). Drawn on a window around the scan only, in the sensor's frame."""
+    valid = np.isfinite(ranges)
+    hits = int(valid.sum())
     if hits == 0:
         return 0.0, 0
-    grid = LogOddsGrid(resolution_m, half_size_m=float(np.nanmax(ranges)) + 1.0)
-    grid.add_scan(np.zeros(3), bearings, ranges)
-    occupied_cells = int((grid.touched & (grid.logodds > 0)).sum())
-    return hits * points_per_beam, int(grid.touched.sum()) - occupied_cells
+    reach = np.where(valid, ranges, 0.0)
+    cells = np.vstack([[0.0, 0.0], np.column_stack([reach * np.cos(bearings), reach * np.sin(bearings)])])
+    cells /= resolution_m  # axes: (sensor + beams, [col, row]) in cells, the sensor at the origin
+    lo = np.floor(cells.min(axis=0)).astype(int) - 1
+    shape = (np.ceil(cells.max(axis=0)).astype(int) + 2 - lo)[::-1]
+    free = np.zeros(shape, dtype=np.uint8)
+    cv2.fillPoly(free, [np.round((cells - lo) * 8).astype(np.int32)], 1, lineType=cv2.LINE_8, shift=3)
+    hit_cells = np.floor(cells[1:][valid] - lo).astype(int)
+    free[hit_cells[:, 1], hit_cells[:, 0]] = 0
+    return hits * points_per_beam, int(free.sum())
 
 
 def local_map_eta(counts: list[tuple[float, float]]) -> float:
