@@ -18,13 +18,15 @@ from worker.runners import SimulatorRunner
 STOP = "test-monitor-stop"
 
 
-def _commands_during(connection: redis.Redis, action) -> list[str]:
-    """Every command Valkey executed while `action` ran, in order."""
+def _commands_during(url: str, connection: redis.Redis, action) -> list[str]:
+    """Every command Valkey executed while `action` ran, in order (on a connection of its own with no read timeout:
+    MONITOR waits as long as the server is quiet)."""
     seen: list[str] = []
     ready = threading.Event()
+    watcher = redis.Redis.from_url(url)  # no socket timeout
 
     def watch() -> None:
-        with connection.monitor() as monitor:
+        with watcher.monitor() as monitor:
             ready.set()
             for entry in monitor.listen():
                 seen.append(entry["command"])
@@ -38,10 +40,12 @@ def _commands_during(connection: redis.Redis, action) -> list[str]:
     action()
     connection.echo(STOP)
     thread.join(30)
+    watcher.close()
+    assert not thread.is_alive(), "MONITOR never saw the end marker"
     return seen
 
 
-def test_the_outcome_is_posted_before_the_beat_is_deleted(clean_redis):
+def test_the_outcome_is_posted_before_the_beat_is_deleted(clean_redis, redis_url):
     request = EvaluationRequest(candidate=0, generation=0, attempt=0, seed=1, params={"Vis/MinInliers": 15})
     job = EvaluationJob(study="s1", job_id=job_id("s1", request), request=request, setup=2, runner=RunnerChoice())
     jobs.configure({"simulator": SimulatorRunner()})
@@ -49,7 +53,7 @@ def test_the_outcome_is_posted_before_the_beat_is_deleted(clean_redis):
     queue.enqueue(EVALUATE, job.model_dump(mode="json"), job_id=job.job_id, result_ttl=0)
     worker = make_worker(clean_redis, ["simulator"], "simple")
 
-    commands = _commands_during(clean_redis, lambda: worker.work(burst=True))
+    commands = _commands_during(redis_url, clean_redis, lambda: worker.work(burst=True))
 
     outcome, beat = keys.job_outcome(job.job_id), keys.job_beat(job.job_id)
     posted = next(i for i, c in enumerate(commands) if c.startswith(f"SET {outcome}"))
