@@ -13,19 +13,12 @@ from __future__ import annotations
 import json
 from typing import Literal
 
+from slam_runner.rtabmap.params import rtabmap_text
+
 ExportFormat = Literal["rtabmap-ini", "ros-params", "launch-args"]
 FORMATS: tuple[str, ...] = ("rtabmap-ini", "ros-params", "launch-args")
 MEDIA_TYPES = {"rtabmap-ini": "text/plain", "ros-params": "application/yaml", "launch-args": "text/plain"}
 FILE_NAMES = {"rtabmap-ini": "rtabmap.ini", "ros-params": "rtabmap_params.yaml", "launch-args": "rtabmap_args.txt"}
-
-
-def _value(value: float | int | bool) -> str:
-    """RTAB-Map's text for a value: true/false, integers without a point, floats as Python writes them."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float) and value.is_integer():
-        return str(int(value)) if abs(value) < 1e15 else repr(value)
-    return str(value)
 
 
 def _header(title: str, comment: str) -> list[str]:
@@ -37,11 +30,11 @@ def render(params: dict[str, float | int | bool], format: ExportFormat, title: s
     names = sorted(params)
     if format == "rtabmap-ini":
         lines = [*_header(title, ";"), "[Core]"]
-        lines += [f"{name.replace('/', chr(92))}={_value(params[name])}" for name in names]
+        lines += [f"{name.replace('/', chr(92))}={rtabmap_text(params[name])}" for name in names]
     elif format == "ros-params":
         lines = [*_header(title, "#"), "/**/rtabmap:", "  ros__parameters:"]
-        lines += [f"    {name}: {json.dumps(_value(params[name]))}" for name in names]
+        lines += [f"    {name}: {json.dumps(rtabmap_text(params[name]))}" for name in names]
     else:
-        args = " ".join(f"--{name} {_value(params[name])}" for name in names)
+        args = " ".join(f"--{name} {rtabmap_text(params[name])}" for name in names)
         lines = [*_header(title, "#"), f'rtabmap_args:="{args}"']
     return "\n".join(lines) + "\n"

@@ -7,7 +7,7 @@ It offers the closed loop what the mimic offers (`process`, `version`, `poses`, 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -38,12 +38,6 @@ class NodeFrame:
     local_grid: tuple[int, int, int] | None = None  # (obstacle, empty, ground) cells
 
 
-@dataclass
-class RealStats:
-    frames: int = 0
-    per_frame: list[dict[str, float]] = field(default_factory=list)
-
-
 def live_window_of(grid: GridMap) -> OccupancyMap:
     """RTAB-Map's grid pooled to 10 cm (occupied wins, then free) and cropped to its known cells plus a margin."""
     cells = grid.cells
@@ -72,7 +66,7 @@ class RtabmapBackend:
         self.camera = camera
         self.image_bearings = camera.beam_bearings(camera.width_px)
         self.version = 0
-        self.stats = RealStats()
+        self.frame_stats: list[dict[str, float]] = []  # RTAB-Map's statistics, one dict per keyframe
         self._frames: dict[int, NodeFrame] = {}
         self._poses: dict[int, np.ndarray] = {}
         self._grid: GridMap | None = None
@@ -82,8 +76,7 @@ class RtabmapBackend:
         if frame.rgbd is None:
             raise ValueError("real RTAB-Map needs the frame's RGB-D images (render them: wants_images)")
         reply = self.bridge.frame(self._sensor_frame(frame))
-        self.stats.frames += 1
-        self.stats.per_frame.append(reply.stats)
+        self.frame_stats.append(reply.stats)
         self._remember(frame, reply)
 
     def _sensor_frame(self, frame: Frame) -> SensorFrame:

@@ -87,17 +87,19 @@ ODOMETRY_VARIANCE = 0.001
 """odom_tf_linear_variance and odom_tf_angular_variance of the demo launch."""
 
 
-def _text(value: float | int | bool | str) -> str:
+def rtabmap_text(value: float | int | bool | str) -> str:
+    """A value as RTAB-Map's parameter text: true/false, whole numbers without a point, other floats as Python
+    writes them (every consumer — the bridge, rtabmap-reprocess's argv, exported INI/YAML files — parses these)."""
     if isinstance(value, bool):
         return "true" if value else "false"
-    if isinstance(value, float) and value.is_integer() is False:
-        return repr(value)
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+        return str(int(value))
     return str(value)
 
 
 def bridge_parameters(candidate: dict[str, float | int | bool]) -> dict[str, str]:
     """The demo launch's parameters with the candidate's on top (any RTAB-Map name: the bridge checks it)."""
-    return {**DEMO_TURTLEBOT_MAPPING, **{name: _text(value) for name, value in candidate.items()}}
+    return {**DEMO_TURTLEBOT_MAPPING, **{name: rtabmap_text(value) for name, value in candidate.items()}}
 
 
 @lru_cache(maxsize=4)

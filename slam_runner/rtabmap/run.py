@@ -36,7 +36,7 @@ from slam_runner.process import RunFailed, check, run, tail
 from slam_runner.rtabmap.backend import STAMP_EPOCH_S, NodeFrame, RtabmapBackend
 from slam_runner.rtabmap.bridge import Bridge, FinishReply, LoopLink
 from slam_runner.rtabmap.locate import RTABMAP_VERSION, RtabmapInstall, mogaslam_home, require_rtabmap
-from slam_runner.rtabmap.params import DEMO_TURTLEBOT_MAPPING, bridge_parameters, check_names
+from slam_runner.rtabmap.params import DEMO_TURTLEBOT_MAPPING, bridge_parameters, check_names, rtabmap_text
 from slam_runner.se2 import between, wrap
 from slam_runner.simulate import DETERMINISTIC_PHYSICAL_SEED, RunResult, world_and_bank
 from slam_runner.world import World
@@ -101,7 +101,7 @@ def run_closed_loop(
         "goals": trace.goals,
         "blacklisted": trace.blacklisted,
         "collisions": trace.collisions,
-        **_frame_statistics(backend.stats.per_frame),
+        **_frame_statistics(backend.frame_stats),
     }
     return _result(
         params, world, mode, odometry, seed, loaded, estimated_map, reference_map, final.poses, final.links, frames,
@@ -158,9 +158,8 @@ def reprocess_argv(install: RtabmapInstall, params: dict, database: Path, output
     """The thesis's command: `rtabmap-reprocess -g2 --Name value ... in.db out.db` (values after `--Name`, so a
     value can never be read as an option; names are validated RTAB-Map names)."""
     argv = [str(install.binary("rtabmap-reprocess")), "-g2"]
-    for name, value in bridge_parameters(params).items():
-        if name in params:
-            argv += [f"--{name}", value]
+    for name in sorted(params):
+        argv += [f"--{name}", rtabmap_text(params[name])]
     return [*argv, str(database), str(output)]
 
 
