@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import threading
 
+import pytest
 import redis
 from rq import Queue
 from rq.serializers import JSONSerializer
@@ -18,12 +19,14 @@ from worker.runners import SimulatorRunner
 STOP = "test-monitor-stop"
 
 
-def _commands_during(url: str, connection: redis.Redis, action) -> list[str]:
+def _commands_during(connection: redis.Redis, action) -> list[str]:
     """Every command Valkey executed while `action` ran, in order (on a connection of its own with no read timeout:
     MONITOR waits as long as the server is quiet)."""
     seen: list[str] = []
     ready = threading.Event()
-    watcher = redis.Redis.from_url(url)  # no socket timeout
+    kwargs = connection.connection_pool.connection_kwargs
+    where = {k: kwargs[k] for k in ("host", "port", "db", "username", "password") if k in kwargs}
+    watcher = redis.Redis(**where, socket_timeout=None)  # MONITOR may wait on a quiet server: no read timeout
 
     def watch() -> None:
         with watcher.monitor() as monitor:
@@ -45,7 +48,8 @@ def _commands_during(url: str, connection: redis.Redis, action) -> list[str]:
     return seen
 
 
-def test_the_outcome_is_posted_before_the_beat_is_deleted(clean_redis, redis_url):
+@pytest.mark.filterwarnings("error::pytest.PytestUnhandledThreadExceptionWarning")
+def test_the_outcome_is_posted_before_the_beat_is_deleted(clean_redis):
     request = EvaluationRequest(candidate=0, generation=0, attempt=0, seed=1, params={"Vis/MinInliers": 15})
     job = EvaluationJob(study="s1", job_id=job_id("s1", request), request=request, setup=2, runner=RunnerChoice())
     jobs.configure({"simulator": SimulatorRunner()})
@@ -53,7 +57,7 @@ def test_the_outcome_is_posted_before_the_beat_is_deleted(clean_redis, redis_url
     queue.enqueue(EVALUATE, job.model_dump(mode="json"), job_id=job.job_id, result_ttl=0)
     worker = make_worker(clean_redis, ["simulator"], "simple")
 
-    commands = _commands_during(redis_url, clean_redis, lambda: worker.work(burst=True))
+    commands = _commands_during(clean_redis, lambda: worker.work(burst=True))
 
     outcome, beat = keys.job_outcome(job.job_id), keys.job_beat(job.job_id)
     posted = next(i for i, c in enumerate(commands) if c.startswith(f"SET {outcome}"))
