@@ -1,9 +1,10 @@
 """A back-end that follows RTAB-Map 0.19's per-frame control flow for the three tuned parameters.
 
 Per 1 Hz frame (see ../shared/design/simulator.md §1 and §4.5):
-1. Signature: features within Kp/MaxDepth (0 = no limit), strongest first; the top Kp/MaxFeatures form the
-   bag of words, the top Vis/MaxFeatures the registration words. Too few words (< Kp/BadSignRatio × the mean)
-   makes a bad signature: no rehearsal, no detection.
+1. Signature: features within Kp/MaxDepth (0 = no limit), strongest first; the top Vis/MaxFeatures are the
+   node's keypoints (RTAB-Map 0.23 keeps them all, the tf-idf's n_i and Keypoint/Current_frame/words) and the
+   registration words, the top Kp/MaxFeatures of them the bag of words. Too few keypoints
+   (< Kp/BadSignRatio × the mean) makes a bad signature: no rehearsal, no detection.
 2. Rehearsal: similarity with the previous node ≥ Mem/RehearsalSimilarity merges a frame that has not moved
    (≤ RGBD/LinearUpdate, ≤ RGBD/AngularUpdate) into that node, which then runs detection again; a moving
    frame only changes weights (unused: memory management is off). An unmerged frame that has not moved is a
@@ -12,7 +13,8 @@ Per 1 Hz frame (see ../shared/design/simulator.md §1 and §4.5):
 3. Global loop closure: tf-idf likelihood over working memory (all but the last Mem/STMSize nodes), RTAB-Map's
    likelihood adjustment, a Bayes filter with a virtual "new place" hypothesis; the best hypothesis at or
    above Rtabmap/LoopThr is registered (the Vis/MinInliers gate).
-4. Proximity by space: the nearest working-memory node within 1 m and 45° is registered without a guess.
+4. Proximity by space, also after a global closure: up to RGBD/ProximityMaxPaths paths of working-memory
+   nodes within RGBD/LocalRadius, one node per path within 1 m and 45°, registered without a guess.
 5. Accepted registrations become stiff loop links, kept only if the optimised graph passes OptimizeMaxError.
 """
 
@@ -41,7 +43,8 @@ WRONG_CLOSURE_RAD = math.radians(5)
 class Signature:
     bow: np.ndarray  # distinct words of the bag of words, sorted
     single: np.ndarray  # words that occur exactly once in the bag, sorted (rehearsal similarity)
-    size: int  # words in the bag, repeats included
+    size: int  # quantised words in the bag, repeats included (rehearsal's denominator)
+    keypoints: int  # every feature kept, quantised or not: RTAB-Map's getWords().size() (tf-idf's n_i)
     registration: RegistrationSet
     bad: bool
 
@@ -78,13 +81,12 @@ class BackendStats:
     rehearsal_merged: int = 0
     small_displacement_dropped: int = 0
     bad_signatures: int = 0
+    words: int = 0  # words in every frame's bag, summed (RTAB-Map's Keypoint/Current_frame/words)
     attempts: list[ClosureAttempt] = field(default_factory=list)
 
 
 class RtabmapMimic:
-    def __init__(
-        self, params: RtabmapParams, camera: CameraModel, vocabulary_size: int, rng: np.random.Generator
-    ) -> None:
+    def __init__(self, params: RtabmapParams, camera: CameraModel, rng: np.random.Generator) -> None:
         self.params = params
         self.camera = camera
         self.rng = rng
@@ -92,9 +94,11 @@ class RtabmapMimic:
         self.nodes: list[Node] = []
         self.stats = BackendStats()
         self.version = 0  # bumps whenever optimised poses move (the live map must be rebuilt)
-        self._words = np.zeros((64, vocabulary_size), dtype=bool)  # axes: (node, word) — the inverted index
-        self._document_frequency = np.zeros(vocabulary_size, dtype=np.int64)
+        # the inverted index: every good node's distinct words, and whose they are
+        self._index_word = np.zeros(0, dtype=np.int64)
+        self._index_node = np.zeros(0, dtype=np.int64)
         self._posterior: dict[int, float] = {}
+        self._likelihood: dict[int, float] = {}  # the last frame's adjusted likelihood per node (proximity's order)
         self._virtual_posterior = 1.0
         self._good_word_total = 0
         self._good_nodes = 0
@@ -104,6 +108,7 @@ class RtabmapMimic:
     def process(self, frame: Frame) -> None:
         self.stats.frames += 1
         signature = self._signature(frame)
+        self.stats.words += signature.keypoints
         if signature.bad:
             self.stats.bad_signatures += 1
         if not self.nodes:
@@ -159,10 +164,15 @@ class RtabmapMimic:
         once = reg_counts == 1  # RTAB-Map drops words repeated within one image (uMultimapToMapUnique)
         chosen = reg_idx[first[once]]
         registration = RegistrationSet(word=reg_words[once], xyz=obs.xyz[chosen], uv=obs.uv[chosen])
-        mean_words = self._good_word_total / self._good_nodes if self._good_nodes else 0.0
-        bad = bag.size == 0 or bag.size < p.kp_bad_sign_ratio * mean_words
+        mean_keypoints = self._good_word_total / self._good_nodes if self._good_nodes else 0.0
+        bad = bag.size == 0 or reg_idx.size < p.kp_bad_sign_ratio * mean_keypoints
         return Signature(
-            bow=words, single=words[counts == 1], size=int(bag.size), registration=registration, bad=bool(bad)
+            bow=words,
+            single=words[counts == 1],
+            size=int(bag.size),
+            keypoints=int(reg_idx.size),
+            registration=registration,
+            bad=bool(bad),
         )
 
     def _rehearses(self, signature: Signature, last: Node) -> bool:
@@ -190,12 +200,10 @@ class RtabmapMimic:
             self.graph.add_node(node.id, link, self.graph.predict(prev.id, delta))
         else:
             self.graph.add_node(node.id, None, np.zeros(3))
-        if node.id >= self._words.shape[0]:
-            self._words = np.concatenate([self._words, np.zeros_like(self._words)])
         if not signature.bad:
-            self._words[node.id, signature.bow] = True
-            self._document_frequency[signature.bow] += 1
-            self._good_word_total += signature.size
+            self._index_word = np.concatenate([self._index_word, signature.bow])
+            self._index_node = np.concatenate([self._index_node, np.full(signature.bow.size, node.id)])
+            self._good_word_total += signature.keypoints
             self._good_nodes += 1
         self.nodes.append(node)
         return node
@@ -237,9 +245,11 @@ class RtabmapMimic:
             self._log_failure("global", hypothesis, registration, frame, exclude)
             if registration.ok:
                 found.append(("global", hypothesis, registration))
-        if self.params.proximity_by_space and not found:
-            near = self._nearest(memory, pose)
-            if near is not None:
+        if self.params.proximity_by_space:
+            linked = {old.id for _, old, _ in found}
+            for near in self._proximity_targets(memory, pose):
+                if near.id in linked:
+                    continue
                 registration = self._register(near, signature)
                 if registration.ok and np.hypot(*self._link_measure(registration)[:2]) > self.params.proximity_radius:
                     registration = Registration(None, registration.inliers, registration.matches, reason="too far")
@@ -251,12 +261,13 @@ class RtabmapMimic:
     def _loop_hypothesis(self, signature: Signature, memory: list[Node]) -> Node | None:
         """tf-idf likelihood, RTAB-Map's adjustment and a Bayes filter; the best node if ≥ Rtabmap/LoopThr."""
         ids = np.array([n.id for n in memory])
-        words = signature.bow[self._document_frequency[signature.bow] > 0]
-        n_total = len(self.nodes)
-        if words.size:
-            idf = np.log10(n_total / self._document_frequency[words])
-            sizes = np.array([max(n.signature.size, 1) for n in memory], dtype=float)
-            score = self._words[np.ix_(ids, words)] @ idf / sizes
+        hit = np.isin(self._index_word, signature.bow)  # the signature's words some node already has
+        if hit.any():
+            _, word_of_hit, frequency = np.unique(self._index_word[hit], return_inverse=True, return_counts=True)
+            idf = np.log10(len(self.nodes) / frequency)
+            per_node = np.bincount(self._index_node[hit], weights=idf[word_of_hit], minlength=len(self.nodes))
+            sizes = np.array([max(n.signature.keypoints, 1) for n in memory], dtype=float)
+            score = per_node[ids] / sizes
         else:
             score = np.zeros(ids.size)
         mean, std = float(score.mean()), float(score.std())
@@ -264,6 +275,7 @@ class RtabmapMimic:
             likelihood = np.where(score > mean + std, (score - std + 1e-9) / mean, 1.0)
         else:
             likelihood = np.ones_like(score)
+        self._likelihood = dict(zip(ids.tolist(), likelihood.tolist(), strict=True))
         virtual_likelihood = mean / std + 1.0 if std > 0 else 1.0
         prev = np.array([self._posterior.get(i, 0.0) for i in ids])
         half = PREDICTION_KERNEL.size // 2
@@ -279,14 +291,37 @@ class RtabmapMimic:
         best = int(np.argmax(posterior))
         return memory[best] if posterior[best] >= self.params.loop_thr else None
 
-    def _nearest(self, memory: list[Node], pose: np.ndarray) -> Node | None:
-        poses = self.graph.poses[[n.id for n in memory]]
+    def _proximity_targets(self, memory: list[Node], pose: np.ndarray) -> list[Node]:
+        """RTAB-Map's one-to-one proximity detection: working-memory nodes within RGBD/LocalRadius, cut into
+        paths (runs of consecutive nodes), the RGBD/ProximityMaxPaths paths of highest likelihood (then most
+        recent) first; per path its likeliest node (the nearest of equals) if it faces within
+        RGBD/ProximityAngle, else the nearest that does, tried only if within RGBD/ProximityPathFilteringRadius."""
+        p = self.params
+        ids = np.array([n.id for n in memory])
+        poses = self.graph.poses[ids]
         distance = np.hypot(poses[:, 0] - pose[0], poses[:, 1] - pose[1])
-        turn = np.abs((poses[:, 2] - pose[2] + np.pi) % (2 * np.pi) - np.pi)
-        ok = (distance <= self.params.proximity_radius) & (turn <= math.radians(self.params.proximity_angle_deg))
-        if not ok.any():
-            return None
-        return memory[int(np.argmin(np.where(ok, distance, np.inf)))]
+        facing = np.abs((poses[:, 2] - pose[2] + np.pi) % (2 * np.pi) - np.pi) <= math.radians(p.proximity_angle_deg)
+        local = np.flatnonzero(distance <= p.local_radius)
+        if local.size == 0:
+            return []
+        breaks = np.flatnonzero(np.diff(ids[local]) != 1) + 1
+        ranked = []
+        for path in np.split(local, breaks):
+            likelihood = np.array([self._likelihood.get(int(i), 0.0) for i in ids[path]])
+            tied = path[likelihood == likelihood.max()]
+            best = tied[int(np.argmin(distance[tied]))]  # the likeliest, the nearest of equals
+            ranked.append((float(likelihood.max()), int(ids[best]), path, best))
+        ranked.sort(key=lambda r: (r[0], r[1]), reverse=True)
+        targets = []
+        for top_likelihood, _, path, best in ranked[: p.proximity_max_paths or None]:
+            candidates = path[facing[path]]
+            if candidates.size == 0:
+                continue
+            nearest = candidates[int(np.argmin(distance[candidates]))]
+            chosen = best if top_likelihood > 0 and facing[best] else nearest
+            if distance[chosen] < p.proximity_radius:
+                targets.append(memory[int(chosen)])
+        return targets
 
     def _register(self, old: Node, signature: Signature) -> Registration:
         return register(

@@ -1,8 +1,10 @@
 """Simulated visual words: a fixed bank of textured 3D feature points per world, and what a Kinect sees of it.
 
-The bank stands in for GFTT/ORB keypoints quantised into RTAB-Map's vocabulary. Each part face carries points
-at a texture's density; identical objects share one layout (same local positions, same words), and tiled
-textures (brick) repeat most of one tile's words along every wall. An observation applies the camera's
+The bank stands in for the GFTT/BRIEF keypoints RTAB-Map finds in the rendered Kinect images (slam_runner.kinect),
+quantised into its vocabulary. Each part face carries the four corners of every texture cell's rectangle, as the
+renderer draws them; identical objects share one layout (same local positions, same words), tiled textures
+(brick) repeat most of one tile's words along every wall, and the floor carries weak corners whose words repeat
+(bench/calibrate.py compares the counts with real RTAB-Map's). An observation applies the camera's
 frustum, valid depth, facing and 2.5D occlusion, then pixel and depth noise and word-quantisation noise
 (a distant or oblique feature is more often quantised to another word of its vocabulary block).
 """
@@ -13,6 +15,7 @@ import hashlib
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from slam_runner.kernels import occluded
@@ -20,6 +23,13 @@ from slam_runner.platform import CAMERA_HEIGHT_M, CameraModel
 from slam_runner.world import Part, World
 
 MAX_FEATURE_HEIGHT_M = 2.0  # above this the low camera never sees a face
+# The floor, as GFTT finds it in the rendered images (measured with cv2.goodFeaturesToTrack at RTAB-Map's GFTT
+# settings on roboticslab frames: 39 keypoints per m² of floor seen 1–2 m away, where most floor is seen):
+# weak corners (the renderer's floor contrast 0.12 against the walls' 0.45) that look alike, so they draw their
+# words from one small block and mostly repeat within an image (RTAB-Map then cannot match them).
+FLOOR_FEATURES_PER_M2 = 39.0
+FLOOR_STRENGTH = 0.12 / 0.45
+FLOOR_WORDS = 64
 
 
 def _stable_seed(*keys: str) -> int:
@@ -38,18 +48,26 @@ class FeatureBank:
     block_size: np.ndarray
     strength: np.ndarray
 
-    @property
-    def vocabulary_size(self) -> int:
-        return int((self.block_start + self.block_size).max(initial=0))
-
 
 def _face_points(length: float, z_min: float, z_max: float, density: float, rng: np.random.Generator):
-    """(s along the face, z) of a face's features."""
+    """(s along the face, z, contrast) of a face's corner features.
+
+    The Kinect renderer draws each texture cell (side 1/√density) as one rectangle of its own grey level on a
+    background, and a corner detector finds its four corners: so a cell is four features, each a word of its
+    own, as strong as the rectangle's contrast with the background (slam_runner.kinect._texel)."""
     z_max = min(z_max, MAX_FEATURE_HEIGHT_M)
     if z_max <= z_min or length <= 0:
-        return np.zeros(0), np.zeros(0)
-    count = rng.poisson(density * length * (z_max - z_min))
-    return rng.uniform(0, length, count), rng.uniform(z_min, z_max, count)
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    cells = rng.poisson(density * length * (z_max - z_min))
+    side = 1.0 / math.sqrt(density)
+    centre_s, centre_z = rng.uniform(0, length, cells), rng.uniform(z_min, z_max, cells)
+    low = side * (0.1 + 0.3 * rng.random((cells, 2)) - 0.5)  # axes: (cell, s/z) rectangle's lower corner
+    high = side * (0.6 + 0.3 * rng.random((cells, 2)) - 0.5)
+    contrast = np.maximum(np.abs(2 * rng.random(cells) - 1), 0.05)
+    corner_s = centre_s[:, None] + np.column_stack([low[:, 0], high[:, 0], high[:, 0], low[:, 0]])
+    corner_z = centre_z[:, None] + np.column_stack([low[:, 1], low[:, 1], high[:, 1], high[:, 1]])
+    keep = (corner_s >= 0) & (corner_s <= length) & (corner_z >= z_min) & (corner_z <= z_max)
+    return corner_s[keep], corner_z[keep], np.repeat(contrast, 4).reshape(-1, 4)[keep]
 
 
 class _BankBuilder:
@@ -80,24 +98,26 @@ class _BankBuilder:
         faces = []
         for (x0, y0), (x1, y1) in zip(local, [*local[1:], local[0]], strict=True):
             length = math.hypot(x1 - x0, y1 - y0)
-            along, z = _face_points(length, part.z_min, part.z_max, texture.features_per_m2, rng)
-            faces.append((x0, y0, x1, y1, length, along, z))
+            along, z, contrast = _face_points(length, part.z_min, part.z_max, texture.features_per_m2, rng)
+            faces.append((x0, y0, x1, y1, length, along, z, contrast))
         total = sum(f[5].size for f in faces)
         start, size = self.block(part.layout, total)
         word = start
-        for x0, y0, x1, y1, length, along, z in faces:
+        for x0, y0, x1, y1, length, along, z, contrast in faces:
             if along.size == 0:
                 continue
             tx, ty = (x1 - x0) / length, (y1 - y0) / length
             lx, ly = x0 + tx * along, y0 + ty * along
             words = np.arange(word, word + along.size)
             word += along.size
-            self._emit(part.frame, lx, ly, z, (ty, -tx), words, start, size, texture.strength)
+            self._emit(part.frame, lx, ly, z, (ty, -tx), words, start, size, texture.strength * contrast)
 
     def _add_tiled(self, part: Part, texture) -> None:
         """A tiled surface: per tile, `tile_repeat` of the points reuse the tile's shared words."""
         tile_rng = np.random.default_rng(_stable_seed("tile", part.texture))
-        tile_s, tile_z = _face_points(texture.tile_m, part.z_min, part.z_max, texture.features_per_m2, tile_rng)
+        tile_s, tile_z, tile_contrast = _face_points(
+            texture.tile_m, part.z_min, part.z_max, texture.features_per_m2, tile_rng
+        )
         shared_start, shared_size = self.block(f"tile/{part.texture}", tile_s.size)
         rng = np.random.default_rng(_stable_seed("tiled-part", part.layout, repr(part.polygon)))
         poly = part.polygon
@@ -122,7 +142,7 @@ class _BankBuilder:
                     words[keep],
                     starts[keep],
                     shared_size,
-                    texture.strength,
+                    texture.strength * tile_contrast[keep],
                 )
 
     def _emit(self, frame, lx, ly, z, normal, words, start, size, strength) -> None:
@@ -139,13 +159,32 @@ class _BankBuilder:
                 np.asarray(words),
                 np.broadcast_to(start, n),
                 np.full(n, size),
-                np.full(n, strength),
+                np.broadcast_to(strength, n),
+            )
+        )
+
+    def add_floor(self) -> None:
+        """Floor corners over the room's interior: a normal of (0, 0) marks them (seen from above, any way)."""
+        width, depth = self.world.spec.interior_m
+        rng = np.random.default_rng(_stable_seed("floor", self.world.spec.name))
+        count = rng.poisson(FLOOR_FEATURES_PER_M2 * width * depth)
+        start, size = self.block("floor", FLOOR_WORDS)
+        position = np.column_stack([rng.uniform(0, width, count), rng.uniform(0, depth, count), np.zeros(count)])
+        self.rows.append(
+            (
+                position,
+                np.zeros((count, 2)),
+                start + rng.integers(0, size, count),
+                np.full(count, start),
+                np.full(count, size),
+                FLOOR_STRENGTH * np.maximum(rng.random(count), 0.05),
             )
         )
 
     def build(self) -> FeatureBank:
         for part in self.world.parts:
             self.add_part(part)
+        self.add_floor()
         cols = list(zip(*self.rows, strict=True))
         return FeatureBank(
             position=np.concatenate(cols[0]).astype(np.float64),
@@ -178,6 +217,39 @@ MAX_INCIDENCE_RAD = math.radians(75)
 RESPONSE_DEPTH_SCALE_M = 3.5
 
 
+@numba.njit(cache=True)
+def in_view(
+    points: np.ndarray, normals: np.ndarray, x: float, y: float, yaw: float, height: float,
+    depth_min: float, depth_max: float, tan_h: float, tan_v: float, min_facing: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The points (N, 3) a camera at (x, y, height) looking along `yaw` has in its frustum and facing it:
+    (indices, forward m, left m, cos of the incidence angle), each (K,). A normal (N, 2) of (0, 0) is a floor
+    point, seen at any angle."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    index = np.empty(points.shape[0], dtype=np.int64)
+    forward = np.empty(points.shape[0])
+    left = np.empty(points.shape[0])
+    facing = np.empty(points.shape[0])
+    k = 0
+    for i in range(points.shape[0]):
+        dx, dy = points[i, 0] - x, points[i, 1] - y
+        f = dx * c + dy * s
+        if not (depth_min < f < depth_max):
+            continue
+        lft = -dx * s + dy * c
+        if abs(lft) > f * tan_h or abs(points[i, 2] - height) > f * tan_v:
+            continue
+        nx, ny = normals[i, 0], normals[i, 1]
+        cosine = 1.0
+        if nx != 0.0 or ny != 0.0:
+            cosine = -(nx * dx + ny * dy) / max(np.sqrt(dx * dx + dy * dy), 1e-9)
+            if cosine <= min_facing:
+                continue
+        index[k], forward[k], left[k], facing[k] = i, f, lft, cosine
+        k += 1
+    return index[:k], forward[:k], left[:k], facing[:k]
+
+
 def observe(
     bank: FeatureBank,
     camera: CameraModel,
@@ -187,41 +259,29 @@ def observe(
 ) -> Observation:
     """What the camera at world `pose` (x, y, yaw of the camera) detects of the bank."""
     x, y, yaw = (float(v) for v in pose)
-    c, s = math.cos(yaw), math.sin(yaw)
-    d = bank.position[:, :2] - (x, y)  # (N, 2) camera → point in the plane
-    forward = d[:, 0] * c + d[:, 1] * s
-    left = -d[:, 0] * s + d[:, 1] * c
-    up = bank.position[:, 2] - CAMERA_HEIGHT_M
     tan_h, tan_v = math.tan(camera.hfov_rad / 2), math.tan(camera.vfov_rad / 2)
-    distance = np.hypot(d[:, 0], d[:, 1])
-    facing = -(bank.normal * d).sum(axis=1) / np.maximum(distance, 1e-9)  # cos of the incidence angle
-    visible = (
-        (forward > camera.depth_min_m)
-        & (forward < camera.depth_max_m)
-        & (np.abs(left) <= forward * tan_h)
-        & (np.abs(up) <= forward * tan_v)
-        & (facing > math.cos(MAX_INCIDENCE_RAD))
-    )
-    idx = np.flatnonzero(visible)
+    idx, forward, left, facing = in_view(
+        bank.position, bank.normal, x, y, yaw, CAMERA_HEIGHT_M, camera.depth_min_m, camera.depth_max_m,
+        tan_h, tan_v, math.cos(MAX_INCIDENCE_RAD),
+    )  # fmt: skip
     if idx.size:
-        idx = idx[~occluded(x, y, CAMERA_HEIGHT_M, np.ascontiguousarray(bank.position[idx]), occluders)]
+        clear = ~occluded(x, y, CAMERA_HEIGHT_M, np.ascontiguousarray(bank.position[idx]), occluders)
+        idx, forward, left, facing = idx[clear], forward[clear], left[clear], facing[clear]
+    up = bank.position[idx, 2] - CAMERA_HEIGHT_M
     k = idx.size
     noise = rng.standard_normal((k, 4))  # axes: pixel u, pixel v, depth, response
-    true_depth = forward[idx]
+    true_depth = forward
     depth = true_depth + camera.depth_noise_per_m2 * true_depth**2 * noise[:, 2]
-    u = camera.cx - camera.fx * left[idx] / true_depth + camera.pixel_noise_px * noise[:, 0]
-    v = camera.cy - camera.fx * up[idx] / true_depth + camera.pixel_noise_px * noise[:, 1]
+    u = camera.cx - camera.fx * left / true_depth + camera.pixel_noise_px * noise[:, 0]
+    v = camera.cy - camera.fx * up / true_depth + camera.pixel_noise_px * noise[:, 1]
     xyz = np.column_stack([depth, (camera.cx - u) * depth / camera.fx, (camera.cy - v) * depth / camera.fx])
     # word quantisation: a far or oblique view lands on another word of the same block more often
-    p_quantise = 0.05 + 0.03 * true_depth + 0.15 * (1 - facing[idx])
+    p_quantise = 0.05 + 0.03 * true_depth + 0.15 * (1 - facing)
     swap = rng.random(k) < p_quantise
     other = bank.block_start[idx] + rng.integers(0, 1 << 30, k) % bank.block_size[idx]
     word = np.where(swap, other, bank.word[idx]).astype(np.int32)
     response = (
-        bank.strength[idx]
-        * np.exp(-((true_depth / RESPONSE_DEPTH_SCALE_M) ** 2))
-        * facing[idx]
-        * np.exp(0.25 * noise[:, 3])
+        bank.strength[idx] * np.exp(-((true_depth / RESPONSE_DEPTH_SCALE_M) ** 2)) * facing * np.exp(0.25 * noise[:, 3])
     )
     return Observation(
         word=word,

@@ -2,8 +2,8 @@
 
 Odometry links carry the demo launch's fixed variance (0.001); loop links carry their registration
 covariance, unclamped (RGBD/LoopCovLimited=false), so a closure is stiff next to odometry. After new closures
-are optimised, every link's error over its σ is checked: if the worst ratio exceeds OptimizeMaxError the new
-closures are removed again, as RTAB-Map rejects them.
+are optimised, every link's error over its σ is checked as RTAB-Map 0.23 does (the largest translation
+component, the yaw): if the worst ratio exceeds OptimizeMaxError the new closures are removed again.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import gtsam
 import numpy as np
 
-from slam_runner.se2 import between, compose
+from slam_runner.se2 import between, compose, wrap
 
 PRIOR_SIGMA = 1e-6
 
@@ -96,9 +96,10 @@ class PoseGraph:
         src = np.array([link.source for link in links])
         dst = np.array([link.to for link in links])
         measured = np.array([link.measured for link in links])
-        error = between(measured, between(poses[src], poses[dst]))
-        linear = np.hypot(error[:, 0], error[:, 1]) / np.sqrt([link.linear_variance for link in links])
-        angular = np.abs(error[:, 2]) / np.sqrt([link.angular_variance for link in links])
+        optimised = between(poses[src], poses[dst])
+        # RTAB-Map's graph::computeMaxGraphErrors: the largest translation component's difference, and the yaw's
+        linear = np.abs(measured[:, :2] - optimised[:, :2]).max(axis=1) / np.sqrt([lk.linear_variance for lk in links])
+        angular = np.abs(wrap(optimised[:, 2] - measured[:, 2])) / np.sqrt([lk.angular_variance for lk in links])
         return float(max(linear.max(), angular.max()))
 
     @staticmethod

@@ -28,6 +28,8 @@ class RtabmapParams:
     angular_update: float = _param("RGBD/AngularUpdate", 0.1)
     proximity_by_space: bool = _param("RGBD/ProximityBySpace", True)
     proximity_radius: float = _param("RGBD/ProximityPathFilteringRadius", 1.0)
+    local_radius: float = _param("RGBD/LocalRadius", 10.0)
+    proximity_max_paths: int = _param("RGBD/ProximityMaxPaths", 3)
     proximity_angle_deg: float = _param("RGBD/ProximityAngle", 45.0)
     optimize_max_error: float = _param("RGBD/OptimizeMaxError", 3.0)
     pnp_reproj_error: float = _param("Vis/PnPReprojError", 2.0)

@@ -93,9 +93,9 @@ def world_and_bank(world: str) -> tuple[World, FeatureBank]:
     return _load(world, path.stat().st_mtime if path.is_file() else 0.0)
 
 
-def _backend(params: RtabmapParams, plat: Platform, bank: FeatureBank, seed: int) -> RtabmapMimic:
+def _backend(params: RtabmapParams, plat: Platform, seed: int) -> RtabmapMimic:
     rng = np.random.default_rng([seed, ALGORITHM_STREAM])
-    return RtabmapMimic(params, plat.camera, bank.vocabulary_size, rng)
+    return RtabmapMimic(params, plat.camera, rng)
 
 
 @lru_cache(maxsize=8)
@@ -105,7 +105,7 @@ def make_recording(
     """The setup-1 input: a closed-loop run with the default parameters, its frame stream recorded."""
     loaded, bank = world_and_bank(world)
     plat = platform(odometry)
-    backend = _backend(RtabmapParams(), plat, bank, seed)
+    backend = _backend(RtabmapParams(), plat, seed)
     trace = explore(loaded, plat, bank, backend, seed, time_cap_s)
     return Recording.from_frames(trace.frames, world=world, odometry=odometry, seed=seed)
 
@@ -146,7 +146,7 @@ def simulate(
             raise ValueError(f"the recording is of {recording.world}/{recording.odometry}, not {world}/{odometry}")
     loaded, bank = world_and_bank(world)
     plat = platform(odometry)
-    backend = _backend(rtabmap, plat, bank, seed)
+    backend = _backend(rtabmap, plat, seed)
     stats: dict[str, float | int | str] = {}
     if mode == "replay":
         assert recording is not None
@@ -195,6 +195,8 @@ def _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap,
         rehearsal_merged=backend.stats.rehearsal_merged,
         small_displacement_dropped=backend.stats.small_displacement_dropped,
         bad_signatures=backend.stats.bad_signatures,
+        words_per_frame=backend.stats.words / max(backend.stats.frames, 1),
+        inliers_per_closure=float(np.median([a.inliers for a in accepted])) if accepted else 0.0,
         proximity_accepted=sum(a.kind == "proximity" for a in accepted),
         global_accepted=sum(a.kind == "global" for a in accepted),
         registrations_failed=sum(not a.registered for a in attempts),

@@ -253,7 +253,7 @@ class World:
         return (x, y, math.radians(yaw_deg))
 
 
-BUILTIN_WORLDS = ("roboticslab", "qbot2_room")
+BUILTIN_WORLDS = ("roboticslab", "qbot2_room", "office_partition")
 
 
 def load_world(name_or_path: str | Path) -> World:

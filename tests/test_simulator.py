@@ -62,20 +62,22 @@ def test_kp_max_depth_zero_means_no_limit():
         assert unlimited.ground_truth == beyond_range.ground_truth
 
 
-def test_with_kobuki_odometry_inliers_and_depth_move_the_error_and_rehearsal_barely_does():
-    inliers = mean_ate({"Vis/MinInliers": 20}) - mean_ate({"Vis/MinInliers": 10})
+def test_with_kobuki_odometry_depth_moves_the_error_and_the_inlier_gate_and_rehearsal_barely_do():
+    """As real RTAB-Map on the rendered images: a closure carries ~100 inliers or more, so a gate of 10–20
+    rarely decides one, while a short Kp/MaxDepth leaves nothing to close on (bench/calibrate.py)."""
     depth = mean_ate({"Kp/MaxDepth": 1.0}) - mean_ate({"Kp/MaxDepth": 4.0})
+    inliers = abs(mean_ate({"Vis/MinInliers": 20}) - mean_ate({"Vis/MinInliers": 10}))
     rehearsal = abs(mean_ate({"Mem/RehearsalSimilarity": 0.0}) - mean_ate({"Mem/RehearsalSimilarity": 1.0}))
-    assert inliers > 0.01 and depth > 0.01  # centimetres of ATE across the ranges
-    assert rehearsal < 0.2 * min(inliers, depth)
+    assert depth > 0.02  # centimetres of ATE across the range
+    assert inliers < 0.5 * depth and rehearsal < 0.2 * depth
 
 
 def test_replay_rebuilds_the_back_end_only_and_the_recording_travels_as_json():
     recording = make_recording("roboticslab", "gazebo", seed=5)
     again = Recording.model_validate_json(recording.model_dump_json())
     assert again == recording and again.frames > 10
-    a = simulate({"Vis/MinInliers": 20}, mode="replay", recording=again, seed=0)
-    b = simulate({"Vis/MinInliers": 10}, mode="replay", recording=recording, seed=0)
+    a = simulate({"Kp/MaxDepth": 1.0}, mode="replay", recording=again, seed=0)
+    b = simulate({"Kp/MaxDepth": 4.0}, mode="replay", recording=recording, seed=0)
     assert a.true_path[0] == b.true_path[0] and a.ground_truth.exploration_time_s == b.ground_truth.exploration_time_s
     assert a.ground_truth.closures_accepted < b.ground_truth.closures_accepted
     with pytest.raises(ValueError, match="recording is of roboticslab/gazebo"):

@@ -1,0 +1,55 @@
+"""bench/calibrate.py end to end on a small grid: both back-ends, the table, the JSON, the figure, the cache.
+
+Needs real RTAB-Map (skipped where it is not installed; CI installs it)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from slam_runner.rtabmap.locate import find_rtabmap
+
+ROOT = Path(__file__).resolve().parent.parent
+INSTALLED = find_rtabmap()
+
+
+def calibrate(tmp_path: Path, out: Path) -> subprocess.CompletedProcess:
+    assert INSTALLED is not None
+    env = {**os.environ, "MOGASLAM_HOME": str(tmp_path / "home"), "MOGASLAM_RTABMAP_PREFIX": str(INSTALLED.prefix)}
+    argv = [
+        sys.executable, str(ROOT / "bench" / "calibrate.py"), "--worlds", "qbot2_room", "--setups", "noisy",
+        "--sets", "2", "--no-thesis-sets", "--seeds", "2", "--out", str(out),
+    ]  # fmt: skip
+    return subprocess.run(argv, env=env, capture_output=True, text=True, timeout=900, check=True)
+
+
+def test_calibrate_compares_both_back_ends_and_reuses_real_runs(tmp_path: Path) -> None:
+    if INSTALLED is None:
+        if os.environ.get("CI"):
+            pytest.fail("RTAB-Map must be installed in CI (.ci/run runs `mogaslam rtabmap install`)")
+        pytest.skip("RTAB-Map is not installed")
+    first = calibrate(tmp_path, tmp_path / "a")
+    assert "qbot2_room / noisy  (3 sets" in first.stdout
+    for line in ("n_c", "n_e", "eta", "ate_cm", "mimic", "rtabmap"):
+        assert any(row.split()[:1] == [line] for row in first.stdout.splitlines()), line
+    report = json.loads((tmp_path / "a" / "calibration.json").read_text())
+    runs = report["runs"]
+    assert len(runs) == 3 * 2 * 2 and not any("failed" in r for r in runs)
+    real = [r for r in runs if r["backend"] == "rtabmap"]
+    assert all(r["words_per_frame"] > 50 and r["nodes"] > 5 for r in real)  # RTAB-Map's own statistics
+    assert (tmp_path / "a" / "calibration-qbot2_room.png").stat().st_size > 10_000
+    cached = sorted((tmp_path / "home" / "calibration").glob("*.json"))
+    assert len(cached) == len(real)
+    second = calibrate(tmp_path, tmp_path / "b")  # every real run is now read from the cache
+    again = json.loads((tmp_path / "b" / "calibration.json").read_text())["runs"]
+    key = lambda r: (r["backend"], r["set"], r["seed"])  # noqa: E731
+    assert sorted(map(key, again)) == sorted(map(key, runs))
+    by_key = {key(r): r for r in runs}
+    assert all(r["seconds"] == by_key[key(r)]["seconds"] for r in again if r["backend"] == "rtabmap")
+    assert sorted((tmp_path / "home" / "calibration").glob("*.json")) == cached
+    assert second.stdout.count("qbot2_room / noisy") == 1
