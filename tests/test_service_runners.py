@@ -11,6 +11,7 @@ import yaml
 from conftest import finish, mogaslam_run_template, wait_until
 
 RUN = mogaslam_run_template("noisy")
+HANG_TIMEOUT_S = 15  # a real `mogaslam run` (even candidates) takes 2–3 s: 5× margin on a loaded machine
 ETA_FROM_METRICS = {"file": "{out}/metrics.json", "pattern": '"eta": (?P<eta>[0-9.e-]+)'}
 HANG_ODD = textwrap.dedent("""
     import os, subprocess, sys, time
@@ -38,7 +39,7 @@ def _runner_file(tmp_path: Path) -> Path:
                         "kind": "command",
                         "command": [sys.executable, "-c", HANG_ODD, "{candidate}", *RUN],
                         "eta_from_log": ETA_FROM_METRICS,
-                        "timeout_s": 3,
+                        "timeout_s": HANG_TIMEOUT_S,
                     },
                 }
             }
@@ -76,12 +77,12 @@ def test_command_runners_through_the_service(processes, tmp_path):
 
     # a hung command is killed at its timeout, recorded as failed, and the study goes on
     hung = httpx.post(f"{url}/studies", json=_study("hangs_on_odd", generations=1)).json()["id"]
-    status = finish(url, hung, timeout_s=120)
+    status = finish(url, hung, timeout_s=180)
     assert status["status"] == "finished"
     record = httpx.get(f"{url}/studies/{hung}/generations/0").json()
     failed = [m for m in record["members"] if m["objectives"] is None]
     assert failed and all(m["candidate"] % 2 for m in failed)
-    assert all("timed out after 3 s (process group killed)" in m["error"] for m in failed)
+    assert all(f"timed out after {HANG_TIMEOUT_S} s (process group killed)" in m["error"] for m in failed)
     assert [m["objectives"] is None for m in record["members"]] == sorted(
         m["objectives"] is None for m in record["members"]
     )
