@@ -52,6 +52,7 @@ OBJECTIVES = ("n_c", "n_e", "eta", "ate_cm")
 RANKED = ("n_c", "n_e", "eta")  # the thesis's objectives, as the GA ranks them
 RUN_STATS = ("words_per_frame", "inliers_per_closure", "closures", "wrong", "nodes", "seconds")
 WORLDS = ("roboticslab", "qbot2_room", "office_partition")
+BACKENDS = ("mimic", "rtabmap")
 SETUPS = ("replay", "deterministic", "noisy")
 LHS_SEED = 2020
 TOP_K = 10
@@ -240,9 +241,6 @@ def compare(runs: list[dict], names: list[str], world: str, mode: str) -> dict:
                 table[b][f"cv_{key}_default"] = float(cv[names.index("default")])
     table["means"] = {b: {k: v.tolist() for k, v in means[b].items()} for b in BACKENDS}
     return table
-
-
-BACKENDS = ("mimic", "rtabmap")
 
 
 # --- output -------------------------------------------------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""A back-end that follows RTAB-Map 0.19's per-frame control flow for the three tuned parameters.
+"""A back-end that follows RTAB-Map's per-frame control flow for the three tuned parameters (0.19's, with
+0.23's keypoint counting, proximity detection and graph-error check, as the real back-end runs them).
 
 Per 1 Hz frame (see ../shared/design/simulator.md §1 and §4.5):
 1. Signature: features within Kp/MaxDepth (0 = no limit), strongest first; the top Vis/MaxFeatures are the
@@ -81,7 +82,7 @@ class BackendStats:
     rehearsal_merged: int = 0
     small_displacement_dropped: int = 0
     bad_signatures: int = 0
-    words: int = 0  # words in every frame's bag, summed (RTAB-Map's Keypoint/Current_frame/words)
+    keypoints: int = 0  # every frame's keypoints, summed (RTAB-Map's Keypoint/Current_frame/words)
     attempts: list[ClosureAttempt] = field(default_factory=list)
 
 
@@ -100,7 +101,7 @@ class RtabmapMimic:
         self._posterior: dict[int, float] = {}
         self._likelihood: dict[int, float] = {}  # the last frame's adjusted likelihood per node (proximity's order)
         self._virtual_posterior = 1.0
-        self._good_word_total = 0
+        self._good_keypoint_total = 0
         self._good_nodes = 0
 
     # --- the per-frame flow ----------------------------------------------------------------------------
@@ -108,7 +109,7 @@ class RtabmapMimic:
     def process(self, frame: Frame) -> None:
         self.stats.frames += 1
         signature = self._signature(frame)
-        self.stats.words += signature.keypoints
+        self.stats.keypoints += signature.keypoints
         if signature.bad:
             self.stats.bad_signatures += 1
         if not self.nodes:
@@ -164,7 +165,7 @@ class RtabmapMimic:
         once = reg_counts == 1  # RTAB-Map drops words repeated within one image (uMultimapToMapUnique)
         chosen = reg_idx[first[once]]
         registration = RegistrationSet(word=reg_words[once], xyz=obs.xyz[chosen], uv=obs.uv[chosen])
-        mean_keypoints = self._good_word_total / self._good_nodes if self._good_nodes else 0.0
+        mean_keypoints = self._good_keypoint_total / self._good_nodes if self._good_nodes else 0.0
         bad = bag.size == 0 or reg_idx.size < p.kp_bad_sign_ratio * mean_keypoints
         return Signature(
             bow=words,
@@ -203,7 +204,7 @@ class RtabmapMimic:
         if not signature.bad:
             self._index_word = np.concatenate([self._index_word, signature.bow])
             self._index_node = np.concatenate([self._index_node, np.full(signature.bow.size, node.id)])
-            self._good_word_total += signature.keypoints
+            self._good_keypoint_total += signature.keypoints
             self._good_nodes += 1
         self.nodes.append(node)
         return node
