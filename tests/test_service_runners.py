@@ -76,7 +76,7 @@ def test_command_runners_through_the_service(processes, tmp_path):
     assert all(m["objectives"]["n_c"] > 0 for m in last["members"])
 
     # a hung command is killed at its timeout, recorded as failed, and the study goes on
-    hung = httpx.post(f"{url}/studies", json=_study("hangs_on_odd", generations=1)).json()["id"]
+    hung = httpx.post(f"{url}/studies", json=_study("hangs_on_odd", generations=1, population=2)).json()["id"]
     status = finish(url, hung, timeout_s=180)
     assert status["status"] == "finished"
     record = httpx.get(f"{url}/studies/{hung}/generations/0").json()
