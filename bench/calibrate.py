@@ -164,13 +164,18 @@ def run_all(tasks: list[dict], jobs: int) -> list[dict]:
 # --- comparison -----------------------------------------------------------------------------------------------
 
 
-def per_set(runs: list[dict], names: list[str], key: str) -> np.ndarray:
-    """(S,) the mean of `key` over each set's runs (NaN for a set whose runs all failed)."""
+def values_by_set(runs: list[dict], names: list[str], key: str) -> list[np.ndarray]:
+    """Per set (in `names` order), the values of `key` over its runs that did not fail."""
     by_set: dict[str, list[float]] = {}
     for run in runs:
         if "failed" not in run:
             by_set.setdefault(run["set"], []).append(run[key])
-    return np.array([np.mean(by_set[n]) if n in by_set else np.nan for n in names])
+    return [np.array(by_set.get(name, []), dtype=float) for name in names]
+
+
+def per_set(runs: list[dict], names: list[str], key: str) -> np.ndarray:
+    """(S,) the mean of `key` over each set's runs (NaN for a set whose runs all failed)."""
+    return np.array([v.mean() if v.size else np.nan for v in values_by_set(runs, names, key)])
 
 
 def rank_agreement(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
@@ -198,15 +203,9 @@ def seed_ceiling(runs: list[dict], names: list[str], key: str) -> float:
 
 def coefficient_of_variation(runs: list[dict], names: list[str], key: str) -> np.ndarray:
     """(S,) std/mean over each set's seeds (ddof 1, as the thesis's three-run figures)."""
-    values: dict[str, list[float]] = {}
-    for run in runs:
-        if "failed" not in run:
-            values.setdefault(run["set"], []).append(run[key])
-    out = []
-    for name in names:
-        v = np.array(values.get(name, []), dtype=float)
-        out.append(v.std(ddof=1) / v.mean() if v.size > 1 and v.mean() > 0 else np.nan)
-    return np.array(out)
+    return np.array(
+        [v.std(ddof=1) / v.mean() if v.size > 1 and v.mean() > 0 else np.nan for v in values_by_set(runs, names, key)]
+    )
 
 
 def compare(runs: list[dict], names: list[str], world: str, mode: str) -> dict:

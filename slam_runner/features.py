@@ -15,10 +15,9 @@ import hashlib
 import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
-from slam_runner.kernels import occluded
+from slam_runner.kernels import in_view, occluded
 from slam_runner.platform import CAMERA_HEIGHT_M, CameraModel
 from slam_runner.world import Part, World
 
@@ -215,39 +214,6 @@ class Observation:
 
 MAX_INCIDENCE_RAD = math.radians(75)
 RESPONSE_DEPTH_SCALE_M = 3.5
-
-
-@numba.njit(cache=True)
-def in_view(
-    points: np.ndarray, normals: np.ndarray, x: float, y: float, yaw: float, height: float,
-    depth_min: float, depth_max: float, tan_h: float, tan_v: float, min_facing: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    """The points (N, 3) a camera at (x, y, height) looking along `yaw` has in its frustum and facing it:
-    (indices, forward m, left m, cos of the incidence angle), each (K,). A normal (N, 2) of (0, 0) is a floor
-    point, seen at any angle."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    index = np.empty(points.shape[0], dtype=np.int64)
-    forward = np.empty(points.shape[0])
-    left = np.empty(points.shape[0])
-    facing = np.empty(points.shape[0])
-    k = 0
-    for i in range(points.shape[0]):
-        dx, dy = points[i, 0] - x, points[i, 1] - y
-        f = dx * c + dy * s
-        if not (depth_min < f < depth_max):
-            continue
-        lft = -dx * s + dy * c
-        if abs(lft) > f * tan_h or abs(points[i, 2] - height) > f * tan_v:
-            continue
-        nx, ny = normals[i, 0], normals[i, 1]
-        cosine = 1.0
-        if nx != 0.0 or ny != 0.0:
-            cosine = -(nx * dx + ny * dy) / max(np.sqrt(dx * dx + dy * dy), 1e-9)
-            if cosine <= min_facing:
-                continue
-        index[k], forward[k], left[k], facing[k] = i, f, lft, cosine
-        k += 1
-    return index[:k], forward[:k], left[:k], facing[:k]
 
 
 def observe(

@@ -1,4 +1,4 @@
-"""numba kernels for the two hot loops: casting scan beams and testing sight lines against the world.
+"""numba kernels for the hot loops: casting scan beams, testing sight lines, a camera's view of the features.
 
 Segments are rows (x0, y0, x1, y1[, z_min, z_max]) in world metres. Compiled once and cached on disk.
 """
@@ -58,8 +58,42 @@ def occluded(cx: float, cy: float, cz: float, points: np.ndarray, segments: np.n
     return blocked
 
 
+@numba.njit(cache=True)
+def in_view(
+    points: np.ndarray, normals: np.ndarray, x: float, y: float, yaw: float, height: float,
+    depth_min: float, depth_max: float, tan_h: float, tan_v: float, min_facing: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The points (N, 3) a camera at (x, y, height) looking along `yaw` has in its frustum and facing it:
+    (indices, forward m, left m, cos of the incidence angle), each (K,). A normal (N, 2) of (0, 0) is a floor
+    point, seen at any angle."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    index = np.empty(points.shape[0], dtype=np.int64)
+    forward = np.empty(points.shape[0])
+    left = np.empty(points.shape[0])
+    facing = np.empty(points.shape[0])
+    k = 0
+    for i in range(points.shape[0]):
+        dx, dy = points[i, 0] - x, points[i, 1] - y
+        f = dx * c + dy * s
+        if not (depth_min < f < depth_max):
+            continue
+        lft = -dx * s + dy * c
+        if abs(lft) > f * tan_h or abs(points[i, 2] - height) > f * tan_v:
+            continue
+        nx, ny = normals[i, 0], normals[i, 1]
+        cosine = 1.0
+        if nx != 0.0 or ny != 0.0:
+            cosine = -(nx * dx + ny * dy) / max(np.sqrt(dx * dx + dy * dy), 1e-9)
+            if cosine <= min_facing:
+                continue
+        index[k], forward[k], left[k], facing[k] = i, f, lft, cosine
+        k += 1
+    return index[:k], forward[:k], left[:k], facing[:k]
+
+
 def warm_up() -> None:
-    """Compile (or load from cache) both kernels, so the first run pays no compile time."""
+    """Compile (or load from cache) every kernel, so the first run pays no compile time."""
     seg = np.array([[1.0, -1.0, 1.0, 1.0, 0.0, 1.0]])
     cast_rays(0.0, 0.0, np.zeros(1), np.ascontiguousarray(seg[:, :4]), 5.0)
     occluded(0.0, 0.0, 0.3, np.array([[2.0, 0.0, 0.3]]), seg)
+    in_view(np.array([[2.0, 0.0, 0.3]]), np.array([[-1.0, 0.0]]), 0.0, 0.0, 0.0, 0.3, 0.4, 5.0, 0.6, 0.4, 0.2)
