@@ -1,9 +1,11 @@
 """Wall time of one simulated mapping run on one core: closed loop (setups 2/3) against replay (setup 1).
 
-    python bench/sim.py [--runs 20] [--world roboticslab]
+    python bench/sim.py [--runs 20] [--world roboticslab] [--building tb3_office] [--building-runs 5]
 
 Numba kernels are compiled (or loaded from cache) and the world and recording built before timing, as a
-worker pays those once per process. Targets: closed loop median ≤ 0.3 s, replay median ≤ 0.1 s.
+worker pays those once per process. Targets: closed loop median ≤ 0.3 s, replay median ≤ 0.1 s. Then a
+building (a world derived from a real map, explored until no frontier is left, Kobuki odometry): its median
+wall time beside the room's, with the simulated time, nodes, coverage and agreement with its source map.
 """
 
 from __future__ import annotations
@@ -15,6 +17,27 @@ import time
 
 from slam_runner import make_recording, simulate
 from slam_runner.kernels import warm_up
+
+
+def building(world: str, runs: int, room_median_s: float) -> None:
+    """Closed-loop runs of a building, one seed each, and how they compare with the room's."""
+    simulate({}, world=world, mode="noisy", odometry="kobuki", seed=0, time_cap_s=20)  # world and bank cached
+    results = [simulate({}, world=world, mode="noisy", odometry="kobuki", seed=seed) for seed in range(runs)]
+    print(f"\n{world} (building), kobuki odometry, noisy, {runs} runs, one core")
+    print(
+        f"{'seed':>4}{'wall':>9}{'simulated':>11}{'nodes':>7}{'coverage':>10}{'precision':>11}{'recall':>8}{'stop':>18}"
+    )
+    for seed, r in enumerate(results):
+        gt, source = r.ground_truth, r.ground_truth.source_map
+        agree = f"{source.occupied_precision:>11.3f}{source.occupied_recall:>8.3f}" if source else f"{'-':>11}{'-':>8}"
+        print(
+            f"{seed:>4}{r.duration_s:>8.1f}s{gt.exploration_time_s:>10.0f}s{r.stats['nodes']:>7}{gt.coverage:>10.3f}"
+            f"{agree}{r.stats['stop_reason']:>18}"
+        )
+    median = statistics.median(r.duration_s for r in results)
+    per_node = statistics.median(r.duration_s / max(r.stats["nodes"], 1) for r in results)
+    ratio = median / room_median_s
+    print(f"median {median:.1f} s wall ({per_node * 1000:.0f} ms per node); building / room: {ratio:.0f}x")
 
 
 def timed(runs: int, **kwargs) -> list[float]:
@@ -30,6 +53,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--world", default="roboticslab")
+    parser.add_argument("--building", default="tb3_office", help="a large world ('' to skip)")
+    parser.add_argument("--building-runs", type=int, default=5)
     args = parser.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core, as one worker has
@@ -47,6 +72,9 @@ def main() -> None:
             print(f"{name:22}{statistics.median(s):>9.3f}s{min(s):>9.3f}s{max(s):>9.3f}s")
         ratio = statistics.median(rows["closed loop (noisy)"]) / statistics.median(rows["replay"])
         print(f"closed loop / replay: {ratio:.1f}x")
+        room_median_s = statistics.median(rows["closed loop (noisy)"])
+    if args.building:
+        building(args.building, args.building_runs, room_median_s)
 
 
 if __name__ == "__main__":

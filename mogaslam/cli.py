@@ -6,13 +6,14 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
-from mogaslam import commands_local, commands_service
+from mogaslam import commands_local, commands_service, commands_world
 
 Command = Callable[[argparse.Namespace], int]
 ADDERS = (
     commands_local.add_metrics,
     commands_local.add_run,
     commands_local.add_rtabmap,
+    commands_world.add_world,
     commands_service.add_worker,
     commands_service.add_up,
     commands_service.add_submit,

@@ -86,6 +86,7 @@ def _run(args: argparse.Namespace) -> int:
         result.occupancy(), np.array(result.estimated_path), np.array(result.true_path), result.closures
     )
     (out / "map.png").write_bytes(picture)
+    _write_source_picture(result, out)
     summary = result.model_dump(exclude={"map_pgm_zlib", "estimated_path", "true_path"})
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
     gt = result.ground_truth
@@ -102,6 +103,14 @@ def _run(args: argparse.Namespace) -> int:
         f"recall {gt.occupied_recall:.3f}  free IoU {gt.free_iou:.3f}"
     )
     print(f"  closures    {gt.closures_accepted} accepted ({gt.closures_wrong} wrong), {gt.closures_rejected} rejected")
+    print(f"  run         {result.stats['nodes']} nodes, {gt.coverage:.1%} of the reachable floor seen free")
+    if gt.source_map is not None:
+        agreement = gt.source_map
+        print(
+            f"  source map  occupied precision {agreement.occupied_precision:.3f}  recall "
+            f"{agreement.occupied_recall:.3f} (within {agreement.tolerance_m * 100:.0f} cm)  free IoU "
+            f"{agreement.free_iou:.3f}; side by side in {out}/source_vs_run.png"
+        )
     if args.backend == "rtabmap":
         print(
             f"  RTAB-Map    {result.stats['backend']}: {result.stats.get('words_per_frame', 0):.0f} words/frame, "
@@ -111,8 +120,33 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _write_source_picture(result, out) -> None:
+    """For a world derived from a real map: the source map and the run's map side by side."""
+    import numpy as np
+
+    from slam_runner.groundtruth import on_source_cells
+    from slam_runner.mapio import read_map_yaml
+    from slam_runner.occupancy import OccupancyMap
+    from slam_runner.render import agreement_picture
+    from slam_runner.simulate import world_and_bank
+
+    agreement = result.ground_truth.source_map
+    world = world_and_bank(result.world)[0]
+    if agreement is None or world.source_map_path is None:
+        return
+    source = read_map_yaml(world.source_map_path)
+    resampled = on_source_cells(result.occupancy(), source, np.array(world.start_pose))
+    caption = (
+        f"occupied precision {agreement.occupied_precision:.3f}, recall {agreement.occupied_recall:.3f} "
+        f"(within {agreement.tolerance_m * 100:.0f} cm), free IoU {agreement.free_iou:.3f}"
+    )
+    picture = agreement_picture(source, OccupancyMap(resampled, source.resolution_m, source.origin_m), caption)
+    (out / "source_vs_run.png").write_bytes(picture)
+
+
 def add_run(sub: argparse._SubParsersAction) -> None:
     from slam_runner.simulate import BACKENDS, DEFAULT_TIME_CAP_S, MODES
+    from slam_runner.world import BUILTIN_WORLDS
 
     p = sub.add_parser("run", help="one simulated mapping run; writes map.pgm, map.yaml, map.png, metrics.json")
     p.add_argument(
@@ -121,7 +155,12 @@ def add_run(sub: argparse._SubParsersAction) -> None:
         default="mimic",
         help="who makes the map: the fast built-in mimic, or real RTAB-Map 0.23.8 (mogaslam rtabmap install)",
     )
-    p.add_argument("--world", default="roboticslab", help="built-in world (roboticslab, qbot2_room) or a YAML file")
+    p.add_argument(
+        "--world",
+        default="roboticslab",
+        help=f"a built-in world ({', '.join(BUILTIN_WORLDS)}) or a world YAML file "
+        "(e.g. from `mogaslam world from-map`)",
+    )
     p.add_argument("--mode", choices=MODES, default="deterministic")
     p.add_argument("--odometry", choices=("gazebo", "kobuki"), default="gazebo")
     p.add_argument("--seed", type=int, default=0)
@@ -133,7 +172,11 @@ def add_run(sub: argparse._SubParsersAction) -> None:
         metavar="NAME=VALUE",
         help="an RTAB-Map parameter, e.g. Vis/MinInliers=12 (repeatable)",
     )
-    p.add_argument("--time-cap", type=float, default=DEFAULT_TIME_CAP_S, help="simulated seconds at most")
+    p.add_argument(
+        "--time-cap",
+        type=float,
+        help=f"simulated seconds at most (default: the world's time_cap_s, else {DEFAULT_TIME_CAP_S:g})",
+    )
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(handler=_run)
 

@@ -23,6 +23,7 @@ def _worker(args: argparse.Namespace) -> int:
     from worker.rqworker import make_worker
     from worker.runner_config import RunnerFileError, load_runner_file
     from worker.runners import BUILTIN_RUNNERS, RtabmapSimRunner, configured_runners
+    from worker.worlds import WorldDirectory
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     url = args.url or os.environ.get("REDIS_URL") or "redis://127.0.0.1:6379/0"
@@ -34,7 +35,12 @@ def _worker(args: argparse.Namespace) -> int:
     except RunnerFileError as exc:
         print(f"mogaslam worker: {exc}", file=sys.stderr)
         return 2
-    runners = configured_runners(runner_file, confirm=args.confirm)
+    worlds_dir = args.worlds or os.environ.get("MOGASLAM_WORLDS")
+    if worlds_dir and not Path(worlds_dir).is_dir():
+        print(f"mogaslam worker: --worlds {worlds_dir}: no such directory", file=sys.stderr)
+        return 2
+    worlds = WorldDirectory(Path(worlds_dir) if worlds_dir else None)
+    runners = configured_runners(runner_file, confirm=args.confirm, worlds=worlds)
     # beside a robot or a Gazebo VM, a worker serves only the runners its file configures, unless told otherwise
     built_in = [name for name in runners if name in BUILTIN_RUNNERS or name == RtabmapSimRunner.name]
     queues = args.queues or (sorted(runner_file.runners) if runner_file else built_in)
@@ -70,6 +76,12 @@ def add_worker(sub: argparse._SubParsersAction) -> None:
         nargs="+",
         metavar="RUNNER",
         help="runners to serve (default: those of --runners, else the simulator)",
+    )
+    p.add_argument(
+        "--worlds",
+        metavar="DIR",
+        help="this machine's world files (NAME.yaml, e.g. from `mogaslam world from-map`): a study's "
+        "simulator.world may name them (default: $MOGASLAM_WORLDS)",
     )
     p.add_argument(
         "--confirm", action="store_true", help="robot runners: ask a person to place the robot before each run"

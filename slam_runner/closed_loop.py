@@ -18,7 +18,7 @@ from scipy import ndimage
 from slam_runner.backend import RtabmapMimic
 from slam_runner.explorer import Explorer, Plan
 from slam_runner.features import FeatureBank, observe
-from slam_runner.grid import LogOddsGrid
+from slam_runner.grid import MIN_HALF_SIZE_M, LogOddsGrid
 from slam_runner.kinect import render_rgbd
 from slam_runner.occupancy import OccupancyMap
 from slam_runner.platform import (
@@ -67,19 +67,25 @@ class Clearance:
     """Distance (m) from any point to the nearest obstacle below the robot's height, from a 2 cm raster."""
 
     def __init__(self, world: World) -> None:
-        width, depth = world.spec.interior_m
+        x_min, y_min, x_max, y_max = world.floor_extent
         margin = world.spec.walls.thickness_m + 0.2
-        self.origin = np.array([-margin, -margin])
-        shape = (int((depth + 2 * margin) / CLEARANCE_RESOLUTION_M), int((width + 2 * margin) / CLEARANCE_RESOLUTION_M))
+        self.origin = np.array([x_min - margin, y_min - margin])
+        shape = (
+            int((y_max - y_min + 2 * margin) / CLEARANCE_RESOLUTION_M),
+            int((x_max - x_min + 2 * margin) / CLEARANCE_RESOLUTION_M),
+        )
         blocked = np.zeros(shape, dtype=np.uint8)
         for polygon in world.obstacles_below(ROBOT_HEIGHT_M):
-            cells = np.round((np.array(polygon) - self.origin) / CLEARANCE_RESOLUTION_M * 8).astype(np.int32)
-            cv2.fillPoly(blocked, [cells], 1, shift=3)
+            cv2.fillPoly(blocked, [self._cells(polygon)], 1, shift=3)
         inside = np.zeros_like(blocked)
-        corners = np.array([[0, 0], [width, 0], [width, depth], [0, depth]]) - self.origin
-        cv2.fillPoly(inside, [np.round(corners / CLEARANCE_RESOLUTION_M * 8).astype(np.int32)], 1, shift=3)
-        blocked |= 1 - inside
+        floor = [(x_min, y_min), (x_max, y_min), (x_max, y_max), (x_min, y_max)]
+        cv2.fillPoly(inside, [self._cells(floor)], 1, shift=3)
+        blocked |= 1 - inside  # beyond the floor is off the world
         self.metres = ndimage.distance_transform_edt(1 - blocked) * CLEARANCE_RESOLUTION_M
+
+    def _cells(self, polygon: list[tuple[float, float]]) -> np.ndarray:
+        """Polygon vertices as cv2 fixed-point (3 fractional bits) raster coordinates."""
+        return np.round((np.array(polygon) - self.origin) / CLEARANCE_RESOLUTION_M * 8).astype(np.int32)
 
     def at(self, x: float, y: float) -> float:
         col, row = ((np.array([x, y]) - self.origin) / CLEARANCE_RESOLUTION_M).astype(int)
@@ -119,22 +125,33 @@ class ScanLiveMap:
     """The mimic's live /map: its nodes' scans at its optimised poses on a 10 cm grid, added incrementally and
     rebuilt whenever the graph moves. (A back-end that serves its own map, real RTAB-Map, has `live_window`.)"""
 
-    def __init__(self, backend: RtabmapMimic, bearings: np.ndarray) -> None:
+    def __init__(self, backend: RtabmapMimic, bearings: np.ndarray, half_size_m: float) -> None:
         self.backend = backend
         self.bearings = bearings
-        self.grid = LogOddsGrid(LIVE_MAP_RESOLUTION_M)
+        self.half_size_m = half_size_m
+        self.grid = LogOddsGrid(LIVE_MAP_RESOLUTION_M, half_size_m)
         self.nodes = 0
         self.version = backend.version
 
     def live_window(self) -> OccupancyMap:
         backend = self.backend
         if backend.version != self.version:  # the graph moved: rebuild the live map at the new poses
-            self.grid, self.nodes, self.version = LogOddsGrid(LIVE_MAP_RESOLUTION_M), 0, backend.version
+            self.grid = LogOddsGrid(LIVE_MAP_RESOLUTION_M, self.half_size_m)
+            self.nodes, self.version = 0, backend.version
         poses = backend.poses
         for node in backend.nodes[self.nodes :]:
             self.grid.add_scan(poses[node.id], self.bearings, node.ranges)
         self.nodes = len(backend.nodes)
         return _live_window(self.grid)
+
+
+def live_half_size(world: World) -> float:
+    """Half the live map's canvas (m): the whole world around the start, whatever the drift, and never less
+    than RTAB-Map's 20 m minimum."""
+    x_min, y_min, x_max, y_max = world.bounds
+    x, y, _ = world.start_pose
+    reach = max(math.hypot(cx - x, cy - y) for cx in (x_min, x_max) for cy in (y_min, y_max))
+    return max(MIN_HALF_SIZE_M, math.ceil(reach + 2.0))
 
 
 def _live_window(grid: LogOddsGrid) -> OccupancyMap:
@@ -219,7 +236,9 @@ def explore(
     max_steps = int(time_cap_s / CONTROL_DT_S) + int(FINAL_STILL_S / CONTROL_DT_S) + 2
     odometry = Odometry(platform, np.random.default_rng([physical_seed, PHYSICS_STREAM]), max_steps)
     explorer, follower = Explorer(), PathFollower()
-    live_window = getattr(backend, "live_window", None) or ScanLiveMap(backend, bearings).live_window
+    live_window = (
+        getattr(backend, "live_window", None) or ScanLiveMap(backend, bearings, live_half_size(world)).live_window
+    )
     wants_images = getattr(backend, "wants_images", False)
     true_pose = start.copy()
     plan: Plan | None = None

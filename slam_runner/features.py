@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from slam_runner.kernels import in_view, occluded
+from slam_runner.kernels import in_view, occluded, segments_meeting_box
 from slam_runner.platform import CAMERA_HEIGHT_M, CameraModel
 from slam_runner.world import Part, World
 
@@ -164,11 +164,13 @@ class _BankBuilder:
 
     def add_floor(self) -> None:
         """Floor corners over the room's interior: a normal of (0, 0) marks them (seen from above, any way)."""
-        width, depth = self.world.spec.interior_m
+        x_min, y_min, x_max, y_max = self.world.floor_extent
         rng = np.random.default_rng(_stable_seed("floor", self.world.spec.name))
-        count = rng.poisson(FLOOR_FEATURES_PER_M2 * width * depth)
+        count = rng.poisson(FLOOR_FEATURES_PER_M2 * (x_max - x_min) * (y_max - y_min))
         start, size = self.block("floor", FLOOR_WORDS)
-        position = np.column_stack([rng.uniform(0, width, count), rng.uniform(0, depth, count), np.zeros(count)])
+        position = np.column_stack(
+            [rng.uniform(x_min, x_max, count), rng.uniform(y_min, y_max, count), np.zeros(count)]
+        )
         self.rows.append(
             (
                 position,
@@ -231,7 +233,11 @@ def observe(
         tan_h, tan_v, math.cos(MAX_INCIDENCE_RAD),
     )  # fmt: skip
     if idx.size:
-        clear = ~occluded(x, y, CAMERA_HEIGHT_M, np.ascontiguousarray(bank.position[idx]), occluders)
+        points = np.ascontiguousarray(bank.position[idx])
+        x_min, y_min = np.minimum(points[:, :2].min(axis=0), (x, y))
+        x_max, y_max = np.maximum(points[:, :2].max(axis=0), (x, y))
+        nearby = segments_meeting_box(occluders, x_min, y_min, x_max, y_max)
+        clear = ~occluded(x, y, CAMERA_HEIGHT_M, points, nearby)
         idx, forward, left, facing = idx[clear], forward[clear], left[clear], facing[clear]
     up = bank.position[idx, 2] - CAMERA_HEIGHT_M
     k = idx.size

@@ -7,6 +7,8 @@
   IoU isolate SLAM error from coverage.
 - Ghost walls: occupied cells more than 10 cm from any real obstacle at the scan plane.
 - Coverage: the fraction of the room's truly free floor (at the scan plane) that the map shows free.
+- For a world derived from a real map (`source_map`): agreement with that map, the map a real robot made of
+  the building: occupied precision and recall within 10 cm, and free-space IoU, on the source map's cells.
 """
 
 from __future__ import annotations
@@ -16,12 +18,27 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 from scipy import ndimage
 
-from slam_runner.occupancy import OccupancyMap
-from slam_runner.se2 import between
+from slam_runner.mapio import MapFileError, read_map_yaml
+from slam_runner.occupancy import UNKNOWN, OccupancyMap
+from slam_runner.se2 import between, compose
 from slam_runner.world import World
 
 SCAN_PLANE_M = 0.30
 GHOST_DISTANCE_M = 0.10
+SOURCE_TOLERANCE_M = 0.10
+
+
+class SourceAgreement(BaseModel):
+    """How well the run rebuilt the real map its world was derived from (on the source map's cells)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    occupied_precision: float
+    """Run-map occupied cells within `tolerance_m` of a source occupied cell."""
+    occupied_recall: float
+    """Source occupied cells within `tolerance_m` of a run-map occupied cell."""
+    free_iou: float
+    tolerance_m: float = SOURCE_TOLERANCE_M
 
 
 class GroundTruth(BaseModel):
@@ -40,6 +57,8 @@ class GroundTruth(BaseModel):
     closures_wrong: int
     """Accepted closures whose relative pose is off the truth by > 0.2 m or > 5°."""
     exploration_time_s: float
+    source_map: SourceAgreement | None = None
+    """Set for a world derived from a real map whose file is at hand."""
 
 
 def absolute_trajectory_error(estimated: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
@@ -67,10 +86,22 @@ def _world_raster(world: World, like: OccupancyMap) -> tuple[np.ndarray, np.ndar
     for part in world.parts:
         if part.z_min <= SCAN_PLANE_M <= part.z_max:
             cv2.fillPoly(obstacles, [cells(part.polygon)], 1, shift=3)
+    if world.spec.interior_m is None:
+        return obstacles.astype(bool), _reachable_floor(obstacles.astype(bool), like)
     width, depth = world.spec.interior_m
     interior = np.zeros_like(obstacles)
     cv2.fillPoly(interior, [cells([(0, 0), (width, 0), (width, depth), (0, depth)])], 1, shift=3)
     return obstacles.astype(bool), interior.astype(bool)
+
+
+def _reachable_floor(obstacles: np.ndarray, like: OccupancyMap) -> np.ndarray:
+    """A free-form world's interior: the floor connected to the start (the map frame's origin)."""
+    ox, oy, _ = like.origin_m
+    row, col = int(-oy / like.resolution_m), int(-ox / like.resolution_m)
+    labels, _ = ndimage.label(~obstacles)
+    if not (0 <= row < labels.shape[0] and 0 <= col < labels.shape[1]) or labels[row, col] == 0:
+        return np.zeros_like(obstacles)
+    return labels == labels[row, col]
 
 
 def _within(mask: np.ndarray, target: np.ndarray, cells: float) -> np.ndarray:
@@ -104,3 +135,45 @@ def final_error(estimated: np.ndarray, truth: np.ndarray) -> float:
     if len(estimated) == 0:
         return 0.0
     return float(np.hypot(*(estimated[-1, :2] - truth[-1, :2])))
+
+
+def on_source_cells(estimated: OccupancyMap, source: OccupancyMap, start: np.ndarray) -> np.ndarray:
+    """The run's map (map frame: the start is the origin) resampled onto the source map's cells (world frame),
+    nearest cell; unknown where it has none."""
+    rows, cols = source.grid.shape
+    col, row = np.meshgrid(np.arange(cols), np.arange(rows))
+    ox, oy, yaw = source.origin_m
+    local = np.column_stack([(col.ravel() + 0.5) * source.resolution_m, (row.ravel() + 0.5) * source.resolution_m])
+    world = compose(np.array([ox, oy, yaw]), np.column_stack([local, np.zeros(len(local))]))
+    in_map = between(start, world)
+    ex, ey, _ = estimated.origin_m
+    ec = np.floor((in_map[:, 0] - ex) / estimated.resolution_m).astype(np.int64)
+    er = np.floor((in_map[:, 1] - ey) / estimated.resolution_m).astype(np.int64)
+    inside = (er >= 0) & (er < estimated.grid.shape[0]) & (ec >= 0) & (ec < estimated.grid.shape[1])
+    values = np.full(len(local), UNKNOWN, dtype=np.int8)
+    values[inside] = estimated.grid[er[inside], ec[inside]]
+    return values.reshape(rows, cols)
+
+
+def agreement(estimated: OccupancyMap, source: OccupancyMap, start: np.ndarray) -> SourceAgreement:
+    """Occupied precision/recall (within SOURCE_TOLERANCE_M) and free IoU of the run's map against the source."""
+    resampled = OccupancyMap(on_source_cells(estimated, source, start), source.resolution_m, source.origin_m)
+    cells = SOURCE_TOLERANCE_M / source.resolution_m
+    occ, src_occ = resampled.occupied, source.occupied
+    free, src_free = resampled.free, source.free
+    return SourceAgreement(
+        occupied_precision=float(_within(occ, src_occ, cells).sum() / max(int(occ.sum()), 1)),
+        occupied_recall=float(_within(src_occ, occ, cells).sum() / max(int(src_occ.sum()), 1)),
+        free_iou=float((free & src_free).sum() / max(int((free | src_free).sum()), 1)),
+    )
+
+
+def source_agreement(estimated: OccupancyMap, world: World) -> SourceAgreement | None:
+    """The agreement with the world's source map, or None for a hand-written world or a missing map file."""
+    if world.source_map_path is None:
+        return None
+    try:
+        source = read_map_yaml(world.source_map_path)
+    except MapFileError:
+        return None
+    return agreement(estimated, source, np.array(world.start_pose))

@@ -9,6 +9,15 @@ import numba
 import numpy as np
 
 
+def segments_meeting_box(segments: np.ndarray, x_min: float, y_min: float, x_max: float, y_max: float) -> np.ndarray:
+    """The rows of `segments` whose bounding box meets the box, in their order: an exact pre-filter for the
+    kernels below (a crossing within reach lies in the box), which makes a building cost what its nearby
+    walls cost, not all of them."""
+    xs, ys = segments[:, [0, 2]], segments[:, [1, 3]]
+    keep = (xs.max(axis=1) >= x_min) & (xs.min(axis=1) <= x_max) & (ys.max(axis=1) >= y_min) & (ys.min(axis=1) <= y_max)
+    return np.ascontiguousarray(segments[keep])
+
+
 @numba.njit(cache=True, inline="always")
 def _crossing(ox: float, oy: float, dx: float, dy: float, segment: np.ndarray) -> tuple[float, float]:
     """Where the line (ox, oy) + t·(dx, dy) meets the segment: (t along the line, u along the segment in [0, 1]);

@@ -108,7 +108,7 @@ def _build_scene(world: World) -> Scene:
         part_frame=np.array(part_frame, dtype=np.float64).reshape(-1, 4),
         texture=np.array(texture_rows, dtype=np.float64),
         colour=np.array(colours, dtype=np.float64),
-        ceiling_m=world.spec.walls.height_m,
+        ceiling_m=world.ceiling_m,
     )
 
 

@@ -59,3 +59,34 @@ def map_picture(
     ok, png = cv2.imencode(".png", crop)
     assert ok
     return png.tobytes()
+
+
+def agreement_picture(source: OccupancyMap, run_on_source: OccupancyMap, caption: str) -> bytes:
+    """A PNG of three panels on the source map's cells, cropped to its known area: the source map (made by a
+    real robot), the simulated run's map, and both overlaid (source walls blue, the run's red, both black)."""
+    known = source.known | run_on_source.known
+    rows, cols = np.nonzero(np.flipud(known))
+    r0, r1 = max(rows.min() - MARGIN_CELLS, 0), rows.max() + MARGIN_CELLS
+    c0, c1 = max(cols.min() - MARGIN_CELLS, 0), cols.max() + MARGIN_CELLS
+    scale = max(1, round(600 / max(r1 - r0, c1 - c0)))
+
+    def panel(image: np.ndarray, title: str) -> np.ndarray:
+        crop = cv2.resize(image[r0:r1, c0:c1], None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
+        head = np.full((22, crop.shape[1], 3), 255, dtype=np.uint8)
+        cv2.putText(head, title, (4, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
+        return np.vstack([head, crop])
+
+    grey = [cv2.cvtColor(m.to_image(), cv2.COLOR_GRAY2BGR) for m in (source, run_on_source)]
+    overlay = np.full_like(grey[0], 255)
+    src_occ, run_occ = np.flipud(source.occupied), np.flipud(run_on_source.occupied)
+    overlay[src_occ] = (220, 120, 30)
+    overlay[run_occ] = (40, 40, 220)
+    overlay[src_occ & run_occ] = (0, 0, 0)
+    gap = np.full((grey[0][r0:r1].shape[0] * scale + 22, 6, 3), 255, dtype=np.uint8)
+    panels = [panel(grey[0], "source map"), gap, panel(grey[1], "simulated run"), gap, panel(overlay, "overlay")]
+    picture = np.hstack(panels)
+    band = np.full((24, picture.shape[1], 3), 255, dtype=np.uint8)
+    cv2.putText(band, caption, (4, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
+    ok, png = cv2.imencode(".png", np.vstack([picture, band]))
+    assert ok
+    return png.tobytes()

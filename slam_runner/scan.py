@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from slam_runner.kernels import cast_rays
+from slam_runner.kernels import cast_rays, segments_meeting_box
 from slam_runner.platform import SCAN_RANGE_MIN_M, CameraModel
 
 SCAN_BEAMS = 160  # every 4th of 640 columns: beam spacing stays under one 5 cm cell at 5 m
@@ -28,7 +28,8 @@ def depth_scan(
     """Ranges (m, float32, NaN = no return) of the beams at `bearings` (camera frame) from camera `pose`."""
     x, y, yaw = (float(v) for v in pose)
     reach = camera.depth_max_m / math.cos(camera.hfov_rad / 2) + 0.1
-    ranges = cast_rays(x, y, bearings + yaw, scan_plane, reach)
+    nearby = segments_meeting_box(scan_plane, x - reach, y - reach, x + reach, y + reach)
+    ranges = cast_rays(x, y, bearings + yaw, nearby, reach)
     depth = ranges * np.cos(bearings)
     if camera.depth_noise_per_m2 > 0:
         noise = rng.standard_normal(depth.shape)

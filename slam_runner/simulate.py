@@ -30,7 +30,7 @@ from slam_runner.backend import RtabmapMimic
 from slam_runner.closed_loop import explore
 from slam_runner.features import FeatureBank, build_feature_bank
 from slam_runner.grid import assemble, canvas_half_size, local_grid_counts, local_map_eta
-from slam_runner.groundtruth import GroundTruth, absolute_trajectory_error, final_error, map_errors
+from slam_runner.groundtruth import GroundTruth, absolute_trajectory_error, final_error, map_errors, source_agreement
 from slam_runner.mapcodec import occupancy_from_zlib, pgm_from_zlib, zlib_from_map
 from slam_runner.mapio import map_yaml
 from slam_runner.metrics import MapMetrics, map_metrics
@@ -93,6 +93,13 @@ def world_and_bank(world: str) -> tuple[World, FeatureBank]:
     return _load(world, path.stat().st_mtime if path.is_file() else 0.0)
 
 
+def time_cap(world: str, time_cap_s: float | None) -> float:
+    """The simulated seconds a run may explore: as asked, else the world's `time_cap_s`, else the default."""
+    if time_cap_s is not None:
+        return float(time_cap_s)
+    return world_and_bank(world)[0].spec.time_cap_s or DEFAULT_TIME_CAP_S
+
+
 def _backend(params: RtabmapParams, plat: Platform, seed: int) -> RtabmapMimic:
     rng = np.random.default_rng([seed, ALGORITHM_STREAM])
     return RtabmapMimic(params, plat.camera, rng)
@@ -100,9 +107,10 @@ def _backend(params: RtabmapParams, plat: Platform, seed: int) -> RtabmapMimic:
 
 @lru_cache(maxsize=8)
 def make_recording(
-    world: str = "roboticslab", odometry: str = "gazebo", seed: int = 0, time_cap_s: float = DEFAULT_TIME_CAP_S
+    world: str = "roboticslab", odometry: str = "gazebo", seed: int = 0, time_cap_s: float | None = None
 ) -> Recording:
     """The setup-1 input: a closed-loop run with the default parameters, its frame stream recorded."""
+    time_cap_s = time_cap(world, time_cap_s)
     loaded, bank = world_and_bank(world)
     plat = platform(odometry)
     backend = _backend(RtabmapParams(), plat, seed)
@@ -118,15 +126,17 @@ def simulate(
     odometry: str = "gazebo",
     seed: int = 0,
     recording: Recording | None = None,
-    time_cap_s: float = DEFAULT_TIME_CAP_S,
+    time_cap_s: float | None = None,
     backend: Backend = "mimic",
     recording_seed: int = 0,
 ) -> RunResult:
     """Run one candidate; `params` are RTAB-Map names (any not given keep the demo launch's values).
 
     `backend="mimic"` is the fast built-in RTAB-Map-like back-end; `backend="rtabmap"` makes the map with real
-    RTAB-Map 0.23.8 through the bridge (slam_runner.rtabmap.run; needs `mogaslam rtabmap install`)."""
+    RTAB-Map 0.23.8 through the bridge (slam_runner.rtabmap.run; needs `mogaslam rtabmap install`).
+    `time_cap_s` None: the world's own cap (a derived building's is longer), else DEFAULT_TIME_CAP_S."""
     started = time.perf_counter()
+    time_cap_s = time_cap(world, time_cap_s)
     if mode not in MODES:
         raise ValueError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}")
     if backend not in BACKENDS:
@@ -188,6 +198,7 @@ def _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap,
         closures_rejected=len(attempts) - len(accepted),
         closures_wrong=sum(a.wrong for a in accepted),
         exploration_time_s=sim_time,
+        source_map=source_agreement(estimated_map, loaded),
     )
     stats.update(
         frames=backend.stats.frames,

@@ -8,6 +8,7 @@ texture) share one `layout` key, so their visual words are identical: real perce
 
 from __future__ import annotations
 
+import itertools
 import math
 from functools import cached_property
 from importlib import resources
@@ -92,6 +93,8 @@ WorldObject = Annotated[Box | Cylinder | Table | RoundTable | Chair, Field(discr
 
 
 class Walls(BaseModel):
+    """The rectangular room's four walls, outside its interior."""
+
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     thickness_m: float = Field(default=0.15, gt=0, le=2)
@@ -99,33 +102,97 @@ class Walls(BaseModel):
     texture: str = "brick"
 
 
-class WorldSpec(BaseModel):
-    """The file format: a rectangular room interior [0, x] × [0, y] with walls outside it, and objects."""
+MAX_WALL_POINTS = 20_000
+WORLD_EXTENT_M = 200.0
+"""Every wall point lies within ±WORLD_EXTENT_M of the origin (a map's origin may be far from its building)."""
+MAX_SPAN_M = 100.0
+"""Wall lines span at most this per axis: a building, not a city (the 2 cm clearance raster scales with it)."""
+
+
+class WallLine(BaseModel):
+    """A wall along a polyline, or round a polygon's outline with `closed`: a floor plan's walls, of any shape.
+
+    The wall is centred on the line, `thickness_m` across, and covers its ends (a corner of two lines is
+    closed). Only its faces exist: a closed outline is a hollow ring, never a filled block."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    name: str
+    points: list[Vec2] = Field(min_length=2, max_length=MAX_WALL_POINTS)
+    closed: bool = False
+    thickness_m: float = Field(default=0.15, gt=0, le=2)
+    height_m: float = Field(default=2.5, gt=0, le=20)
+    texture: str = "brick"
+
+    @model_validator(mode="after")
+    def _check(self) -> WallLine:
+        if all(p == self.points[0] for p in self.points):
+            raise ValueError("a wall line needs at least two distinct points")
+        far = [p for p in self.points if max(abs(p[0]), abs(p[1])) > WORLD_EXTENT_M]
+        if far:
+            raise ValueError(f"point {far[0]} lies beyond ±{WORLD_EXTENT_M:g} m")
+        return self
+
+    def segments(self) -> list[tuple[Vec2, Vec2]]:
+        """The line's segments, zero-length ones (repeated points) dropped."""
+        points = [*self.points, self.points[0]] if self.closed else self.points
+        return [(a, b) for a, b in itertools.pairwise(points) if a != b]
+
+
+class WorldSpec(BaseModel):
+    """The file format: a rectangular room interior [0, x] × [0, y] with walls outside it, or free-form
+    `wall_lines`, or both; and objects. `source_map` names the map_server YAML a derived world was made from
+    (`mogaslam world from-map`), relative to the world file: its coordinates are that map's."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(min_length=1, max_length=100)
     description: str = ""
-    interior_m: Vec2
+    interior_m: Vec2 | None = None
     walls: Walls = Walls()
+    wall_lines: list[WallLine] = Field(default_factory=list, max_length=MAX_WALL_POINTS)
     start: tuple[float, float, float]
     """Robot start pose (x, y, yaw in degrees): the map frame's origin, as RTAB-Map's map starts at odom 0."""
     textures: dict[str, Texture]
-    objects: list[WorldObject] = Field(default_factory=list, max_length=500)
+    objects: list[WorldObject] = Field(default_factory=list, max_length=MAX_WALL_POINTS)
+    source_map: str | None = None
+    time_cap_s: float | None = Field(default=None, ge=10, le=3600)
+    """How long exploring this world may take (simulated s) when a run does not say: a building takes longer
+    than a room."""
 
     @model_validator(mode="after")
     def _check(self) -> WorldSpec:
-        width, depth = self.interior_m
-        if not (0.5 <= width <= 100 and 0.5 <= depth <= 100):
-            raise ValueError(f"interior_m must be within 0.5–100 m per side, got {self.interior_m}")
-        used = {self.walls.texture} | {o.texture for o in self.objects}
+        if self.interior_m is None and not self.wall_lines:
+            raise ValueError("a world needs walls: interior_m (a rectangular room) or wall_lines")
+        if self.interior_m is not None:
+            width, depth = self.interior_m
+            if not (0.5 <= width <= 100 and 0.5 <= depth <= 100):
+                raise ValueError(f"interior_m must be within 0.5–100 m per side, got {self.interior_m}")
+        points = sum(len(line.points) for line in self.wall_lines)
+        if points > MAX_WALL_POINTS:
+            raise ValueError(f"wall_lines have {points} points in all, at most {MAX_WALL_POINTS}")
+        used = {line.texture for line in self.wall_lines} | {o.texture for o in self.objects}
+        if self.interior_m is not None:
+            used.add(self.walls.texture)
         unknown = sorted(used - set(self.textures))
         if unknown:
             raise ValueError(f"texture(s) {', '.join(unknown)} used but not defined under 'textures'")
-        x, y, _ = self.start
-        if not (0 < x < width and 0 < y < depth):
-            raise ValueError(f"start {self.start[:2]} lies outside the interior {self.interior_m}")
+        self._check_start()
         return self
+
+    def _check_start(self) -> None:
+        x, y, _ = self.start
+        if self.interior_m is not None:
+            width, depth = self.interior_m
+            if not (0 < x < width and 0 < y < depth):
+                raise ValueError(f"start {self.start[:2]} lies outside the interior {self.interior_m}")
+            return
+        xs = [p[0] for line in self.wall_lines for p in line.points]
+        ys = [p[1] for line in self.wall_lines for p in line.points]
+        if max(xs) - min(xs) > MAX_SPAN_M or max(ys) - min(ys) > MAX_SPAN_M:
+            span = f"{max(xs) - min(xs):.0f} m × {max(ys) - min(ys):.0f} m"
+            raise ValueError(f"wall_lines span {span}, at most {MAX_SPAN_M:g} m per side")
+        if not (min(xs) < x < max(xs) and min(ys) < y < max(ys)):
+            raise ValueError(f"start {self.start[:2]} lies outside the wall lines' extent")
 
 
 class Part(BaseModel):
@@ -194,8 +261,11 @@ def _placed(polygon: list[Vec2], frame: tuple[float, float, float]) -> list[Vec2
 class World:
     """A loaded world: its spec, the expanded parts, and the arrays the sensors use."""
 
-    def __init__(self, spec: WorldSpec) -> None:
+    def __init__(self, spec: WorldSpec, source_map_path: Path | None = None) -> None:
         self.spec = spec
+        self.source_map_path = source_map_path
+        """The map a derived world was made from, resolved beside the world file (or in the package, for a
+        built-in one); None for a hand-written world."""
         self.parts = self._expand()
 
     @property
@@ -203,15 +273,7 @@ class World:
         return self.spec.name
 
     def _expand(self) -> list[Part]:
-        width, depth = self.spec.interior_m
-        t, h, tex = self.spec.walls.thickness_m, self.spec.walls.height_m, self.spec.walls.texture
-        walls = [
-            _rect(width / 2, -t / 2, width + 2 * t, t),
-            _rect(width / 2, depth + t / 2, width + 2 * t, t),
-            _rect(-t / 2, depth / 2, t, depth),
-            _rect(width + t / 2, depth / 2, t, depth),
-        ]
-        parts = [Part(polygon=p, z_min=0.0, z_max=h, texture=tex, layout="wall", frame=(0, 0, 0)) for p in walls]
+        parts = [*self._room_walls(), *self._line_walls()]
         for obj in self.spec.objects:
             frame = (obj.at[0], obj.at[1], math.radians(obj.yaw_deg))
             key = _layout_key(obj)
@@ -227,6 +289,62 @@ class World:
                     )
                 )
         return parts
+
+    def _room_walls(self) -> list[Part]:
+        if self.spec.interior_m is None:
+            return []
+        width, depth = self.spec.interior_m
+        t, h, tex = self.spec.walls.thickness_m, self.spec.walls.height_m, self.spec.walls.texture
+        walls = [
+            _rect(width / 2, -t / 2, width + 2 * t, t),
+            _rect(width / 2, depth + t / 2, width + 2 * t, t),
+            _rect(-t / 2, depth / 2, t, depth),
+            _rect(width + t / 2, depth / 2, t, depth),
+        ]
+        return [Part(polygon=p, z_min=0.0, z_max=h, texture=tex, layout="wall", frame=(0, 0, 0)) for p in walls]
+
+    def _line_walls(self) -> list[Part]:
+        """One thin box per segment, in the segment's own frame (x along it), overlapping its neighbours at
+        the joints by half a thickness so no ray slips through a corner."""
+        parts = []
+        for i, line in enumerate(self.spec.wall_lines):
+            half = line.thickness_m / 2
+            for k, ((x0, y0), (x1, y1)) in enumerate(line.segments()):
+                length = math.hypot(x1 - x0, y1 - y0)
+                frame = (x0, y0, math.atan2(y1 - y0, x1 - x0))
+                box = [(-half, -half), (length + half, -half), (length + half, half), (-half, half)]
+                parts.append(
+                    Part(
+                        polygon=_placed(box, frame),
+                        z_min=0.0,
+                        z_max=line.height_m,
+                        texture=line.texture,
+                        layout=f"wall-line{i}/segment{k}",
+                        frame=frame,
+                    )
+                )
+        return parts
+
+    @cached_property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x_min, y_min, x_max, y_max) of every part's footprint, metres."""
+        points = np.array([p for part in self.parts for p in part.polygon])
+        (x_min, y_min), (x_max, y_max) = points.min(axis=0), points.max(axis=0)
+        return float(x_min), float(y_min), float(x_max), float(y_max)
+
+    @property
+    def floor_extent(self) -> tuple[float, float, float, float]:
+        """(x_min, y_min, x_max, y_max) of the floor: the room's interior, else everything the walls span."""
+        if self.spec.interior_m is not None:
+            return (0.0, 0.0, *self.spec.interior_m)
+        return self.bounds
+
+    @property
+    def ceiling_m(self) -> float:
+        """The ceiling the camera sees above the walls: the room's wall height, else the tallest wall line."""
+        if self.spec.interior_m is not None:
+            return self.spec.walls.height_m
+        return max(line.height_m for line in self.spec.wall_lines)
 
     @cached_property
     def segments(self) -> np.ndarray:
@@ -253,7 +371,7 @@ class World:
         return (x, y, math.radians(yaw_deg))
 
 
-BUILTIN_WORLDS = ("roboticslab", "qbot2_room", "office_partition")
+BUILTIN_WORLDS = ("roboticslab", "qbot2_room", "office_partition", "tb3_office")
 
 
 def load_world(name_or_path: str | Path) -> World:
@@ -271,7 +389,16 @@ def load_world(name_or_path: str | Path) -> World:
     except yaml.YAMLError as exc:
         raise WorldError(f"{source}: not valid YAML ({str(exc).splitlines()[0]})") from None
     try:
-        return World(WorldSpec.model_validate(data))
+        spec = WorldSpec.model_validate(data)
     except ValidationError as exc:
         problems = "; ".join(f"{'.'.join(map(str, e['loc'])) or 'world'}: {e['msg']}" for e in exc.errors())
         raise WorldError(f"{source}: {problems}") from None
+    return World(spec, _source_map_path(spec, name_or_path))
+
+
+def _source_map_path(spec: WorldSpec, name_or_path: str | Path) -> Path | None:
+    if spec.source_map is None:
+        return None
+    if str(name_or_path) in BUILTIN_WORLDS:
+        return Path(str(resources.files("slam_runner.worlds").joinpath(spec.source_map)))
+    return Path(name_or_path).parent / spec.source_map

@@ -99,3 +99,30 @@ def test_runners_no_worker_offers_and_commands_over_http_are_refused(processes):
     sneaky["runner"]["command"] = ["rm", "-rf", "/"]
     response = httpx.post(f"{url}/studies", json=sneaky)
     assert response.status_code == 422 and response.json()["errors"][0]["field"] == "runner.command"
+
+
+def test_a_study_runs_on_a_world_from_the_workers_directory(processes, tmp_path):
+    from slam_runner.world_from_map import derive_world_file
+
+    worlds = tmp_path / "worlds"
+    worlds.mkdir()
+    real_maps = Path(__file__).resolve().parents[2] / "shared" / "data" / "real-maps"
+    derive_world_file(real_maps / "tb3_world.yaml", worlds / "hexagon.yaml")
+    _, url = processes.api()
+    processes.worker("--worlds", str(worlds))
+    wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "the worker")
+    on_disk = {"name": "simulator", "simulator": {"world": "hexagon", "odometry": "kobuki"}}
+    small = _study("simulator", population=2, generations=1)
+    study = httpx.post(f"{url}/studies", json={**small, "runner": on_disk})
+    status = finish(url, study.json()["id"], timeout_s=180)
+    assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
+
+    elsewhere = {"name": "simulator", "simulator": {"world": "not_on_this_machine"}}
+    missing = httpx.post(f"{url}/studies", json={**small, "runner": elsewhere})
+    assert finish(url, missing.json()["id"], timeout_s=180)["status"] == "finished"
+    record = httpx.get(f"{url}/studies/{missing.json()['id']}/generations/0").json()
+    assert all("'not_on_this_machine' is neither built in" in m["error"] for m in record["members"])
+
+    for path in ("../hexagon", "/etc/passwd", "worlds/hexagon.yaml"):  # a name, never a path
+        refused = httpx.post(f"{url}/studies", json={**small, "runner": {"simulator": {"world": path}}})
+        assert refused.status_code == 422 and "runner.simulator.world" in refused.text

@@ -2,19 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
 from ga import EvaluationRequest
-from slam_runner.world import BUILTIN_WORLDS
 
 EVALUATE = "worker.jobs.evaluate"
 """The only job function workers run (an allow-list of one)."""
 
 SETUP_MODES: dict[int, Literal["replay", "deterministic", "noisy"]] = {1: "replay", 2: "deterministic", 3: "noisy"}
 
-World = Literal[BUILTIN_WORLDS]  # type: ignore[valid-type]
+WorldName = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_\-]{1,64}$")]
+"""A world by name, never a path: built in (slam_runner.world.BUILTIN_WORLDS) or in the worker's worlds directory."""
 
 
 class SimulatorOptions(BaseModel):
@@ -22,9 +22,10 @@ class SimulatorOptions(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    world: World = "roboticslab"
+    world: WorldName = "roboticslab"
     odometry: Literal["gazebo", "kobuki"] = "gazebo"
-    time_cap_s: float = Field(default=300.0, ge=10.0, le=3600.0)
+    time_cap_s: float | None = Field(default=None, ge=10.0, le=3600.0)
+    """Simulated seconds of exploration at most; None: the world's own cap, else 300 s."""
     recording_seed: int = Field(default=0, ge=0, le=2**31 - 1)
     """Setup 1: the seed of the one recording every candidate replays."""
 

@@ -23,6 +23,7 @@ from slam_runner.external import (
 from slam_runner.process import RunFailed
 from worker.protocol import SETUP_MODES, EvaluationJob, EvaluationOutcome
 from worker.runner_config import RunnerFile
+from worker.worlds import WorldDirectory
 
 
 class Runner(ABC):
@@ -40,13 +41,16 @@ class SimulatorRunner(Runner):
     name = "simulator"
     backend = "mimic"
 
+    def __init__(self, worlds: WorldDirectory | None = None) -> None:
+        self.worlds = worlds or WorldDirectory()
+
     def run(self, job: EvaluationJob) -> EvaluationOutcome:
         from slam_runner import simulate
 
         options = job.runner.simulator
         result = simulate(
             dict(job.request.params),
-            world=options.world,
+            world=self.worlds.resolve(options.world),
             mode=SETUP_MODES[job.setup],
             odometry=options.odometry,
             seed=job.request.seed,
@@ -69,7 +73,8 @@ class SimulatorRunner(Runner):
         options = job.runner.simulator
         if SETUP_MODES[job.setup] != "replay":
             return None
-        return make_recording(options.world, options.odometry, options.recording_seed, options.time_cap_s)
+        world = self.worlds.resolve(options.world)
+        return make_recording(world, options.odometry, options.recording_seed, options.time_cap_s)
 
 
 class RtabmapSimRunner(SimulatorRunner):
@@ -150,13 +155,16 @@ class ExternalRunner(Runner):
 BUILTIN_RUNNERS: dict[str, type[Runner]] = {SimulatorRunner.name: SimulatorRunner}
 
 
-def configured_runners(file: RunnerFile | None, confirm: bool = False) -> dict[str, Runner]:
-    """The built-in simulator, real RTAB-Map's if this machine has it installed, and the runner file's."""
+def configured_runners(
+    file: RunnerFile | None, confirm: bool = False, worlds: WorldDirectory | None = None
+) -> dict[str, Runner]:
+    """The built-in simulator, real RTAB-Map's if this machine has it installed, and the runner file's;
+    the simulated runners see the built-in worlds and this machine's `worlds`."""
     from slam_runner.rtabmap.locate import find_rtabmap
 
-    runners: dict[str, Runner] = {name: cls() for name, cls in BUILTIN_RUNNERS.items()}
+    runners: dict[str, Runner] = {SimulatorRunner.name: SimulatorRunner(worlds)}
     if find_rtabmap() is not None:
-        runners[RtabmapSimRunner.name] = RtabmapSimRunner()
+        runners[RtabmapSimRunner.name] = RtabmapSimRunner(worlds)
     if file is not None:
         runners.update({name: ExternalRunner(name, config, confirm) for name, config in file.runners.items()})
     return runners

@@ -26,7 +26,7 @@ import numpy as np
 
 from slam_runner.closed_loop import Trace, explore
 from slam_runner.grid import local_map_eta
-from slam_runner.groundtruth import GroundTruth, absolute_trajectory_error, final_error, map_errors
+from slam_runner.groundtruth import GroundTruth, absolute_trajectory_error, final_error, map_errors, source_agreement
 from slam_runner.mapcodec import zlib_from_map, zlib_from_pgm
 from slam_runner.mapio import map_yaml, read_map_yaml, read_rtabmap_g2_pgm, write_map
 from slam_runner.metrics import map_metrics
@@ -288,6 +288,7 @@ def _result(
         closures_rejected=int(stats.get("rejected_hypotheses", 0)),
         closures_wrong=sum(_is_wrong(link, frames) for link in closures),
         exploration_time_s=sim_time,
+        source_map=source_agreement(estimated_map, loaded),
     )
     grids = [frames[i].local_grid for i in ids if frames[i].local_grid is not None]
     stats.update(
