@@ -2,7 +2,8 @@
 
 Reading follows map_server's image_loader: a pixel's occupancy p = (255 − grey) / 255 (grey / 255 with
 `negate: 1`); p > occupied_thresh → 100, p < free_thresh → 0, otherwise −1 (`mode: trinary`, the default),
-1 + 98·(p − free_thresh)/(occupied_thresh − free_thresh) (`mode: scale`), or the grey value itself (`mode: raw`).
+1 + 98·(p − free_thresh)/(occupied_thresh − free_thresh) (`mode: scale`), or the grey value itself (`mode: raw`,
+stored in an int8 as map_server does: 255 is −1, unknown).
 Writing follows map_saver: 0 occupied, 254 free, 205 unknown, with a YAML beside it.
 """
 
@@ -125,7 +126,8 @@ def grid_from_image(
     if negate:
         grey = 255.0 - grey
     if mode == "raw":
-        return np.flipud(grey).astype(np.int16).clip(-1, 127).astype(np.int8)
+        # map_server stores the grey in an int8: 255 (and every grey over 127) wraps negative, 255 to −1, unknown
+        return np.ascontiguousarray(np.flipud(grey)).astype(np.uint8).view(np.int8)
     p = (255.0 - grey) / 255.0
     grid = np.full(image.shape, UNKNOWN, dtype=np.int8)
     if mode == "scale":

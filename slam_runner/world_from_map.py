@@ -28,6 +28,7 @@ from typing import Any
 import cv2
 import numpy as np
 import yaml
+from pydantic import ValidationError
 from scipy import ndimage
 
 from slam_runner.mapio import MapFileError, read_map_yaml
@@ -184,15 +185,18 @@ def _shift(raster: _Raster, row0: int, col0: int) -> tuple[float, float, float]:
 
 
 def _start(raster: _Raster) -> tuple[float, float, float]:
-    """The most open point of the largest free region (4-connected, away from solid), on a cell corner, facing
-    the axis direction with the longest free run: the camera sees only 57–60°, and explore_lite's first
-    frontier is the edge of that first view."""
+    """The most open point of the largest free region (4-connected, away from solid; not touching the map's
+    edge when another does not: with `mode: scale` unknown reads as nearly free, and outdoors is large), on a
+    cell corner, facing the axis direction with the longest free run: the camera sees only 57–60°, and
+    explore_lite's first frontier is the edge of that first view."""
     open_floor = raster.free & ~raster.solid
     labels, count = ndimage.label(open_floor, FOUR)
     if count == 0:
         raise ValueError("the map has no free region to start in")
     sizes = ndimage.sum_labels(np.ones_like(labels), labels, np.arange(1, count + 1))
-    largest = labels == (int(np.argmax(sizes)) + 1)
+    edge = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    inside = np.where(np.isin(np.arange(1, count + 1), edge), 0, sizes)  # a region at the map's edge is outdoors
+    largest = labels == (int(np.argmax(inside if inside.any() else sizes)) + 1)
     clearance = ndimage.distance_transform_edt(largest)
     row, col = np.unravel_index(int(np.argmax(clearance)), clearance.shape)
     # the cell's lower-left corner: the run's map (its cells edged at the start) then shares the source's cells
@@ -236,7 +240,11 @@ def world_from_map(
         "wall_lines": lines,
         "objects": furniture,
     }
-    WorldSpec.model_validate(world)  # what we write must load
+    try:
+        WorldSpec.model_validate(world)  # what we write must load
+    except ValidationError as exc:
+        problems = "; ".join(f"{'.'.join(map(str, e['loc'])) or 'world'}: {e['msg']}" for e in exc.errors())
+        raise ValueError(f"the derived world would not load ({problems})") from None
     summary = {
         **counts,
         "wall_lines": len(lines),

@@ -80,7 +80,7 @@ def test_map_server_modes_and_negate():
     assert grid_from_image(image, negate=True).tolist() == [[0, -1, 100, 100, 100]]
     scale = grid_from_image(image, mode="scale")[0]
     assert scale[0] == 100 and scale[3] == 0 and 1 <= scale[1] <= 99 and scale[1] > scale[2]
-    assert grid_from_image(np.array([[0, 50, 100]], np.uint8), mode="raw").tolist() == [[0, 50, 100]]
+    assert grid_from_image(np.array([[0, 50, 100, 255]], np.uint8), mode="raw").tolist() == [[0, 50, 100, -1]]
 
 
 def test_ascii_and_16_bit_pgms():

@@ -242,3 +242,31 @@ def test_the_kinect_renderer_and_the_visual_words_see_free_form_walls(tmp_path):
     assert frame.bgr.std() > 5  # textured, not a blank wall
     seen = observe(build_feature_bank(world), camera, (1.0, 0.6, 0.0), world.segments, np.random.default_rng(0))
     assert seen.word.size > 20 and float(np.median(seen.depth)) < 5.0
+
+
+@pytest.mark.parametrize("mode", ["trinary", "scale", "raw", "negate"])
+def test_every_map_server_mode_is_read_as_map_server_reads_it(tmp_path, mode):
+    """The hand-made room written the way each mode reads it (raw: grid values as grey; negate: inverted).
+    Scale mode reads unknown grey as nearly free (cost 1), so nothing outside is walled off, but the room's
+    walls, its box and its speck are the same and the start stays indoors."""
+    grid = _hand_made()
+    reference = derive_world_file(_write_map(tmp_path, grid, "reference"), tmp_path / "reference.yaml")
+    path = _write_map(tmp_path, grid)
+    meta = yaml.safe_load(path.read_text())
+    if mode == "raw":
+        image = np.flipud(np.where(grid == UNKNOWN, 255, grid)).astype(np.uint8)  # -1 is 255 as a uint8 grey
+        (tmp_path / "hand.pgm").write_bytes(encode_pgm(image, RESOLUTION_M))
+        meta["mode"] = "raw"
+    elif mode == "negate":
+        image = 255 - OccupancyMap(grid, RESOLUTION_M, ORIGIN).to_image()
+        (tmp_path / "hand.pgm").write_bytes(encode_pgm(image, RESOLUTION_M))
+        meta["negate"] = 1
+    else:
+        meta["mode"] = mode
+    path.write_text(yaml.safe_dump(meta))
+    summary = derive_world_file(path, tmp_path / "hand-world.yaml")
+    derived, expected = load_world(tmp_path / "hand-world.yaml"), load_world(tmp_path / "reference.yaml")
+    if mode != "scale":
+        assert summary == reference and derived.spec.wall_lines == expected.spec.wall_lines
+    assert (summary["furniture"], summary["speckle_dropped"]) == (1, 1)
+    assert derived.spec.start == expected.spec.start
