@@ -10,6 +10,7 @@ import redis
 from fastapi import FastAPI
 
 from api import problems
+from api.body_limit import BodyLimit
 from api.controller import Controller
 from api.routers import dashboard, exports, health, reports, studies, validations, workers
 from api.settings import Settings
@@ -40,6 +41,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         description="Multi-objective genetic tuning of SLAM parameters: POST a study, workers evaluate it.",
     )
     problems.install(app)
+    app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
     routers = (studies, reports, exports, validations, workers, health, dashboard)
     for module in routers:
         app.include_router(module.router)

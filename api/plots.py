@@ -4,12 +4,10 @@ from __future__ import annotations
 
 import io
 import itertools
+import threading
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from api.store import StudyStore
@@ -17,23 +15,39 @@ from ga import GenerationRecord
 from slam_runner.mapcodec import occupancy_from_zlib
 
 LABELS = {
-    "n_c": "corners $n_c$",
-    "n_e": "contours $n_e$",
-    "eta": r"occupied share of local maps $\eta$",
-    "eta_canvas": r"occupied share of the map $\eta_{canvas}$",
+    "n_c": "corners n_c",
+    "n_e": "contours n_e",
+    "eta": "occupied share of local maps η",
+    "eta_canvas": "occupied share of the map η_canvas",
 }
+"""Plain text, no mathtext: its parser is not thread-safe either."""
+RENDERING = threading.Lock()
+"""Figures are separate objects, but matplotlib's text layout caches are shared: one figure is drawn at a time
+(a plot takes ~0.1–0.3 s; concurrent requests wait their turn instead of failing)."""
 
 
-def _png(figure: plt.Figure) -> bytes:
-    figure.tight_layout()
+def _subplots(*grid: int, figsize: tuple[float, float], **kwargs):
+    """A figure of its own and its axes: never pyplot's global state machine, which is not thread-safe (the API
+    draws plots for concurrent requests)."""
+    figure = Figure(figsize=figsize)
+    return figure, figure.subplots(*grid, **kwargs)
+
+
+USER_TEXT = {"parse_math": False}
+"""For text a user wrote (a study's name, captions with parameter values): drawn as it is, `$` never starts
+mathtext (which raises on unbalanced or unknown commands)."""
+
+
+def _png(figure: Figure) -> bytes:
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
-    plt.close(figure)
+    with RENDERING:
+        figure.tight_layout()
+        figure.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
     return buffer.getvalue()
 
 
 def _empty(message: str) -> bytes:
-    figure, axis = plt.subplots(figsize=(6, 1.5))
+    figure, axis = _subplots(figsize=(6, 1.5))
     axis.axis("off")
     axis.text(0.5, 0.5, message, ha="center", va="center")
     return _png(figure)
@@ -43,7 +57,7 @@ def fittest_plot(records: list[GenerationRecord], objectives: list[str], title: 
     """Figures 32–48: the fittest candidate's objectives over generations, one panel per objective."""
     if not records:
         return _empty("no generation finished yet")
-    figure, axes = plt.subplots(len(objectives), 1, figsize=(7, 2.2 * len(objectives)), sharex=True, squeeze=False)
+    figure, axes = _subplots(len(objectives), 1, figsize=(7, 2.2 * len(objectives)), sharex=True, squeeze=False)
     generations = [r.generation for r in records]
     for axis, name in zip(axes[:, 0], objectives, strict=True):
         values = [r.member(r.fittest).objectives[name] if r.fittest is not None else np.nan for r in records]
@@ -52,7 +66,7 @@ def fittest_plot(records: list[GenerationRecord], objectives: list[str], title: 
         axis.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("generation")
     axes[-1, 0].xaxis.set_major_locator(MaxNLocator(integer=True))
-    axes[0, 0].set_title(f"{title}: evolution of the fittest candidate")
+    axes[0, 0].set_title(f"{title}: evolution of the fittest candidate", **USER_TEXT)
     return _png(figure)
 
 
@@ -62,7 +76,7 @@ def pareto_plot(record: GenerationRecord | None, objectives: list[str]) -> bytes
         return _empty("no generation finished yet")
     members = [m for m in record.members if m.objectives is not None]
     pairs = list(itertools.combinations(objectives, 2)) or [(objectives[0], objectives[0])]
-    figure, axes = plt.subplots(1, len(pairs), figsize=(4.6 * len(pairs), 3.8), squeeze=False)
+    figure, axes = _subplots(1, len(pairs), figsize=(4.6 * len(pairs), 3.8), squeeze=False)
     for axis, (a, b) in zip(axes[0], pairs, strict=True):
         for front, colour, label in ((False, "#9aa", "dominated"), (True, "#d33", "rank 0 (Pareto front)")):
             chosen = [m for m in members if m.nondominated == front]
@@ -86,7 +100,7 @@ def pareto_plot(record: GenerationRecord | None, objectives: list[str]) -> bytes
 def hypervolume_plot(records: list[GenerationRecord], reference: list[float] | None) -> bytes:
     if not records:
         return _empty("no generation finished yet")
-    figure, axis = plt.subplots(figsize=(7, 3))
+    figure, axis = _subplots(figsize=(7, 3))
     axis.plot([r.generation for r in records], [r.hypervolume or 0 for r in records], marker="o", markersize=3)
     axis.set_xlabel("generation")
     axis.xaxis.set_major_locator(MaxNLocator(integer=True))
@@ -104,7 +118,7 @@ def parameters_plot(store: StudyStore, study: str, records: list[GenerationRecor
     ids = sorted({m.candidate for r in records for m in r.members if m.survived})
     candidates = store.candidates(study, ids)
     names = list(store.spec(study).parameter_space().names)
-    figure, axes = plt.subplots(len(names), 1, figsize=(7, 2.1 * len(names)), sharex=True, squeeze=False)
+    figure, axes = _subplots(len(names), 1, figsize=(7, 2.1 * len(names)), sharex=True, squeeze=False)
     for axis, name in zip(axes[:, 0], names, strict=True):
         xs, ys = [], []
         for r in records:
@@ -126,11 +140,11 @@ def parameters_plot(store: StudyStore, study: str, records: list[GenerationRecor
 
 def maps_plot(maps: list[tuple[str, str | None]]) -> bytes:
     """Figures 51–52: maps side by side; `maps` holds (caption, zlib PGM or None)."""
-    figure, axes = plt.subplots(1, len(maps), figsize=(4 * len(maps), 4.3), squeeze=False)
+    figure, axes = _subplots(1, len(maps), figsize=(4 * len(maps), 4.3), squeeze=False)
     for axis, (caption, encoded) in zip(axes[0], maps, strict=True):
         axis.set_xticks([])
         axis.set_yticks([])
-        axis.set_title(caption, fontsize=10)
+        axis.set_title(caption, fontsize=10, **USER_TEXT)
         if encoded is None:
             axis.text(0.5, 0.5, "no map", ha="center", va="center", transform=axis.transAxes)
             continue

@@ -62,7 +62,8 @@ def install(app: FastAPI) -> None:
 
 
 def _title(status: int) -> str:
-    return {404: "Not found", 409: "Conflict", 400: "Bad request", 422: "Invalid request"}.get(status, "Error")
+    titles = {404: "Not found", 409: "Conflict", 400: "Bad request", 413: "Payload too large", 422: "Invalid request"}
+    return titles.get(status, "Error")
 
 
 PROBLEM_RESPONSES: dict[int | str, dict] = {

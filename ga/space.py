@@ -15,12 +15,17 @@ ParamValue = float | int
 Params = dict[str, ParamValue]
 
 
+GENE_NAME_PATTERN = r"^[A-Za-z][A-Za-z0-9_]*(/[A-Za-z0-9][A-Za-z0-9_]*)*$"
+
+
 class Gene(BaseModel):
     """One tunable parameter: a float or an int with inclusive bounds and the package's default."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    name: str = Field(min_length=1, max_length=100, pattern=r"^[A-Za-z0-9_./:\-]+$")
+    name: str = Field(max_length=64, pattern=GENE_NAME_PATTERN)
+    """RTAB-Map's `Group/Name` (or a bare name, as gmapping's): letters, digits and underscores, starting with a
+    letter, so a name can never become another option on a runner's command line (`--{name} value`)."""
     kind: Literal["float", "int"] = "float"
     low: float = Field(ge=-1e12, le=1e12)
     high: float = Field(ge=-1e12, le=1e12)

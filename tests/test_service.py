@@ -209,6 +209,7 @@ def test_cancel_stops_a_study(processes):
         ({"runner": {"name": "simulator", "simulator": {"world": "/etc/passwd"}}}, "runner.simulator.world"),
         ({"runner": {"name": "x; rm -rf /"}}, "runner.name"),
         ({"space": {"genes": [{"name": "a", "low": 0, "high": 1, "default": 2}]}}, "space"),
+        ({"space": {"genes": [{"name": "-help", "low": 0, "high": 1, "default": 0}]}}, "space"),  # never an option
         ({"evaluation_timeout_s": -1}, "evaluation_timeout_s"),
     ],
 )

@@ -91,3 +91,33 @@ def test_crossover_is_off_by_default_and_mixes_when_on():
         assert sum(child[n] != parent[n] for n in RTABMAP.names) == 1
     crossed = make_children(parents, RTABMAP, np.random.default_rng(2), crossover_rate=1.0)
     assert any(sum(c[n] != p[n] for n in RTABMAP.names) > 1 for p, c in zip(parents, crossed, strict=True))
+
+
+@pytest.mark.parametrize(
+    "name", ["-help", "--Kp/MaxDepth", "Kp/MaxDepth --x", "a b", "Kp//X", "../etc", "Kp/", "1abc", "x" * 65, ""]
+)
+def test_a_gene_name_can_never_become_an_option(name):
+    """Names reach `rtabmap-reprocess --Name value` and command templates: only RTAB-Map's Group/Name shape."""
+    with pytest.raises(ValidationError, match="name"):
+        Gene.model_validate({"name": name, "low": 0, "high": 1, "default": 0})
+
+
+@pytest.mark.parametrize("name", ["Kp/MaxDepth", "particles", "RGBD/ProximityMaxPaths", "Grid/3D"])
+def test_real_parameter_names_are_accepted(name):
+    assert Gene.model_validate({"name": name, "low": 0, "high": 1, "default": 0}).name == name
+
+
+def test_every_parameter_of_real_rtabmap_is_a_valid_gene_name():
+    """The pattern must refuse options, never a real name: all of 0.23.8's table (613 names) where installed."""
+    import re
+
+    from ga.space import GENE_NAME_PATTERN
+    from slam_runner.rtabmap.locate import find_rtabmap
+    from slam_runner.rtabmap.params import known_parameters
+
+    install = find_rtabmap()
+    if install is None:
+        pytest.skip("RTAB-Map is not installed here (mogaslam rtabmap install)")
+    names = known_parameters(install)
+    assert len(names) > 500
+    assert [n for n in names if not re.fullmatch(GENE_NAME_PATTERN, n) or len(n) > 64] == []

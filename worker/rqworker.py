@@ -1,18 +1,26 @@
 """mogaslam's rq workers: JSON-serialised, allow-listed, tuned for quick recovery.
 
 Two classes, chosen by measurement (bench/queue_overhead.py): `simple` runs jobs in the worker process (no fork, a few
-ms per job), `fork` runs each in a forked work horse (isolation, ~20 ms per job). Both refuse any job
-function but `worker.jobs.evaluate`: rq would otherwise import and run whatever dotted path a job names.
+ms per job), `fork` runs each in a forked work horse (isolation, ~20 ms per job). Both refuse, before rq runs or
+imports anything for it, a job that is not exactly the protocol: another function (rq would import and run any
+dotted path a job names), success/failure/stopped callbacks (rq would import and call those too), dependencies,
+or a payload that is not one EvaluationJob. A refused job is marked failed with the reason; the worker goes on.
 """
 
 from __future__ import annotations
 
+import logging
+from datetime import UTC, datetime
+
+from pydantic import ValidationError
 from rq import Queue, SimpleWorker, Worker
-from rq.job import Job
+from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
 from worker import keys
-from worker.protocol import EVALUATE
+from worker.protocol import EVALUATE, EvaluationJob
+
+log = logging.getLogger(__name__)
 
 JOB_MONITORING_INTERVAL_S = 5
 MAINTENANCE_INTERVAL_S = 30
@@ -22,17 +30,43 @@ MAINTENANCE_INTERVAL_S, and moves a dead worker's job to failed ≈ 60 s after i
 controller does not wait for that: a job whose beat key lapses (6 s) is retried at once."""
 
 
-class ForbiddenJob(Exception):
-    pass
+def refusal(job: Job) -> str | None:
+    """Why the job is not one this worker runs, or None for a protocol job. Reads only the job's own fields
+    (never imports what it names)."""
+    callbacks = [job._success_callback_name, job._failure_callback_name, job._stopped_callback_name]
+    if any(callbacks):
+        return f"callbacks are not allowed ({', '.join(c for c in callbacks if c)})"
+    if job._dependency_ids:
+        return "dependencies are not allowed"
+    try:
+        function, args, kwargs = job.func_name, job.args, job.kwargs
+    except Exception as exc:  # an unreadable payload (pickle, garbage) is a refusal, whatever rq raises
+        return f"unreadable payload ({type(exc).__name__})"
+    if function != EVALUATE:
+        return f"function {function!r} is not {EVALUATE!r}"
+    if kwargs or len(args) != 1 or not isinstance(args[0], dict):
+        return "the payload must be one EvaluationJob object"
+    try:
+        EvaluationJob.model_validate(args[0])
+    except ValidationError as exc:
+        return f"the payload is not an EvaluationJob ({exc.error_count()} problem(s))"
+    return None
 
 
 class _AllowList:
-    """Refuses foreign job functions: rq would otherwise import and run any dotted path a job names."""
+    """Runs protocol jobs only; marks anything else failed (no callback, no retry, no dependents) and goes on."""
 
     def execute_job(self, job: Job, queue: Queue):
-        if job.func_name != EVALUATE:
-            raise ForbiddenJob(f"refusing job {job.id}: function {job.func_name!r} is not {EVALUATE!r}")
-        return super().execute_job(job, queue)  # type: ignore[misc]
+        reason = refusal(job)
+        if reason is None:
+            return super().execute_job(job, queue)  # type: ignore[misc]
+        log.warning("refusing job %s from %s: %s", job.id, queue.name, reason)
+        job.ended_at = datetime.now(UTC)
+        with self.connection.pipeline() as pipeline:  # type: ignore[attr-defined]
+            job.set_status(JobStatus.FAILED, pipeline=pipeline)
+            job._handle_failure(f"refused by {self.name}: {reason}", pipeline, worker_name=self.name)  # type: ignore[attr-defined]
+            pipeline.execute()
+        return None
 
 
 class EvaluationWorker(_AllowList, SimpleWorker):

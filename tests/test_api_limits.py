@@ -1,0 +1,47 @@
+"""Attacks on the API's request handling that must fail: oversized bodies are a 413 before anything reads them."""
+
+from __future__ import annotations
+
+import socket
+from urllib.parse import urlparse
+
+import httpx
+
+
+def _raw_request(url: str, head: str) -> bytes:
+    """Send only the request head (no body) and read the answer: proves the server answered unread."""
+    where = urlparse(url)
+    with socket.create_connection((where.hostname, where.port), timeout=30) as sock:
+        sock.sendall(head.encode())
+        answer = b""
+        while b"\r\n\r\n" not in answer or not answer.rstrip().endswith(b"}"):
+            chunk = sock.recv(65536)
+            if not chunk:
+                break
+            answer += chunk
+    return answer
+
+
+def test_a_huge_declared_body_is_refused_before_it_is_sent(processes):
+    _, url = processes.api()
+    head = "POST /studies HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 100000000\r\n\r\n"
+    answer = _raw_request(url, head)
+    assert answer.startswith(b"HTTP/1.1 413") and b"application/problem+json" in answer
+    assert b"larger than 1000000 bytes" in answer
+    assert httpx.get(f"{url}/healthz").status_code == 200
+
+
+def test_a_chunked_body_is_refused_once_it_passes_the_cap(processes):
+    _, url = processes.api()
+
+    def chunks():
+        yield b'{"name": "'
+        for _ in range(40):
+            yield b"x" * 65536  # 2.6 MB in all, no Content-Length
+        yield b'"}'
+
+    response = httpx.post(f"{url}/studies", content=chunks(), headers={"content-type": "application/json"})
+    assert response.status_code == 413 and response.headers["content-type"].startswith("application/problem+json")
+    assert response.json()["title"] == "Payload too large"
+    small = httpx.post(f"{url}/studies", json={"name": "x" * 200, "population": 1})
+    assert small.status_code == 422  # an ordinary body is still read and judged
