@@ -1,26 +1,37 @@
 # mogaslam on Docker: Valkey (AOF on a volume), the API, and workers you can scale:
-#   docker compose up -d --scale worker=4
-# Workers on other machines join by pointing REDIS_URL at this Valkey (see README, "More machines").
+#   VALKEY_PASSWORD=... VALKEY_WORKER_PASSWORD=... MOGASLAM_API_TOKEN=... docker compose up -d --scale worker=4
+# Nothing is open by default: compose refuses to start until the three secrets are set (long random strings,
+# e.g. `python -c "import secrets; print(secrets.token_urlsafe(32))"`). The API and its controller use the
+# default Valkey user (VALKEY_PASSWORD); workers use the `worker` user, which may touch rq's keys and a job's
+# outcome, beat and wake keys only, never a study. Remote workers: REDIS_URL=redis://worker:PASSWORD@HOST:6379/0
+# (see README, "More machines").
 services:
   valkey:
     image: valkey/valkey:9
     command: ["valkey-server", "--appendonly", "yes", "--appendfsync", "everysec",
-              "--maxmemory-policy", "noeviction", "--requirepass", "${VALKEY_PASSWORD:-change-me}"]
+              "--maxmemory-policy", "noeviction",
+              "--requirepass", "${VALKEY_PASSWORD:?set VALKEY_PASSWORD}",
+              "--user", "worker", "on", ">${VALKEY_WORKER_PASSWORD:?set VALKEY_WORKER_PASSWORD}", "resetkeys",
+              "~rq:*", "~mogaslam:outcome:*", "~mogaslam:beat:*", "~mogaslam:wake", "resetchannels", "&rq:*",
+              "+@all", "-@dangerous", "+info", "+client|setname", "+client|getname", "+client|id"]
     volumes:
       - valkey-data:/data
     ports:
       - "127.0.0.1:6379:6379"   # loopback only; open it to your private network to add remote workers
     healthcheck:
-      test: ["CMD", "valkey-cli", "-a", "${VALKEY_PASSWORD:-change-me}", "ping"]
+      test: ["CMD-SHELL", "valkey-cli --no-auth-warning -a \"$$VALKEY_PASSWORD\" ping | grep -q PONG"]
       interval: 5s
       timeout: 3s
       retries: 10
+    environment:
+      VALKEY_PASSWORD: ${VALKEY_PASSWORD:?set VALKEY_PASSWORD}
     restart: unless-stopped
 
   api:
     build: .
     environment:
-      REDIS_URL: redis://:${VALKEY_PASSWORD:-change-me}@valkey:6379/0
+      REDIS_URL: redis://:${VALKEY_PASSWORD:?set VALKEY_PASSWORD}@valkey:6379/0
+      MOGASLAM_API_TOKEN: ${MOGASLAM_API_TOKEN:?set MOGASLAM_API_TOKEN}
     ports:
       - "127.0.0.1:8000:8000"
     depends_on:
@@ -32,7 +43,7 @@ services:
     build: .
     command: ["mogaslam", "worker"]
     environment:
-      REDIS_URL: redis://:${VALKEY_PASSWORD:-change-me}@valkey:6379/0
+      REDIS_URL: redis://worker:${VALKEY_WORKER_PASSWORD:?set VALKEY_WORKER_PASSWORD}@valkey:6379/0
     depends_on:
       valkey:
         condition: service_healthy

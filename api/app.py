@@ -7,9 +7,10 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
 import redis
-from fastapi import FastAPI
+from fastapi import Depends, FastAPI
 
 from api import problems
+from api.auth import authorize
 from api.body_limit import BodyLimit
 from api.controller import Controller
 from api.routers import dashboard, exports, health, reports, studies, validations, workers
@@ -38,7 +39,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         title="mogaslam",
         version="0.1.0",
         lifespan=lifespan,
-        description="Multi-objective genetic tuning of SLAM parameters: POST a study, workers evaluate it.",
+        description="Multi-objective genetic tuning of SLAM parameters: POST a study, workers evaluate it. "
+        "Changes need `Authorization: Bearer <MOGASLAM_API_TOKEN>`; reads too when MOGASLAM_AUTH_READS is set.",
+        dependencies=[Depends(authorize)],
     )
     problems.install(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)

@@ -36,7 +36,10 @@ def _field(loc: tuple) -> str:
 def install(app: FastAPI) -> None:
     @app.exception_handler(HTTPException)
     async def http_error(_: Request, exc: HTTPException) -> JSONResponse:
-        return problem(exc.status_code, _title(exc.status_code), str(exc.detail) if exc.detail else None)
+        response = problem(exc.status_code, _title(exc.status_code), str(exc.detail) if exc.detail else None)
+        if exc.status_code == 401:
+            response.headers["WWW-Authenticate"] = "Bearer"
+        return response
 
     @app.exception_handler(RequestValidationError)
     async def invalid(_: Request, exc: RequestValidationError) -> JSONResponse:
@@ -62,11 +65,19 @@ def install(app: FastAPI) -> None:
 
 
 def _title(status: int) -> str:
-    titles = {404: "Not found", 409: "Conflict", 400: "Bad request", 413: "Payload too large", 422: "Invalid request"}
+    titles = {
+        400: "Bad request",
+        401: "Unauthorized",
+        404: "Not found",
+        409: "Conflict",
+        413: "Payload too large",
+        422: "Invalid request",
+    }
     return titles.get(status, "Error")
 
 
 PROBLEM_RESPONSES: dict[int | str, dict] = {
+    401: {"model": Problem, "description": "No or a wrong bearer token (changes always need one)"},
     404: {"model": Problem, "description": "No such study, generation or candidate"},
     409: {"model": Problem, "description": "Not possible yet in the study's state (e.g. nothing ranked to export)"},
     422: {"model": Problem, "description": "Invalid request: the fields at fault are named"},

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pydantic import AliasChoices, Field
+from pydantic import AliasChoices, Field, SecretStr
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -12,6 +12,10 @@ class Settings(BaseSettings):
     redis_url: str = Field(
         default="redis://127.0.0.1:6379/0", validation_alias=AliasChoices("REDIS_URL", "MOGASLAM_REDIS_URL")
     )
+    api_token: SecretStr | None = None
+    """MOGASLAM_API_TOKEN: the bearer token every change needs (none: the API accepts no change)."""
+    auth_reads: bool = False
+    """MOGASLAM_AUTH_READS: reads need the token too."""
     controller: bool = True
     """Run the study controller inside this API process (several processes may; leases share the studies)."""
     controller_interval_s: float = Field(default=0.2, gt=0, le=60)

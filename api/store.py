@@ -136,6 +136,9 @@ class StudyStore:
         records = [EvaluationRecord.model_validate_json(v) for v in self.redis.hvals(keys.study_baseline(study))]
         return sorted(records, key=lambda r: r.evaluation.attempt)
 
+    def baseline_count(self, study: str) -> int:
+        return int(self.redis.hlen(keys.study_baseline(study)))
+
     def baseline(self, study: str) -> EvaluationRecord | None:
         """The defaults' successful evaluation, if any."""
         ok = [r for r in self.baseline_records(study) if r.evaluation.ok]

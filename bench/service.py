@@ -58,7 +58,8 @@ def through_service(spec: StudyCreate, workers: int) -> tuple[int, float]:
     with Stack(home=home, api_port=8765, workers=workers, redis_url=None) as stack:
         warm = spec.model_copy(update={"generations": 1, "population": workers, "name": "warm-up"})
         for body in (warm, spec):
-            study = httpx.post(f"{stack.api_url}/studies", json=body.model_dump(mode="json")).json()["id"]
+            auth = {"Authorization": f"Bearer {stack.api_token}"}
+            study = httpx.post(f"{stack.api_url}/studies", json=body.model_dump(mode="json"), headers=auth).json()["id"]
             while (status := httpx.get(f"{stack.api_url}/studies/{study}").json())["status"] == "running":
                 time.sleep(0.5)  # the timing below is the server's own, so polling adds nothing to it
         return status["evaluations"]["done"], status["finished_at"] - status["created_at"]

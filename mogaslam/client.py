@@ -20,8 +20,9 @@ class ApiError(RuntimeError):
 
 
 class Client:
-    def __init__(self, base_url: str = DEFAULT_API, timeout_s: float = 30.0) -> None:
-        self.http = httpx.Client(base_url=base_url, timeout=timeout_s)
+    def __init__(self, base_url: str = DEFAULT_API, timeout_s: float = 30.0, token: str | None = None) -> None:
+        headers = {"Authorization": f"Bearer {token}"} if token else {}
+        self.http = httpx.Client(base_url=base_url, timeout=timeout_s, headers=headers)
 
     def _request(self, method: str, path: str, **kwargs: Any) -> httpx.Response:
         try:

@@ -114,12 +114,16 @@ def _up(args: argparse.Namespace) -> int:
         stack.stop()
         print(f"mogaslam up: {exc}", file=sys.stderr)
         return 2
-    where = stack.redis_url if os.environ.get("REDIS_URL") else f"{stack.redis_url} (data in {stack.home}/valkey)"
+    where = "the server of $REDIS_URL" if os.environ.get("REDIS_URL") else f"Valkey (data in {stack.home}/valkey)"
     print(
-        f"mogaslam is up: API {stack.api_url} (docs at {stack.api_url}/docs), Redis {where}, "
-        f"{stack.workers} worker(s); logs in {stack.home}/logs. Ctrl-C stops it.",
+        f"mogaslam is up: API {stack.api_url} (docs at {stack.api_url}/docs), {where}, "
+        f"{stack.workers} worker(s); logs in {stack.home}/logs. Ctrl-C stops it.\n"
+        f"  credentials (API token, Valkey users) in {stack.home}/credentials.json (0600); this machine's CLI "
+        "uses them by itself.",
         flush=True,
     )
+    if stack.worker_url:
+        print(f"  workers: mogaslam worker --url {stack.worker_url}  (the worker user: queues only)", flush=True)
     try:
         _wait_for_signal()
     finally:
@@ -139,14 +143,20 @@ def add_up(sub: argparse._SubParsersAction) -> None:
 
 def _client(args: argparse.Namespace):
     from mogaslam.client import Client
+    from mogaslam.credentials import api_token_from_home
+    from mogaslam.embedded import DEFAULT_HOME
 
-    return Client(args.api)
+    return Client(args.api, token=args.token or os.environ.get("MOGASLAM_TOKEN") or api_token_from_home(DEFAULT_HOME))
 
 
 def _api_argument(p: argparse.ArgumentParser) -> None:
     from mogaslam.client import DEFAULT_API
 
     p.add_argument("--api", default=os.environ.get("MOGASLAM_API", DEFAULT_API), help=f"API URL ({DEFAULT_API})")
+    p.add_argument(
+        "--token",
+        help="the API's bearer token (default: $MOGASLAM_TOKEN, else the one `mogaslam up` keeps in its home)",
+    )
 
 
 def _submit(args: argparse.Namespace) -> int:
@@ -292,7 +302,7 @@ def _demo(args: argparse.Namespace) -> int:
         except (RuntimeError, TimeoutError) as exc:
             print(f"mogaslam demo: {exc} (is port {args.port} taken? try --port)", file=sys.stderr)
             return 2
-        client = Client(stack.api_url)
+        client = Client(stack.api_url, token=stack.api_token)
         study = client.submit(spec)
         print(
             f"Submitted the demo study {study} ({spec_path.name}): setup {spec.get('setup')}, "

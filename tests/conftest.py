@@ -40,6 +40,16 @@ def mogaslam_run_template(mode: str) -> list[str]:
     ]
 
 
+API_TOKEN = "test-token-not-a-secret"
+AUTH = {"Authorization": f"Bearer {API_TOKEN}"}
+"""Every API the tests start (Processes.api) wants this token for changes."""
+
+
+def post(url: str, **kwargs) -> httpx.Response:
+    """httpx.post with the test API's token (changes always need one)."""
+    return httpx.post(url, **{**kwargs, "headers": {**AUTH, **kwargs.get("headers", {})}})
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -87,12 +97,12 @@ class Processes:
         self.started.append(process)
         return process
 
-    def api(self, port: int | None = None) -> tuple[subprocess.Popen, str]:
+    def api(self, port: int | None = None, **env: str) -> tuple[subprocess.Popen, str]:
         port = port or free_port()
         process = self._spawn(
             [sys.executable, "-m", "uvicorn", "--factory", "api.app:main", "--host", "127.0.0.1", "--port", str(port)],
             "api",
-            MOGASLAM_CONTROLLER_INTERVAL_S="0.1",
+            **{"MOGASLAM_CONTROLLER_INTERVAL_S": "0.1", "MOGASLAM_API_TOKEN": API_TOKEN, **env},
         )
         url = f"http://127.0.0.1:{port}"
         wait_until(lambda: _healthy(url), 30, f"API on {url}")

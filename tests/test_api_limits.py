@@ -6,6 +6,7 @@ import socket
 from urllib.parse import urlparse
 
 import httpx
+from conftest import post
 
 
 def _raw_request(url: str, head: str) -> bytes:
@@ -40,8 +41,8 @@ def test_a_chunked_body_is_refused_once_it_passes_the_cap(processes):
             yield b"x" * 65536  # 2.6 MB in all, no Content-Length
         yield b'"}'
 
-    response = httpx.post(f"{url}/studies", content=chunks(), headers={"content-type": "application/json"})
+    response = post(f"{url}/studies", content=chunks(), headers={"content-type": "application/json"})
     assert response.status_code == 413 and response.headers["content-type"].startswith("application/problem+json")
     assert response.json()["title"] == "Payload too large"
-    small = httpx.post(f"{url}/studies", json={"name": "x" * 200, "population": 1})
+    small = post(f"{url}/studies", json={"name": "x" * 200, "population": 1})
     assert small.status_code == 422  # an ordinary body is still read and judged

@@ -29,6 +29,19 @@ def test_compose_file_wires_valkey_api_and_scalable_workers():
     assert (ROOT / "Dockerfile").is_file()
 
 
+def test_compose_refuses_to_start_without_its_secrets():
+    """No default password anywhere: every secret is `${NAME:?...}` (compose stops when it is unset)."""
+    text = (ROOT / "docker-compose.yml").read_text()
+    assert "change-me" not in text and ":-" not in text
+    for secret in ("VALKEY_PASSWORD", "VALKEY_WORKER_PASSWORD", "MOGASLAM_API_TOKEN"):
+        assert f"${{{secret}:?" in text
+    services = yaml.safe_load(text)["services"]
+    assert services["worker"]["environment"]["REDIS_URL"].startswith("redis://worker:")  # the restricted user
+    command = services["valkey"]["command"]
+    user = command[command.index("--user") :]
+    assert "~rq:*" in user and "-@dangerous" in user and "~*" not in user
+
+
 @pytest.mark.skipif(
     not _compose_available(), reason="no `docker compose` here (the docker client has no compose plugin)"
 )

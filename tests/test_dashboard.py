@@ -6,9 +6,8 @@ import os
 import shutil
 from pathlib import Path
 
-import httpx
 import pytest
-from conftest import finish
+from conftest import finish, post
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 FLAGS = [
@@ -52,7 +51,7 @@ def browser():
 def test_the_dashboard_shows_a_study_advance_live(processes, browser):
     _, url = processes.api()
     processes.workers(2, url)
-    study = httpx.post(
+    study = post(
         f"{url}/studies",
         json={
             "name": "dashboard test",

@@ -7,14 +7,14 @@ import time
 import httpx
 import numpy as np
 import pytest
-from conftest import finish, wait_until
+from conftest import finish, post, wait_until
 from scipy.stats import spearmanr
 
 
 def test_report_figures_and_validation_of_a_finished_study(processes):
     _, url = processes.api()
     processes.workers(2, url)
-    study = httpx.post(
+    study = post(
         f"{url}/studies",
         json={
             "name": "report",
@@ -60,7 +60,7 @@ def test_report_figures_and_validation_of_a_finished_study(processes):
         assert png.status_code == 200 and png.content[:4] == b"\x89PNG" and len(png.content) > 5000, name
     assert httpx.get(f"{url}/studies/{study}/plots/nope.png").status_code == 422
 
-    response = httpx.post(f"{url}/studies/{study}/validate", json={"repeats": 2})
+    response = post(f"{url}/studies/{study}/validate", json={"repeats": 2})
     assert response.status_code == 202
     validation = response.json()["id"]
 
@@ -75,15 +75,15 @@ def test_report_figures_and_validation_of_a_finished_study(processes):
     assert all(set(row["mean"]) >= {"n_c", "n_e", "eta", "ate_m"} for row in body["rows"])
     table = httpx.get(f"{url}/studies/{study}/validations/{validation}?format=md").text
     assert "± " in table and "qbot2_room" in table
-    bad = httpx.post(f"{url}/studies/{study}/validate", json={"runner": {"name": "qbot2"}})
+    bad = post(f"{url}/studies/{study}/validate", json={"runner": {"name": "qbot2"}})
     assert bad.status_code == 422 and bad.json()["errors"][0]["field"] == "runner.name"
 
 
 def test_a_study_without_finished_generations_cannot_be_validated(processes):
     _, url = processes.api()
-    study = httpx.post(f"{url}/studies", json={"name": "young", "population": 4, "generations": 2}).json()["id"]
+    study = post(f"{url}/studies", json={"name": "young", "population": 4, "generations": 2}).json()["id"]
     time.sleep(0.2)
-    assert httpx.post(f"{url}/studies/{study}/validate", json={}).status_code == 409
+    assert post(f"{url}/studies/{study}/validate", json={}).status_code == 409
     report = httpx.get(f"{url}/studies/{study}/report?format=md").text
     assert "young" in report
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import httpx
 import numpy as np
 import pytest
-from conftest import finish, wait_until
+from conftest import finish, post, wait_until
 
 from slam_runner import simulate
 from slam_runner.mapio import read_rtabmap_g2_pgm
@@ -182,7 +182,7 @@ def test_a_study_on_real_rtabmap_through_the_service(rtabmap, processes):
     processes.workers(2, url)
     offered = wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "workers")
     assert all("rtabmap_sim" in w["runners"] for w in offered)
-    study = httpx.post(f"{url}/studies", json=_study()).json()["id"]
+    study = post(f"{url}/studies", json=_study()).json()["id"]
     status = finish(url, study, timeout_s=600)
     assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
     last = httpx.get(f"{url}/studies/{study}/generations/0").json()
@@ -194,7 +194,7 @@ def test_a_bridge_crash_in_a_study_is_recorded_and_the_worker_lives(rtabmap, pro
     _, url = processes.api()
     worker = processes.worker(MOGASLAM_RTABMAP_PREFIX=str(fake.prefix))
     wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "the worker")
-    study = httpx.post(f"{url}/studies", json=_study()).json()["id"]
+    study = post(f"{url}/studies", json=_study()).json()["id"]
     status = finish(url, study, timeout_s=300)
     assert status["status"] == "finished" and worker.poll() is None
     record = httpx.get(f"{url}/studies/{study}/generations/0").json()

@@ -11,7 +11,7 @@ from pathlib import Path
 import httpx
 import pytest
 import redis
-from conftest import finish, wait_until
+from conftest import finish, post, wait_until
 
 from api.schemas import StudyCreate
 from ga import Evaluation, run_to_end, start
@@ -52,7 +52,7 @@ def last_generation(url: str, study: str) -> dict:
 
 
 def submit(url: str, body: dict) -> str:
-    response = httpx.post(f"{url}/studies", json=body)
+    response = post(f"{url}/studies", json=body)
     assert response.status_code == 201, response.text
     return response.json()["id"]
 
@@ -191,11 +191,11 @@ def test_cancel_stops_a_study(processes):
     _, url = processes.api()
     processes.workers(1, url)
     study = submit(url, spec(setup=3, population=10, generations=50))
-    response = httpx.post(f"{url}/studies/{study}/cancel")
+    response = post(f"{url}/studies/{study}/cancel")
     assert response.status_code == 202
     status = finish(url, study, timeout_s=30)
     assert status["status"] == "cancelled"
-    assert httpx.post(f"{url}/studies/{study}/cancel").status_code == 409
+    assert post(f"{url}/studies/{study}/cancel").status_code == 409
 
 
 @pytest.mark.parametrize(
@@ -215,7 +215,7 @@ def test_cancel_stops_a_study(processes):
 )
 def test_invalid_specs_get_a_422_naming_the_field(processes, change, field):
     _, url = processes.api()
-    response = httpx.post(f"{url}/studies", json=spec(**change))
+    response = post(f"{url}/studies", json=spec(**change))
     assert response.status_code == 422
     assert response.headers["content-type"].startswith("application/problem+json")
     problem = response.json()

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import httpx
 import yaml
-from conftest import finish, mogaslam_run_template, wait_until
+from conftest import finish, mogaslam_run_template, post, wait_until
 
 RUN = mogaslam_run_template("noisy")
 HANG_TIMEOUT_S = 15  # a real `mogaslam run` (even candidates) takes 2–3 s: 5× margin on a loaded machine
@@ -69,14 +69,14 @@ def test_command_runners_through_the_service(processes, tmp_path):
     workers = httpx.get(f"{url}/workers").json()
     assert workers[0]["runners"] == ["hangs_on_odd", "mogaslam_cli"]  # only what its file configures
 
-    study = httpx.post(f"{url}/studies", json=_study("mogaslam_cli")).json()["id"]
+    study = post(f"{url}/studies", json=_study("mogaslam_cli")).json()["id"]
     status = finish(url, study, timeout_s=120)
     assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
     last = httpx.get(f"{url}/studies/{study}/generations/1").json()
     assert all(m["objectives"]["n_c"] > 0 for m in last["members"])
 
     # a hung command is killed at its timeout, recorded as failed, and the study goes on
-    hung = httpx.post(f"{url}/studies", json=_study("hangs_on_odd", generations=1, population=2)).json()["id"]
+    hung = post(f"{url}/studies", json=_study("hangs_on_odd", generations=1, population=2)).json()["id"]
     status = finish(url, hung, timeout_s=180)
     assert status["status"] == "finished"
     record = httpx.get(f"{url}/studies/{hung}/generations/0").json()
@@ -90,14 +90,14 @@ def test_command_runners_through_the_service(processes, tmp_path):
 
 def test_runners_no_worker_offers_and_commands_over_http_are_refused(processes):
     _, url = processes.api()
-    response = httpx.post(f"{url}/studies", json=_study("gazebo_vm"))
+    response = post(f"{url}/studies", json=_study("gazebo_vm"))
     assert response.status_code == 422
     problem = response.json()
     assert problem["errors"][0]["field"] == "runner.name"
     assert "no live worker offers runner 'gazebo_vm'" in problem["detail"] and "simulator" in problem["detail"]
     sneaky = _study("mogaslam_cli")
     sneaky["runner"]["command"] = ["rm", "-rf", "/"]
-    response = httpx.post(f"{url}/studies", json=sneaky)
+    response = post(f"{url}/studies", json=sneaky)
     assert response.status_code == 422 and response.json()["errors"][0]["field"] == "runner.command"
 
 
@@ -113,16 +113,16 @@ def test_a_study_runs_on_a_world_from_the_workers_directory(processes, tmp_path)
     wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "the worker")
     on_disk = {"name": "simulator", "simulator": {"world": "hexagon", "odometry": "kobuki"}}
     small = _study("simulator", population=2, generations=1)
-    study = httpx.post(f"{url}/studies", json={**small, "runner": on_disk})
+    study = post(f"{url}/studies", json={**small, "runner": on_disk})
     status = finish(url, study.json()["id"], timeout_s=180)
     assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
 
     elsewhere = {"name": "simulator", "simulator": {"world": "not_on_this_machine"}}
-    missing = httpx.post(f"{url}/studies", json={**small, "runner": elsewhere})
+    missing = post(f"{url}/studies", json={**small, "runner": elsewhere})
     assert finish(url, missing.json()["id"], timeout_s=180)["status"] == "finished"
     record = httpx.get(f"{url}/studies/{missing.json()['id']}/generations/0").json()
     assert all("'not_on_this_machine' is neither built in" in m["error"] for m in record["members"])
 
     for path in ("../hexagon", "/etc/passwd", "worlds/hexagon.yaml"):  # a name, never a path
-        refused = httpx.post(f"{url}/studies", json={**small, "runner": {"simulator": {"world": path}}})
+        refused = post(f"{url}/studies", json={**small, "runner": {"simulator": {"world": path}}})
         assert refused.status_code == 422 and "runner.simulator.world" in refused.text

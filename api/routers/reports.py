@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from typing import Literal
 
 from fastapi import APIRouter, HTTPException, Query, Response
@@ -17,6 +19,31 @@ from ga import EvaluationPolicy
 router = APIRouter(prefix="/studies/{study}", tags=["reports"])
 RESPONSES = {404: PROBLEM_RESPONSES[404], 503: PROBLEM_RESPONSES[503]}
 PNG = {200: {"content": {"image/png": {}}, "description": "A PNG figure"}, **RESPONSES}
+
+
+class FigureCache:
+    """Figures drawn once: what a figure shows changes only when a generation finishes, a default run is recorded
+    or the status changes, so those are its key (a dashboard and its pollers ask for the same figures again)."""
+
+    def __init__(self, size: int = 128) -> None:
+        self.size = size
+        self.lock = threading.Lock()
+        self.figures: OrderedDict[tuple, bytes] = OrderedDict()
+
+    def get(self, key: tuple, draw) -> bytes:
+        with self.lock:
+            if key in self.figures:
+                self.figures.move_to_end(key)
+                return self.figures[key]
+        png = draw()
+        with self.lock:
+            self.figures[key] = png
+            while len(self.figures) > self.size:
+                self.figures.popitem(last=False)
+        return png
+
+
+FIGURES = FigureCache()
 
 
 def _require(store: StudyStore, study: str) -> None:
@@ -73,6 +100,12 @@ def get_plot(
     generation: int | None = Query(default=None, ge=0, description="pareto and maps: which generation"),
 ) -> Response:
     _require(store, study)
+    meta = store.meta(study)
+    key = (study, name, generation, meta.get("generations_done"), meta.get("status"), store.baseline_count(study))
+    return Response(FIGURES.get(key, lambda: _draw(store, study, name, generation)), media_type="image/png")
+
+
+def _draw(store: StudyStore, study: str, name: str, generation: int | None) -> bytes:
     spec = store.spec(study)
     records = _generations(store, study)
     if name == "fittest":
@@ -86,4 +119,4 @@ def get_plot(
         png = plots.parameters_plot(store, study, records)
     else:
         png = plots.maps_plot(study_maps(store, study, generation))
-    return Response(png, media_type="image/png")
+    return png

@@ -93,9 +93,14 @@ async function studyPage(id) {
     }
     for (const [name, caption] of Object.entries(captions)) {
       // swap in the new figure once it has loaded, so the old one stays until then (no flicker)
-      const img = document.getElementById(`plot-${name}`), next = new Image(), ticket = String(g);
-      img.dataset.wanted = ticket;  // a slower, older response must not replace a newer figure
-      next.onload = () => { if (img.dataset.wanted === ticket) { img.src = next.src; img.nextElementSibling.textContent = caption; } };
+      const img = document.getElementById(`plot-${name}`), next = new Image();
+      // a slower, older response must not replace a newer figure, but any figure beats none (a busy server may
+      // answer after the next generation has already been asked for)
+      next.onload = () => {
+        if (g >= Number(img.dataset.shown ?? -1)) {
+          img.dataset.shown = String(g); img.src = next.src; img.nextElementSibling.textContent = caption;
+        }
+      };
       next.src = `/studies/${id}/plots/${name}.png?t=${Date.now()}`;
     }
     const record = await api(`/studies/${id}/generations/${g}`);

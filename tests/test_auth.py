@@ -1,0 +1,116 @@
+"""Attacks on authentication that must fail: no token, a wrong one, an empty server token, a worker credential
+used on study state, an anonymous Valkey client. Real API processes, a real Valkey with the stack's ACL."""
+
+from __future__ import annotations
+
+import os
+import stat
+import subprocess
+import sys
+
+import httpx
+import pytest
+import redis
+from conftest import API_TOKEN, AUTH, free_port, post, wait_until
+
+from mogaslam.client import Client
+from mogaslam.embedded import Stack
+from worker import keys
+
+SPEC = {"name": "auth", "population": 2, "generations": 1, "seed": 1}
+
+
+def test_changes_need_the_token_and_reads_are_open_by_default(processes):
+    _, url = processes.api()
+    anonymous = httpx.post(f"{url}/studies", json=SPEC)
+    assert anonymous.status_code == 401 and anonymous.headers["www-authenticate"] == "Bearer"
+    assert anonymous.headers["content-type"].startswith("application/problem+json")
+    wrong = httpx.post(f"{url}/studies", json=SPEC, headers={"Authorization": f"Bearer {API_TOKEN}x"})
+    assert wrong.status_code == 401
+    not_bearer = httpx.post(f"{url}/studies", json=SPEC, headers={"Authorization": f"Basic {API_TOKEN}"})
+    assert not_bearer.status_code == 401
+    study = post(f"{url}/studies", json=SPEC)
+    assert study.status_code == 201
+    assert httpx.post(f"{url}/studies/{study.json()['id']}/cancel").status_code == 401
+    assert httpx.get(f"{url}/studies").status_code == 200 and httpx.get(f"{url}/healthz").status_code == 200
+    schema = httpx.get(f"{url}/openapi.json").json()
+    assert "HTTPBearer" in schema["components"]["securitySchemes"]
+
+
+def test_reads_need_the_token_when_the_setting_says_so(processes):
+    _, url = processes.api(MOGASLAM_AUTH_READS="true")
+    assert httpx.get(f"{url}/studies").status_code == 401
+    assert httpx.get(f"{url}/studies", headers=AUTH).status_code == 200
+    assert httpx.get(f"{url}/healthz").status_code == 200  # probes stay open
+
+
+@pytest.mark.parametrize("token", ["", None])
+def test_an_api_without_a_token_accepts_no_change(processes, token):
+    """Neither an unset nor an empty MOGASLAM_API_TOKEN opens the API (an empty one would match no header)."""
+    _, url = processes.api(MOGASLAM_API_TOKEN=token) if token is not None else _api_without_token(processes)
+    for headers in ({}, {"Authorization": "Bearer"}, {"Authorization": "Bearer x"}, AUTH):
+        refused = httpx.post(f"{url}/studies", json=SPEC, headers=headers)
+        assert refused.status_code == 401 and "accepts no changes" in refused.json()["detail"]
+
+
+def _api_without_token(processes):
+    """An API process whose environment has no MOGASLAM_API_TOKEN at all."""
+    port = free_port()
+    env = {k: v for k, v in os.environ.items() if k != "MOGASLAM_API_TOKEN"}
+    argv = [sys.executable, "-m", "uvicorn", "--factory", "api.app:main", "--host", "127.0.0.1", "--port", str(port)]
+    process = subprocess.Popen(
+        argv,
+        env={**env, "REDIS_URL": processes.redis_url},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # the fixture kills its process group
+    )
+    processes.started.append(process)
+    url = f"http://127.0.0.1:{port}"
+    wait_until(lambda: _up(url), 30, "the API")
+    return process, url
+
+
+def _up(url: str) -> bool:
+    try:
+        return httpx.get(f"{url}/healthz", timeout=1).status_code == 200
+    except httpx.HTTPError:
+        return False
+
+
+def test_the_stack_keeps_its_secrets_private_and_valkey_closed(tmp_path):
+    home = tmp_path / "home"
+    with Stack(home=home, api_port=free_port(), workers=1, redis_url=None) as stack:
+        secrets_file = home / "credentials.json"
+        assert stat.S_IMODE(secrets_file.stat().st_mode) == 0o600
+        assert stat.S_IMODE((home / "valkey" / "users.acl").stat().st_mode) == 0o600
+        port = int(stack.redis_url.rsplit(":", 1)[1].split("/")[0])
+        anonymous = redis.Redis(host="127.0.0.1", port=port)
+        assert anonymous.ping()  # the only thing it may do
+        with pytest.raises(redis.exceptions.NoPermissionError):
+            anonymous.get(keys.STUDIES)
+        worker = redis.Redis.from_url(stack.worker_url)
+        with pytest.raises(redis.exceptions.NoPermissionError):
+            worker.set(keys.study_state("x"), "{}")  # a worker credential cannot write a study...
+        with pytest.raises(redis.exceptions.NoPermissionError):
+            worker.zrange(keys.STUDIES, 0, -1)  # ...nor read one
+        with pytest.raises(redis.exceptions.NoPermissionError):
+            worker.flushall()
+        worker.set(keys.job_beat("probe"), "1", ex=5)  # the keys a job writes are its own
+
+        client = Client(stack.api_url, token=stack.api_token)
+        study = client.submit(SPEC)
+        wait_until(lambda: client.study(study)["status"] == "finished", 120, "the study")
+        assert client.study(study)["evaluations"]["failed"] == 0
+        controller = redis.Redis.from_url(stack.redis_url)
+        denied = {entry["object"] for entry in controller.acl_log() if entry["username"] == "worker"}
+        assert denied <= {keys.study_state("x"), keys.STUDIES, "flushall"}  # only this test's probes: the real
+        # worker's whole study needed nothing beyond its rights
+
+        env = {**os.environ, "MOGASLAM_HOME": str(home)}
+        cli = [sys.executable, "-m", "mogaslam.cli", "submit", str(tmp_path / "spec.yaml"), "--api", stack.api_url]
+        (tmp_path / "spec.yaml").write_text("name: from the cli\npopulation: 2\ngenerations: 1\n")
+        assert subprocess.run(cli, env=env, capture_output=True, text=True).returncode == 0  # token from the home
+        elsewhere = {**env, "MOGASLAM_HOME": str(tmp_path / "empty")}
+        refused = subprocess.run(cli, env=elsewhere, capture_output=True, text=True)
+        assert refused.returncode == 2 and "401" in refused.stderr and "Traceback" not in refused.stderr
