@@ -45,6 +45,14 @@ class Commit:
     status: StudyStatus | None = None
 
 
+VALIDATIONS_RUNNING = f"{keys.PREFIX}:validations:running"
+"""Set of "study/validation" members (api.validation keeps it)."""
+
+
+def _glob_escape(text: str) -> str:
+    return "".join(f"\\{c}" if c in "*?[]\\" else c for c in text)
+
+
 class StudyStore:
     def __init__(self, connection: redis.Redis) -> None:
         self.redis = connection
@@ -135,6 +143,21 @@ class StudyStore:
         """The attempts at evaluating the parameter space's defaults (the baseline, outside the GA)."""
         records = [EvaluationRecord.model_validate_json(v) for v in self.redis.hvals(keys.study_baseline(study))]
         return sorted(records, key=lambda r: r.evaluation.attempt)
+
+    def delete(self, study: str) -> int:
+        """Remove every key of the study (its state, records, maps, generations, validations); returns how many.
+        Outcome keys of its jobs expire by themselves (worker.keys.OUTCOME_TTL_S)."""
+        pattern = f"{keys.PREFIX}:study:{_glob_escape(study)}:*"
+        doomed = list(self.redis.scan_iter(match=pattern, count=1000))
+        with self.redis.pipeline() as pipe:
+            for first in range(0, len(doomed), 500):
+                pipe.unlink(*doomed[first : first + 500])
+            pipe.zrem(keys.STUDIES, study)
+            for member in self.redis.smembers(VALIDATIONS_RUNNING):
+                if member.decode().startswith(f"{study}/"):
+                    pipe.srem(VALIDATIONS_RUNNING, member)
+            pipe.execute()
+        return len(doomed)
 
     def baseline_count(self, study: str) -> int:
         return int(self.redis.hlen(keys.study_baseline(study)))

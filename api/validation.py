@@ -13,7 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from api.baseline import BASELINE_CANDIDATE
 from api.schemas import StudyCreate
-from api.store import EvaluationRecord, StudyStore
+from api.store import VALIDATIONS_RUNNING, EvaluationRecord, StudyStore
 from ga import EvaluationRequest, evaluation_seed
 from worker import keys
 from worker.protocol import RunnerChoice, SimulatorOptions, job_id
@@ -96,7 +96,7 @@ def _results(study: str, vid: str) -> str:
     return f"{keys.PREFIX}:study:{study}:validation:{vid}:results"
 
 
-RUNNING = f"{keys.PREFIX}:validations:running"
+RUNNING = VALIDATIONS_RUNNING
 
 
 class ValidationStore:

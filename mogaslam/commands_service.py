@@ -20,7 +20,7 @@ def _worker(args: argparse.Namespace) -> int:
     import redis
 
     from worker import jobs
-    from worker.rqworker import make_worker
+    from worker.rqworker import serve
     from worker.runner_config import RunnerFileError, load_runner_file
     from worker.runners import BUILTIN_RUNNERS, RtabmapSimRunner, configured_runners
     from worker.worlds import WorldDirectory
@@ -57,8 +57,7 @@ def _worker(args: argparse.Namespace) -> int:
 
         warm_up_renderer()
     connection = redis.Redis.from_url(url)
-    worker = make_worker(connection, queues, args.worker_class, name=args.name)
-    worker.work(burst=args.burst, with_scheduler=False, logging_level="WARNING")
+    serve(connection, queues, args.worker_class, name=args.name, burst=args.burst)
     return 0
 
 
@@ -300,7 +299,7 @@ def _demo(args: argparse.Namespace) -> int:
         try:
             stack.start()
         except (RuntimeError, TimeoutError) as exc:
-            print(f"mogaslam demo: {exc} (is port {args.port} taken? try --port)", file=sys.stderr)
+            print(f"mogaslam demo: {exc}", file=sys.stderr)
             return 2
         client = Client(stack.api_url, token=stack.api_token)
         study = client.submit(spec)

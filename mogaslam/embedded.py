@@ -6,7 +6,9 @@ With REDIS_URL set, no Valkey is started and everything uses that server instead
 
 from __future__ import annotations
 
+import fcntl
 import os
+import socket
 import subprocess
 import sys
 import time
@@ -23,6 +25,16 @@ VALKEY_CONFIG = {
     "appendfsync": "everysec",
     "maxmemory-policy": "noeviction",
 }
+
+
+def _require_free_port(host: str, port: int) -> None:
+    """Refuse a taken port up front: a health check would otherwise reach whatever already listens there."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        try:
+            probe.bind((host, port))
+        except OSError:
+            message = f"port {port} on {host} is in use (another mogaslam up?); choose another --port"
+            raise RuntimeError(message) from None
 
 
 def start_valkey(data_dir: Path, port: int | None = None, aclfile: Path | None = None):
@@ -47,6 +59,7 @@ class Stack:
     quiet: bool = False
     _valkey: object | None = None
     _processes: list[subprocess.Popen] = field(default_factory=list)
+    _lock: object | None = None
     worker_url: str | None = None
     """What workers on this machine (or others, with the host changed) connect with: the `worker` Valkey user."""
 
@@ -63,6 +76,10 @@ class Stack:
         return f"http://{self.api_host}:{self.api_port}"
 
     def start(self, timeout_s: float = 60.0) -> None:
+        """Lock the home, check the API's port, then start Valkey, the API and the workers. Fails with one
+        line naming the problem (the caller then calls stop), before anything else has started."""
+        self._lock_home()
+        _require_free_port(self.api_host, self.api_port)
         credentials = self.credentials
         if self.redis_url is None:
             acl = write_acl(credentials, self.home / "valkey" / "users.acl")
@@ -128,6 +145,25 @@ class Stack:
         if self._valkey is not None:
             self._valkey.stop()  # type: ignore[attr-defined]
             self._valkey = None
+        if self._lock is not None:
+            self._lock.close()  # type: ignore[attr-defined]  (closing releases the flock)
+            self._lock = None
+
+    def _lock_home(self) -> None:
+        """One stack per home: two would run two Valkeys on one data directory."""
+        self.home.mkdir(parents=True, exist_ok=True)
+        lock = (self.home / "stack.lock").open("a+")
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            lock.seek(0)
+            holder = lock.read().strip() or "?"
+            lock.close()
+            raise RuntimeError(f"{self.home} is in use by another mogaslam stack (pid {holder}); use --home") from None
+        lock.truncate(0)
+        lock.write(str(os.getpid()))
+        lock.flush()
+        self._lock = lock
 
     def __enter__(self) -> Stack:
         self.start()

@@ -114,3 +114,24 @@ def test_the_stack_keeps_its_secrets_private_and_valkey_closed(tmp_path):
         elsewhere = {**env, "MOGASLAM_HOME": str(tmp_path / "empty")}
         refused = subprocess.run(cli, env=elsewhere, capture_output=True, text=True)
         assert refused.returncode == 2 and "401" in refused.stderr and "Traceback" not in refused.stderr
+
+
+def test_a_taken_port_or_home_fails_clearly_and_leaves_the_other_stack_alone(tmp_path):
+    home = tmp_path / "home"
+    with Stack(home=home, api_port=free_port(), workers=1, redis_url=None) as first:
+        acl = (home / "valkey" / "users.acl").read_text()
+        second = Stack(home=home, api_port=free_port(), workers=1, redis_url=None)
+        with pytest.raises(RuntimeError, match="in use by another mogaslam stack"):
+            second.start()
+        second.stop()  # what `up` does after a failed start: must not touch the first's files
+        assert (home / "valkey" / "users.acl").read_text() == acl
+        elsewhere = Stack(home=tmp_path / "other", api_port=first.api_port, workers=1, redis_url=None)
+        with pytest.raises(RuntimeError, match=f"port {first.api_port} on 127.0.0.1 is in use"):
+            elsewhere.start()
+        elsewhere.stop()
+        assert not (tmp_path / "other" / "valkey").exists()  # it started nothing
+        assert httpx.get(f"{first.api_url}/healthz").json()["status"] == "ok"
+        cli = [sys.executable, "-m", "mogaslam.cli", "up", "--home", str(home), "--port", str(free_port())]
+        refused = subprocess.run(cli, capture_output=True, text=True, timeout=120)
+        assert refused.returncode == 2 and "in use by another mogaslam stack" in refused.stderr
+        assert "Traceback" not in refused.stderr

@@ -11,7 +11,7 @@ from pathlib import Path
 import httpx
 import pytest
 import redis
-from conftest import finish, post, wait_until
+from conftest import AUTH, finish, post, wait_until
 
 from api.schemas import StudyCreate
 from ga import Evaluation, run_to_end, start
@@ -233,3 +233,21 @@ def test_unknown_things_are_404_problems_and_the_schema_documents_status_codes(p
     assert {"200", "404"} <= set(schema["paths"]["/studies/{study}/generations/{generation}"]["get"]["responses"])
     assert httpx.get(f"{url}/workers").json() == []
     assert httpx.get(f"{url}/healthz").json()["status"] == "ok"
+
+
+def test_a_finished_study_can_be_deleted_with_the_token_only(processes, clean_redis):
+    _, url = processes.api()
+    processes.workers(1, url)
+    study = post(f"{url}/studies", json=spec(population=2, generations=1)).json()["id"]
+    running = post(f"{url}/studies", json=spec(population=4, generations=50)).json()["id"]
+    assert httpx.delete(f"{url}/studies/{running}", headers=AUTH).status_code == 409  # cancel first
+    assert finish(url, study)["status"] == "finished"
+    assert clean_redis.keys(f"mogaslam:study:{study}:*")
+    assert httpx.delete(f"{url}/studies/{study}").status_code == 401  # anonymous: refused, nothing lost
+    assert httpx.get(f"{url}/studies/{study}").status_code == 200
+    assert httpx.delete(f"{url}/studies/{study}", headers=AUTH).status_code == 204
+    assert httpx.get(f"{url}/studies/{study}").status_code == 404
+    assert study not in [s["id"] for s in httpx.get(f"{url}/studies").json()]
+    assert clean_redis.keys(f"mogaslam:study:{study}:*") == []
+    assert httpx.delete(f"{url}/studies/{study}", headers=AUTH).status_code == 404
+    assert httpx.get(f"{url}/studies/{running}").status_code == 200  # the other study is untouched

@@ -9,9 +9,13 @@ or a payload that is not one EvaluationJob. A refused job is marked failed with 
 
 from __future__ import annotations
 
+import contextlib
+import itertools
 import logging
+import threading
 from datetime import UTC, datetime
 
+import redis
 from pydantic import ValidationError
 from rq import Queue, SimpleWorker, Worker
 from rq.job import Job, JobStatus
@@ -95,3 +99,40 @@ def make_worker(connection, runners: list[str], worker_class: str = "simple", na
         job_monitoring_interval=JOB_MONITORING_INTERVAL_S,
         maintenance_interval=MAINTENANCE_INTERVAL_S,
     )
+
+
+RECONNECT_MAX_S = 30.0
+
+
+def serve(
+    connection: redis.Redis,
+    runners: list[str],
+    worker_class: str = "simple",
+    name: str | None = None,
+    burst: bool = False,
+    stop: threading.Event | None = None,
+) -> None:
+    """Run a worker until told to stop; when Redis goes away (rq's worker then quits), wait for it with backoff
+    (1, 2, 4 ... 30 s, each wait logged) and start a fresh worker. A job lost meanwhile is retried by the
+    controller once its beat lapses. `stop` (for tests) ends the waiting."""
+    stop = stop or threading.Event()
+    for restart in itertools.count():
+        worker = make_worker(connection, runners, worker_class, name=f"{name}-{restart}" if name and restart else name)
+        with contextlib.suppress(redis.exceptions.ConnectionError):  # rq's teardown could not reach Redis either
+            worker.work(burst=burst, with_scheduler=False, logging_level="WARNING")
+        if burst or worker._stop_requested or stop.is_set():
+            return
+        _wait_for_redis(connection, stop)
+
+
+def _wait_for_redis(connection: redis.Redis, stop: threading.Event) -> None:
+    delay = 1.0
+    while not stop.is_set():
+        try:
+            connection.ping()
+            log.warning("Redis is back: starting a new worker")
+            return
+        except redis.exceptions.RedisError as exc:
+            log.warning("Redis unreachable (%s): retrying in %.0f s", exc, delay)
+        stop.wait(delay)
+        delay = min(2 * delay, RECONNECT_MAX_S)

@@ -1,12 +1,12 @@
-"""/healthz: is the API up and can it reach Redis?"""
+"""/healthz: is the API up, can it reach Redis, and how many workers are alive (by their beats)?"""
 
 from __future__ import annotations
 
 from fastapi import APIRouter
-from rq import Worker
 
 from api.deps import RedisDep
 from api.problems import PROBLEM_RESPONSES
+from api.routers.workers import live_workers
 from api.schemas import Health
 
 router = APIRouter(tags=["health"])
@@ -15,4 +15,4 @@ router = APIRouter(tags=["health"])
 @router.get("/healthz", response_model=Health, responses={503: PROBLEM_RESPONSES[503]})
 def health(connection: RedisDep) -> Health:
     connection.ping()
-    return Health(status="ok", redis="reachable", workers=Worker.count(connection=connection))
+    return Health(status="ok", redis="reachable", workers=len(live_workers(connection)))

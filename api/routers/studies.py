@@ -71,6 +71,20 @@ def cancel_study(study: str, store: StoreDep) -> StudyPublic:
     return views.study_public(store, study)
 
 
+@router.delete(
+    "/{study}",
+    status_code=status.HTTP_204_NO_CONTENT,
+    responses={**NOT_FOUND, 401: PROBLEM_RESPONSES[401], 409: {"description": "The study is still running"}},
+)
+def delete_study(study: str, store: StoreDep) -> Response:
+    """Delete a finished or cancelled study and everything recorded for it (a running one: cancel it first)."""
+    _require(store, study)
+    if store.meta(study)["status"] == "running":
+        raise HTTPException(409, f"study {study!r} is running: cancel it first (POST /studies/{study}/cancel)")
+    store.delete(study)
+    return Response(status_code=status.HTTP_204_NO_CONTENT)
+
+
 @router.get("/{study}/generations", response_model=list[GenerationSummary], responses=NOT_FOUND)
 def list_generations(study: str, store: StoreDep) -> list[GenerationSummary]:
     _require(store, study)

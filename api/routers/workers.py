@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from datetime import UTC, datetime
+
 from fastapi import APIRouter
 from rq import Worker
 
@@ -9,14 +11,31 @@ from api.deps import RedisDep
 from api.problems import PROBLEM_RESPONSES
 from api.schemas import WorkerPublic
 from worker import keys
+from worker.rqworker import WORKER_TTL_S
 
 router = APIRouter(tags=["workers"])
 QUEUE_PREFIX = keys.queue_name("")
 
 
+def _alive(worker: Worker, connection, now: datetime) -> bool:
+    """Beats, not registrations: rq's heartbeat within WORKER_TTL_S (an idle worker beats every 15 s), or, busy,
+    its job's own beat (refreshed every 2 s while the job runs). A SIGKILLed worker, or one cut off with its Valkey,
+    stays registered for a while: it is not counted."""
+    beat = worker.last_heartbeat
+    if beat is not None:
+        beat = beat if beat.tzinfo else beat.replace(tzinfo=UTC)
+        if (now - beat).total_seconds() <= WORKER_TTL_S:
+            return True
+    job = worker.get_current_job_id()
+    return job is not None and bool(connection.exists(keys.job_beat(job)))
+
+
 def live_workers(connection) -> list[WorkerPublic]:
     workers = []
+    now = datetime.now(UTC)
     for w in Worker.all(connection=connection):
+        if not _alive(w, connection, now):
+            continue
         queues = w.queue_names()
         workers.append(
             WorkerPublic(
