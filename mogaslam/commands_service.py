@@ -123,9 +123,16 @@ def _up(args: argparse.Namespace) -> int:
     )
     if stack.worker_url:
         print(f"  workers: mogaslam worker --url {stack.worker_url}  (the worker user: queues only)", flush=True)
+    stop = threading.Event()
+    supervisor = threading.Thread(
+        target=stack.supervise, args=(stop, lambda line: print(f"mogaslam up: {line}", flush=True)), daemon=True
+    )
+    supervisor.start()
     try:
         _wait_for_signal()
     finally:
+        stop.set()
+        supervisor.join(timeout=10)
         stack.stop()
     return 0
 

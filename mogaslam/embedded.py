@@ -11,7 +11,9 @@ import os
 import socket
 import subprocess
 import sys
+import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -48,6 +50,45 @@ def start_valkey(data_dir: Path, port: int | None = None, aclfile: Path | None =
     return server
 
 
+RESTART_MAX_S = 60.0
+STABLE_S = 60.0
+
+
+@dataclass
+class Child:
+    """One process of the stack, and how to start it again."""
+
+    name: str
+    argv: list[str]
+    env: dict[str, str]
+    log: Path
+    process: subprocess.Popen | None = None
+    started_at: float = 0.0
+    backoff_s: float = 1.0
+    retry_at: float | None = None
+
+    def start(self) -> Child:
+        with self.log.open("ab") as out:
+            self.process = subprocess.Popen(self.argv, env=self.env, stdout=out, stderr=subprocess.STDOUT)
+        self.started_at = time.monotonic()
+        return self
+
+    def restart_if_dead(self, now: float) -> str | None:
+        """Restart a dead process once its backoff has passed; a line saying what happened, or None."""
+        if self.process is None or self.process.poll() is None:
+            if now - self.started_at > STABLE_S:
+                self.backoff_s = 1.0
+            return None
+        if self.retry_at is None:
+            self.retry_at = now + self.backoff_s
+            return f"{self.name} exited with {self.process.returncode}; restarting in {self.backoff_s:.0f} s"
+        if now < self.retry_at:
+            return None
+        self.retry_at, self.backoff_s = None, min(2 * self.backoff_s, RESTART_MAX_S)
+        self.start()
+        return f"{self.name} restarted (pid {self.process.pid}; see {self.log})"
+
+
 @dataclass
 class Stack:
     home: Path = DEFAULT_HOME
@@ -58,7 +99,7 @@ class Stack:
     valkey_port: int | None = None
     quiet: bool = False
     _valkey: object | None = None
-    _processes: list[subprocess.Popen] = field(default_factory=list)
+    _children: list[Child] = field(default_factory=list)
     _lock: object | None = None
     worker_url: str | None = None
     """What workers on this machine (or others, with the host changed) connect with: the `worker` Valkey user."""
@@ -104,18 +145,29 @@ class Stack:
             "--log-level",
             "warning",
         ]
-        self._spawn(api, env, logs / "api.log")
+        self._children.append(Child("api", api, env, logs / "api.log").start())
         for i in range(self.workers):
-            self._spawn(
-                [sys.executable, "-m", "mogaslam.cli", "worker", "--url", worker_url],
-                {**env, "REDIS_URL": worker_url, "MOGASLAM_API_TOKEN": ""},
-                logs / f"worker-{i}.log",
-            )
+            worker = [sys.executable, "-m", "mogaslam.cli", "worker", "--url", worker_url]
+            worker_env = {**env, "REDIS_URL": worker_url, "MOGASLAM_API_TOKEN": ""}
+            self._children.append(Child(f"worker-{i}", worker, worker_env, logs / f"worker-{i}.log").start())
         self._wait_healthy(timeout_s)
 
-    def _spawn(self, argv: list[str], env: dict[str, str], log: Path) -> None:
-        with log.open("ab") as out:
-            self._processes.append(subprocess.Popen(argv, env=env, stdout=out, stderr=subprocess.STDOUT))
+    @property
+    def _processes(self) -> list[subprocess.Popen]:
+        return [c.process for c in self._children if c.process is not None]
+
+    def supervise(self, stop: threading.Event, report: Callable[[str], None], every_s: float = 0.5) -> None:
+        """Until `stop`: restart whatever died — Valkey on its own port and data, the API, each worker — after a
+        backoff per child (1, 2, 4 … 60 s; back to 1 s once it has run for a minute), each restart reported."""
+        while not stop.wait(every_s):
+            if self._valkey is not None and not self._valkey.is_running():  # type: ignore[attr-defined]
+                port = int(self.redis_url.rsplit(":", 1)[1].split("/")[0])  # type: ignore[union-attr]
+                report(f"Valkey exited; restarting it on port {port} (data in {self.home}/valkey)")
+                self._valkey = start_valkey(self.home / "valkey", port, self.home / "valkey" / "users.acl")
+            for child in self._children:
+                message = child.restart_if_dead(time.monotonic())
+                if message:
+                    report(message)
 
     def _wait_healthy(self, timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s
@@ -141,7 +193,7 @@ class Stack:
                 p.wait(timeout=15)
             except subprocess.TimeoutExpired:
                 p.kill()
-        self._processes.clear()
+        self._children.clear()
         if self._valkey is not None:
             self._valkey.stop()  # type: ignore[attr-defined]
             self._valkey = None

@@ -1,0 +1,41 @@
+"""`mogaslam up`'s stack supervises what it started: each process SIGKILLed is restarted, and said so."""
+
+from __future__ import annotations
+
+import signal
+import threading
+
+import httpx
+from conftest import free_port, wait_until
+
+from mogaslam.embedded import Stack
+
+
+def _workers(url: str) -> int:
+    try:
+        return httpx.get(f"{url}/healthz", timeout=5).json()["workers"]
+    except (httpx.HTTPError, ValueError, KeyError):
+        return -1
+
+
+def test_the_stack_restarts_whatever_dies(tmp_path):
+    reports: list[str] = []
+    stop = threading.Event()
+    with Stack(home=tmp_path / "home", api_port=free_port(), workers=1, redis_url=None) as stack:
+        supervisor = threading.Thread(target=stack.supervise, args=(stop, reports.append, 0.2), daemon=True)
+        supervisor.start()
+        try:
+            for name in ("worker-0", "api"):
+                child = next(c for c in stack._children if c.name == name)
+                old_pid = child.process.pid
+                child.process.send_signal(signal.SIGKILL)
+                wait_until(lambda n=name: any(r.startswith(f"{n} restarted") for r in reports), 60, f"{name} back")
+                assert child.process.pid != old_pid
+                assert any(r.startswith(f"{name} exited with -9; restarting in 1 s") for r in reports)
+                wait_until(lambda: _workers(stack.api_url) == 1, 90, "a healthy stack with one live worker")
+            stack._valkey.terminate()  # SIGKILL Valkey too
+            wait_until(lambda: any(r.startswith("Valkey exited") for r in reports), 30, "Valkey to be noticed")
+            wait_until(lambda: _workers(stack.api_url) == 1, 90, "the stack healthy again on the same Valkey")
+        finally:
+            stop.set()
+            supervisor.join(10)
