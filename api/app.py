@@ -44,6 +44,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         dependencies=[Depends(authorize)],
     )
     problems.install(app)
+    problems.install_openapi(app, settings.auth_reads)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
     routers = (studies, reports, exports, validations, workers, health, dashboard)
     for module in routers:

@@ -7,6 +7,7 @@ from typing import Any, Literal, Self
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
+from ga.numbers import JsonFloat, JsonInt
 from slam_runner.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
 from slam_runner.rtabmap_params import NAMES as RTABMAP_NAMES
 from worker.protocol import RunnerChoice
@@ -26,18 +27,20 @@ class StudyCreate(BaseModel):
 
     name: str = Field(min_length=1, max_length=100)
     space: ParameterSpace | Literal["rtabmap", "gmapping"] = "rtabmap"
-    objectives: list[Objective] = Field(default=["n_c", "n_e", "eta"], min_length=1, max_length=4)
+    objectives: list[Objective] = Field(
+        default=["n_c", "n_e", "eta"], min_length=1, max_length=4, json_schema_extra={"uniqueItems": True}
+    )
     ranking: Literal["dc", "dr", "sf", "nsga2"] = "dr"
     setup: Literal[1, 2, 3] = 3
     """1: replay one recording; 2: deterministic runs, children only; 3: noisy runs, everyone every generation."""
-    population: int = Field(default=50, ge=2, le=1000)
-    generations: int = Field(default=20, ge=1, le=10_000)
-    switch_every: int = Field(default=5, ge=1, le=1000)
-    seed: int = Field(default=0, ge=0, le=2**31 - 1)
+    population: JsonInt = Field(default=50, ge=2, le=1000)
+    generations: JsonInt = Field(default=20, ge=1, le=10_000)
+    switch_every: JsonInt = Field(default=5, ge=1, le=1000)
+    seed: JsonInt = Field(default=0, ge=0, le=2**31 - 1)
     runner: RunnerChoice = RunnerChoice()
-    evaluation_timeout_s: float = Field(default=600.0, ge=1.0, le=86_400.0)
-    retries: int = Field(default=2, ge=0, le=10)
-    crossover_rate: float = Field(default=0.0, ge=0.0, le=1.0)
+    evaluation_timeout_s: JsonFloat = Field(default=600.0, ge=1.0, le=86_400.0)
+    retries: JsonInt = Field(default=2, ge=0, le=10)
+    crossover_rate: JsonFloat = Field(default=0.0, ge=0.0, le=1.0)
 
     @model_validator(mode="after")
     def _check(self) -> Self:

@@ -15,6 +15,7 @@ from api.baseline import BASELINE_CANDIDATE
 from api.schemas import StudyCreate
 from api.store import VALIDATIONS_RUNNING, EvaluationRecord, StudyStore
 from ga import EvaluationRequest, evaluation_seed
+from ga.numbers import JsonInt, json_int
 from worker import keys
 from worker.protocol import RunnerChoice, SimulatorOptions, job_id
 
@@ -26,8 +27,10 @@ class ValidationCreate(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     runner: RunnerChoice = RunnerChoice(simulator=SimulatorOptions(world="qbot2_room", odometry="kobuki"))
-    repeats: int = Field(default=3, ge=1, le=20)
-    generation: int | None = Field(default=None, ge=0, description="whose best and worst (default: the last)")
+    repeats: JsonInt = Field(default=3, ge=1, le=20)
+    generation: json_int(ge=0) | None = Field(  # type: ignore[valid-type]
+        default=None, description="whose best and worst (default: the last)"
+    )
 
 
 class ValidationRun(BaseModel):

@@ -11,6 +11,8 @@ from typing import Literal, Self
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ga.numbers import JsonFloat
+
 ParamValue = float | int
 Params = dict[str, ParamValue]
 
@@ -27,9 +29,9 @@ class Gene(BaseModel):
     """RTAB-Map's `Group/Name` (or a bare name, as gmapping's): letters, digits and underscores, starting with a
     letter, so a name can never become another option on a runner's command line (`--{name} value`)."""
     kind: Literal["float", "int"] = "float"
-    low: float = Field(ge=-1e12, le=1e12)
-    high: float = Field(ge=-1e12, le=1e12)
-    default: float = Field(ge=-1e12, le=1e12)
+    low: JsonFloat = Field(ge=-1e12, le=1e12)
+    high: JsonFloat = Field(ge=-1e12, le=1e12)
+    default: JsonFloat = Field(ge=-1e12, le=1e12)
 
     @model_validator(mode="after")
     def _check_bounds(self) -> Self:

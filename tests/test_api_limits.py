@@ -46,3 +46,31 @@ def test_a_chunked_body_is_refused_once_it_passes_the_cap(processes):
     assert response.json()["title"] == "Payload too large"
     small = post(f"{url}/studies", json={"name": "x" * 200, "population": 1})
     assert small.status_code == 422  # an ordinary body is still read and judged
+
+
+def test_every_error_is_a_problem_and_the_schema_says_so(processes):
+    _, url = processes.api()
+    unknown = httpx.get(f"{url}/no/such/route")
+    assert unknown.status_code == 404 and unknown.headers["content-type"].startswith("application/problem+json")
+    wrong = httpx.put(f"{url}/studies")
+    assert wrong.status_code == 405 and wrong.headers["content-type"].startswith("application/problem+json")
+    assert wrong.headers["allow"] == "GET, POST"  # every method of the path, not just the first route's
+    unparsable = post(f"{url}/studies", content=b"{not json", headers={"content-type": "application/json"})
+    assert unparsable.status_code == 422 and unparsable.headers["content-type"].startswith("application/problem+json")
+    for field, value in (("crossover_rate", False), ("population", True), ("population", "50"), ("seed", 1.5)):
+        coerced = post(f"{url}/studies", json={"name": "x", field: value})
+        assert coerced.status_code == 422 and coerced.json()["errors"][0]["field"] == field  # never coerced
+    schema = httpx.get(f"{url}/openapi.json").json()
+    assert "HTTPValidationError" not in schema["components"]["schemas"]
+    for path, item in schema["paths"].items():
+        for method, operation in item.items():
+            responses = operation["responses"]
+            assert {"500", "503"} <= set(responses), (method, path)
+            for code, response in responses.items():
+                if code[0] in "45":
+                    assert list(response["content"]) == ["application/problem+json"], (method, path, code)
+            if method == "get" or path == "/healthz":
+                assert "security" not in operation  # reads are open by default: the schema says so
+            else:
+                assert operation["security"] == [{"HTTPBearer": []}] and "401" in responses
+    assert schema["components"]["schemas"]["StudyCreate"]["properties"]["objectives"]["uniqueItems"] is True

@@ -76,7 +76,7 @@ def test_report_figures_and_validation_of_a_finished_study(processes):
     table = httpx.get(f"{url}/studies/{study}/validations/{validation}?format=md").text
     assert "± " in table and "qbot2_room" in table
     bad = post(f"{url}/studies/{study}/validate", json={"runner": {"name": "qbot2"}})
-    assert bad.status_code == 422 and bad.json()["errors"][0]["field"] == "runner.name"
+    assert bad.status_code == 409 and bad.json()["errors"][0]["field"] == "runner.name"
 
 
 def test_a_study_without_finished_generations_cannot_be_validated(processes):

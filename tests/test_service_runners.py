@@ -91,7 +91,7 @@ def test_command_runners_through_the_service(processes, tmp_path):
 def test_runners_no_worker_offers_and_commands_over_http_are_refused(processes):
     _, url = processes.api()
     response = post(f"{url}/studies", json=_study("gazebo_vm"))
-    assert response.status_code == 422
+    assert response.status_code == 409  # valid, but no live worker offers it (yet)
     problem = response.json()
     assert problem["errors"][0]["field"] == "runner.name"
     assert "no live worker offers runner 'gazebo_vm'" in problem["detail"] and "simulator" in problem["detail"]

@@ -7,6 +7,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
 from ga import EvaluationRequest
+from ga.numbers import JsonInt, json_float
 
 EVALUATE = "worker.jobs.evaluate"
 """The only job function workers run (an allow-list of one)."""
@@ -24,9 +25,9 @@ class SimulatorOptions(BaseModel):
 
     world: WorldName = "roboticslab"
     odometry: Literal["gazebo", "kobuki"] = "gazebo"
-    time_cap_s: float | None = Field(default=None, ge=10.0, le=3600.0)
+    time_cap_s: json_float(ge=10.0, le=3600.0) | None = None  # type: ignore[valid-type]
     """Simulated seconds of exploration at most; None: the world's own cap, else 300 s."""
-    recording_seed: int = Field(default=0, ge=0, le=2**31 - 1)
+    recording_seed: JsonInt = Field(default=0, ge=0, le=2**31 - 1)
     """Setup 1: the seed of the one recording every candidate replays."""
 
 

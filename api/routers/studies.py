@@ -7,7 +7,7 @@ from fastapi import APIRouter, HTTPException, Query, Response, status
 
 from api import views
 from api.deps import RedisDep, StoreDep
-from api.problems import PROBLEM_RESPONSES, FieldError
+from api.problems import PROBLEM_RESPONSES, StateConflict
 from api.routers.workers import offered_runners
 from api.schemas import (
     CandidatePublic,
@@ -32,12 +32,16 @@ def _require(store: StoreDep, study: str) -> None:
     "",
     status_code=status.HTTP_201_CREATED,
     response_model=StudyCreated,
-    responses={422: PROBLEM_RESPONSES[422], 503: PROBLEM_RESPONSES[503]},
+    responses={
+        409: {"description": "No live worker offers the runner the spec names (the field is named)"},
+        422: PROBLEM_RESPONSES[422],
+        503: PROBLEM_RESPONSES[503],
+    },
 )
 def create_study(spec: StudyCreate, store: StoreDep, connection: RedisDep, response: Response) -> StudyCreated:
     offered = offered_runners(connection)
     if spec.runner.name not in offered:
-        raise FieldError(
+        raise StateConflict(
             "runner.name",
             f"no live worker offers runner {spec.runner.name!r}; live workers offer: {', '.join(sorted(offered))}",
         )

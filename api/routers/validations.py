@@ -8,7 +8,7 @@ from fastapi import APIRouter, HTTPException, Response, status
 
 from api.baseline import BASELINE_CANDIDATE
 from api.deps import RedisDep, StoreDep
-from api.problems import PROBLEM_RESPONSES, FieldError
+from api.problems import PROBLEM_RESPONSES, StateConflict
 from api.routers.workers import offered_runners
 from api.validation import ValidationCreate, ValidationPublic, ValidationStore
 
@@ -20,7 +20,11 @@ RESPONSES = {404: PROBLEM_RESPONSES[404], 503: PROBLEM_RESPONSES[503]}
     "/validate",
     response_model=ValidationPublic,
     status_code=status.HTTP_202_ACCEPTED,
-    responses={**RESPONSES, 409: {"description": "No generation has finished yet"}, 422: PROBLEM_RESPONSES[422]},
+    responses={
+        **RESPONSES,
+        409: {"description": "The generation has not finished, or no live worker offers the runner"},
+        422: PROBLEM_RESPONSES[422],
+    },
 )
 def validate(study: str, spec: ValidationCreate, store: StoreDep, connection: RedisDep) -> ValidationPublic:
     if not store.exists(study):
@@ -30,9 +34,9 @@ def validate(study: str, spec: ValidationCreate, store: StoreDep, connection: Re
         raise HTTPException(409, f"study {study!r} has no finished generation to validate yet")
     generation = done - 1 if spec.generation is None else spec.generation
     if generation >= done:
-        raise FieldError("generation", f"study {study!r} has finished generations 0–{done - 1} only")
+        raise StateConflict("generation", f"study {study!r} has finished generations 0–{done - 1} only")
     if spec.runner.name not in (offered := offered_runners(connection)):
-        raise FieldError(
+        raise StateConflict(
             "runner.name",
             f"no live worker offers runner {spec.runner.name!r}; live workers offer: {', '.join(sorted(offered))}",
         )
