@@ -32,6 +32,7 @@ def test_the_stack_restarts_whatever_dies(tmp_path):
                 wait_until(lambda n=name: any(r.startswith(f"{n} restarted") for r in reports), 60, f"{name} back")
                 assert child.process.pid != old_pid
                 assert any(r.startswith(f"{name} exited with -9; restarting in 1 s") for r in reports)
+                # one, not two: the killed worker stays registered in rq for a while, but it no longer beats
                 wait_until(lambda: _workers(stack.api_url) == 1, 90, "a healthy stack with one live worker")
             stack._valkey.terminate()  # SIGKILL Valkey too
             wait_until(lambda: any(r.startswith("Valkey exited") for r in reports), 30, "Valkey to be noticed")

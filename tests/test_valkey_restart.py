@@ -1,5 +1,6 @@
 """Valkey SIGKILLed mid-study and started again on its AOF: the workers wait for it and reconnect, /healthz
-counts live workers by their beats, and the study ends as the engine computes it without any fault."""
+counts live workers by their beats, and the study ends as the engine computes it without any fault.
+(A SIGKILLed worker counted out of /healthz: tests/test_stack.py, where its registration outlives it.)"""
 
 from __future__ import annotations
 
@@ -42,13 +43,3 @@ def test_workers_outlive_a_valkey_kill_and_the_study_completes_identically(tmp_p
     finally:
         processes.stop_all()
         server.stop()
-
-
-def test_healthz_counts_a_killed_worker_out(processes):
-    _, url = processes.api()
-    victim, _ = processes.workers(2, url)
-    victim.kill()
-    victim.wait()
-    # rq keeps the dead worker registered (its key outlives it); its heartbeat ages past WORKER_TTL_S
-    wait_until(lambda: httpx.get(f"{url}/healthz").json()["workers"] == 1, 90, "the dead worker to be counted out")
-    assert len(httpx.get(f"{url}/workers").json()) == 1
