@@ -41,6 +41,9 @@ SCAN_INTERVAL_S = 1.0
 """How often a study's unfinished jobs are checked in rq (failed, lost, never enqueued); finished jobs post
 their outcomes and are collected on every step."""
 WORKERS_TTL_S = 2.0
+IDLE_BACKOFF_S = (1.0, 10.0)
+"""A study no live worker can run is stepped after 1, 2, 4, 8, then every 10 s instead of every tick (so a stack
+holding many stalled studies costs next to nothing), and at every tick again once a worker serves its runner."""
 LOST_GRACE_S = 2.0
 LOST_AFTER_S = BEAT_TTL_S + LOST_GRACE_S
 """A job is declared lost this long after its beat lapsed, or after it left the queue without starting
@@ -77,6 +80,8 @@ class Controller:
         self._specs: dict[str, StudyCreate] = {}
         self._scanned_at: dict[str, float] = {}
         self._workers: tuple[float, dict[str, int]] = (0.0, {})
+        self._idle: dict[str, tuple[float, float]] = {}  # study → (when to step it next, the backoff after that)
+        self.clock = time.monotonic
 
     # --- lifecycle -----------------------------------------------------------------------------------------
 
@@ -121,8 +126,22 @@ class Controller:
         offset = self._round % len(running)  # rotate who enqueues first: fair shares of the queue
         workers = self._workers_per_queue()
         for study in running[offset:] + running[:offset]:
+            if self._stalled(study, workers):
+                continue
             if self.hold_lease(study):
                 self.step(study, active=len(running), workers=workers)
+
+    def _stalled(self, study: str, workers: dict[str, int]) -> bool:
+        """Whether to skip the study this tick: no live worker serves its runner and its backoff has not passed."""
+        if workers.get(keys.queue_name(self._spec(study, self.redis).runner.name), 0) > 0:
+            self._idle.pop(study, None)
+            return False
+        now = self.clock()
+        due, backoff = self._idle.get(study, (now, IDLE_BACKOFF_S[0]))
+        if now < due:
+            return True
+        self._idle[study] = (now + backoff, min(2 * backoff, IDLE_BACKOFF_S[1]))
+        return False
 
     def _workers_per_queue(self) -> dict[str, int]:
         """Live workers per queue, re-read every WORKERS_TTL_S."""
