@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import subprocess
 import sys
 import textwrap
 from pathlib import Path
@@ -11,15 +12,25 @@ import yaml
 from conftest import finish, mogaslam_run_template, post, wait_until
 
 RUN = mogaslam_run_template("noisy")
-HANG_TIMEOUT_S = 15  # a real `mogaslam run` (even candidates) takes 2–3 s: 5× margin on a loaded machine
+HANG_TIMEOUT_S = 10
+"""Odd candidates hang for good; even ones copy a map made beforehand (a bare Python start, ~0.05 s), so no
+candidate that should succeed comes anywhere near the timeout, however busy the machine."""
 ETA_FROM_METRICS = {"file": "{out}/metrics.json", "pattern": '"eta": (?P<eta>[0-9.e-]+)'}
 HANG_ODD = textwrap.dedent("""
-    import os, subprocess, sys, time
+    import shutil, subprocess, sys, time
     if int(sys.argv[1]) % 2:
-        subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
-        time.sleep(60)
-    os.execvp(sys.argv[2], sys.argv[2:])
+        subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
+        time.sleep(600)
+    shutil.copytree(sys.argv[2], sys.argv[3], dirs_exist_ok=True)
 """)
+
+
+def _made_map(tmp_path: Path) -> Path:
+    """One real `mogaslam run`'s output (map.pgm, map.yaml, metrics.json), made once, before any timeout runs."""
+    out = tmp_path / "made-map"
+    argv = [a.format(seed=1, out=out, param={"Vis/MinInliers": 15, "Kp/MaxDepth": 4.0}) for a in RUN]
+    subprocess.run(argv, check=True, capture_output=True)
+    return out
 
 
 def _runner_file(tmp_path: Path) -> Path:
@@ -37,7 +48,8 @@ def _runner_file(tmp_path: Path) -> Path:
                     },
                     "hangs_on_odd": {
                         "kind": "command",
-                        "command": [sys.executable, "-c", HANG_ODD, "{candidate}", *RUN],
+                        "command": [sys.executable, "-c", HANG_ODD, "{candidate}", str(_made_map(tmp_path)), "{out}"],
+                        "map": "{out}/map.yaml",
                         "eta_from_log": ETA_FROM_METRICS,
                         "timeout_s": HANG_TIMEOUT_S,
                     },
