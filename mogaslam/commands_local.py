@@ -125,16 +125,15 @@ def _write_source_picture(result, out) -> None:
     import numpy as np
 
     from slam_runner.groundtruth import on_source_cells
-    from slam_runner.mapio import read_map_yaml
     from slam_runner.occupancy import OccupancyMap
     from slam_runner.render import agreement_picture
     from slam_runner.simulate import world_and_bank
 
     agreement = result.ground_truth.source_map
     world = world_and_bank(result.world)[0]
-    if agreement is None or world.source_map_path is None:
+    source = world.source_map
+    if agreement is None or source is None:
         return
-    source = read_map_yaml(world.source_map_path)
     resampled = on_source_cells(result.occupancy(), source, np.array(world.start_pose))
     caption = (
         f"occupied precision {agreement.occupied_precision:.3f}, recall {agreement.occupied_recall:.3f} "

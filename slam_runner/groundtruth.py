@@ -18,7 +18,6 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 from scipy import ndimage
 
-from slam_runner.mapio import MapFileError, read_map_yaml
 from slam_runner.occupancy import UNKNOWN, OccupancyMap
 from slam_runner.se2 import between, compose
 from slam_runner.world import World
@@ -170,10 +169,6 @@ def agreement(estimated: OccupancyMap, source: OccupancyMap, start: np.ndarray) 
 
 def source_agreement(estimated: OccupancyMap, world: World) -> SourceAgreement | None:
     """The agreement with the world's source map, or None for a hand-written world or a missing map file."""
-    if world.source_map_path is None:
+    if world.source_map is None:
         return None
-    try:
-        source = read_map_yaml(world.source_map_path)
-    except MapFileError:
-        return None
-    return agreement(estimated, source, np.array(world.start_pose))
+    return agreement(estimated, world.source_map, np.array(world.start_pose))

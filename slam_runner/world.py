@@ -19,6 +19,9 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from slam_runner.mapio import MapFileError, read_map_yaml
+from slam_runner.occupancy import OccupancyMap
+
 Vec2 = tuple[float, float]
 
 
@@ -331,6 +334,17 @@ class World:
         points = np.array([p for part in self.parts for p in part.polygon])
         (x_min, y_min), (x_max, y_max) = points.min(axis=0), points.max(axis=0)
         return float(x_min), float(y_min), float(x_max), float(y_max)
+
+    @cached_property
+    def source_map(self) -> OccupancyMap | None:
+        """The map a derived world was made from, read once per loaded world (every run of it is compared with
+        it); None for a hand-written world or when the file is missing or unreadable."""
+        if self.source_map_path is None:
+            return None
+        try:
+            return read_map_yaml(self.source_map_path)
+        except MapFileError:
+            return None
 
     @property
     def floor_extent(self) -> tuple[float, float, float, float]:

@@ -85,11 +85,12 @@ class Processes:
         self.logs = logs
         self.started: list[subprocess.Popen] = []
 
-    def _spawn(self, argv: list[str], name: str, **env: str) -> subprocess.Popen:
+    def _spawn(self, argv: list[str], name: str, **env: str | None) -> subprocess.Popen:
+        """A process of the service; an env value of None removes the variable."""
         log = (self.logs / f"{name}-{len(self.started)}.log").open("wb")
         process = subprocess.Popen(
             argv,
-            env={**os.environ, "REDIS_URL": self.redis_url, **env},
+            env={k: v for k, v in {**os.environ, "REDIS_URL": self.redis_url, **env}.items() if v is not None},
             stdout=log,
             stderr=subprocess.STDOUT,
             start_new_session=True,
@@ -97,7 +98,7 @@ class Processes:
         self.started.append(process)
         return process
 
-    def api(self, port: int | None = None, **env: str) -> tuple[subprocess.Popen, str]:
+    def api(self, port: int | None = None, **env: str | None) -> tuple[subprocess.Popen, str]:
         port = port or free_port()
         process = self._spawn(
             [sys.executable, "-m", "uvicorn", "--factory", "api.app:main", "--host", "127.0.0.1", "--port", str(port)],

@@ -47,35 +47,10 @@ def test_reads_need_the_token_when_the_setting_says_so(processes):
 @pytest.mark.parametrize("token", ["", None])
 def test_an_api_without_a_token_accepts_no_change(processes, token):
     """Neither an unset nor an empty MOGASLAM_API_TOKEN opens the API (an empty one would match no header)."""
-    _, url = processes.api(MOGASLAM_API_TOKEN=token) if token is not None else _api_without_token(processes)
+    _, url = processes.api(MOGASLAM_API_TOKEN=token)  # None: the variable is not set at all
     for headers in ({}, {"Authorization": "Bearer"}, {"Authorization": "Bearer x"}, AUTH):
         refused = httpx.post(f"{url}/studies", json=SPEC, headers=headers)
         assert refused.status_code == 401 and "accepts no changes" in refused.json()["detail"]
-
-
-def _api_without_token(processes):
-    """An API process whose environment has no MOGASLAM_API_TOKEN at all."""
-    port = free_port()
-    env = {k: v for k, v in os.environ.items() if k != "MOGASLAM_API_TOKEN"}
-    argv = [sys.executable, "-m", "uvicorn", "--factory", "api.app:main", "--host", "127.0.0.1", "--port", str(port)]
-    process = subprocess.Popen(
-        argv,
-        env={**env, "REDIS_URL": processes.redis_url},
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        start_new_session=True,  # the fixture kills its process group
-    )
-    processes.started.append(process)
-    url = f"http://127.0.0.1:{port}"
-    wait_until(lambda: _up(url), 30, "the API")
-    return process, url
-
-
-def _up(url: str) -> bool:
-    try:
-        return httpx.get(f"{url}/healthz", timeout=1).status_code == 200
-    except httpx.HTTPError:
-        return False
 
 
 def test_the_stack_keeps_its_secrets_private_and_valkey_closed(tmp_path):
