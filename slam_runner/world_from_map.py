@@ -108,13 +108,16 @@ def _raster(source: OccupancyMap, close_unknown: bool) -> _Raster:
     return _Raster(occupied, free, solid, source.resolution_m, source.origin_m)
 
 
-def _wall_lines(blob: np.ndarray, raster: _Raster, tolerance_cells: float, on_occupied: bool, opts) -> list[dict]:
-    """Each boundary of one blob as a closed wall line one cell thick."""
+def _wall_lines(
+    blob: np.ndarray, offset: tuple[int, int], raster: _Raster, tolerance_cells: float, on_occupied: bool, opts
+) -> list[dict]:
+    """Each boundary of one blob (a window of the raster starting at cell `offset`, (row, col)) as a closed wall
+    line one cell thick."""
     contours, _ = cv2.findContours(blob.astype(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
     lines = []
     for contour in contours:
         simplified = cv2.approxPolyDP(contour, tolerance_cells, closed=True).reshape(-1, 2)
-        points = raster.to_world(simplified[:, 0].astype(float), simplified[:, 1].astype(float))
+        points = raster.to_world(simplified[:, 0] + float(offset[1]), simplified[:, 1] + float(offset[0]))
         points = [(round(float(x), 3), round(float(y), 3)) for x, y in points]
         points = [p for i, p in enumerate(points) if i == 0 or p != points[i - 1]]
         if len(set(points)) < 2:  # a single-cell boundary: a short stub across the cell
@@ -171,17 +174,8 @@ def _structure(raster: _Raster, opts: FromMapOptions) -> tuple[list[dict], list[
             rows, cols = rows + window[0].start, cols + window[1].start
             furniture.append(_furniture(rows, cols, raster, opts, len(furniture) + 1))
             continue
-        shifted = _Raster(raster.occupied, raster.free, raster.solid, raster.resolution_m, _shift(raster, r0, c0))
-        lines += _wall_lines(padded, shifted, tolerance_cells, on_occupied, opts)
+        lines += _wall_lines(padded, (r0, c0), raster, tolerance_cells, on_occupied, opts)
     return lines, furniture, {"blobs": count, "speckle_dropped": dropped}
-
-
-def _shift(raster: _Raster, row0: int, col0: int) -> tuple[float, float, float]:
-    """The origin of a window starting at (row0, col0) of the raster."""
-    ox, oy, yaw = raster.origin_m
-    dx, dy = col0 * raster.resolution_m, row0 * raster.resolution_m
-    c, s = math.cos(yaw), math.sin(yaw)
-    return (ox + c * dx - s * dy, oy + s * dx + c * dy, yaw)
 
 
 def _start(raster: _Raster) -> tuple[float, float, float]:
