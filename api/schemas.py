@@ -21,7 +21,11 @@ MAX_EVALUATIONS = 2_000_000
 
 
 class StudyCreate(BaseModel):
-    """A study: what to tune, how to rank, which thesis setup, and where candidates run."""
+    """A study: what to tune, how to rank, which thesis setup, and where candidates run.
+
+    Rules between fields, each a 422 naming the rule: objectives do not repeat; a custom space's genes have
+    unique names and keep low ≤ default ≤ high (int genes: whole numbers); the `simulator` runner tunes RTAB-Map
+    parameters only (not the `gmapping` preset); `rtabmap_sim` takes `Group/Name` names only."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -34,7 +38,7 @@ class StudyCreate(BaseModel):
     setup: Literal[1, 2, 3] = 3
     """1: replay one recording; 2: deterministic runs, children only; 3: noisy runs, everyone every generation."""
     population: JsonInt = Field(default=50, ge=2, le=1000)
-    generations: JsonInt = Field(default=20, ge=1, le=10_000)
+    generations: JsonInt = Field(default=20, ge=1, le=1000)
     switch_every: JsonInt = Field(default=5, ge=1, le=1000)
     seed: JsonInt = Field(default=0, ge=0, le=2**31 - 1)
     runner: RunnerChoice = RunnerChoice()

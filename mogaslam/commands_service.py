@@ -48,6 +48,14 @@ def _worker(args: argparse.Namespace) -> int:
     if missing:
         print(f"mogaslam worker: no runner configured for queue(s) {', '.join(missing)}", file=sys.stderr)
         return 2
+    try:
+        connection = redis.Redis.from_url(url)
+        refused = _refused_by_server(connection)
+    except ValueError as exc:  # not a redis://, rediss:// or unix:// URL
+        refused = str(exc)
+    if refused:
+        print(f"mogaslam worker: {_without_password(url)}: {refused}", file=sys.stderr)
+        return 2
     jobs.configure({q: runners[q] for q in queues})
     from slam_runner.kernels import warm_up
 
@@ -56,9 +64,34 @@ def _worker(args: argparse.Namespace) -> int:
         from slam_runner.kinect import warm_up as warm_up_renderer
 
         warm_up_renderer()
-    connection = redis.Redis.from_url(url)
     serve(connection, queues, args.worker_class, name=args.name, burst=args.burst)
     return 0
+
+
+def _refused_by_server(connection) -> str | None:
+    """Why the server turns this worker away for good (wrong user or password, no permission), or None. A server
+    that is merely unreachable is not a refusal: the worker waits for it (serve's backoff)."""
+    import redis
+
+    try:
+        connection.ping()
+    except redis.exceptions.AuthenticationError as exc:  # a ConnectionError subclass: checked first
+        return f"authentication refused ({exc})"
+    except redis.exceptions.ConnectionError:
+        return None
+    except redis.exceptions.ResponseError as exc:
+        return f"refused by the server ({exc})"
+    return None
+
+
+def _without_password(url: str) -> str:
+    """The URL as it may be printed: any password replaced by ***."""
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(url)
+    if not parts.password:
+        return url
+    return parts._replace(netloc=parts.netloc.replace(f":{parts.password}@", ":***@", 1)).geturl()
 
 
 def add_worker(sub: argparse._SubParsersAction) -> None:
@@ -106,7 +139,13 @@ def _wait_for_signal() -> None:
 def _up(args: argparse.Namespace) -> int:
     from mogaslam.embedded import Stack
 
-    stack = Stack(home=Path(args.home), api_port=args.port, workers=args.workers)
+    stack = Stack(
+        home=Path(args.home),
+        api_port=args.port,
+        workers=args.workers,
+        valkey_port=args.valkey_port,
+        valkey_listen=tuple(args.valkey_listen),
+    )
     try:
         stack.start()
     except (RuntimeError, TimeoutError) as exc:
@@ -123,6 +162,8 @@ def _up(args: argparse.Namespace) -> int:
     )
     if stack.worker_url:
         print(f"  workers: mogaslam worker --url {stack.worker_url}  (the worker user: queues only)", flush=True)
+    for url in stack.remote_worker_urls:
+        print(f"  workers on other machines: mogaslam worker --url {url}", flush=True)
     stop = threading.Event()
     supervisor = threading.Thread(
         target=stack.supervise, args=(stop, lambda line: print(f"mogaslam up: {line}", flush=True)), daemon=True
@@ -144,6 +185,15 @@ def add_up(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="workers to start (default: one per core)")
     p.add_argument("--port", type=int, default=8000)
     p.add_argument("--home", default=str(DEFAULT_HOME), help="data and logs directory (default ~/.mogaslam)")
+    p.add_argument(
+        "--valkey-listen",
+        action="append",
+        default=[],
+        metavar="ADDRESS",
+        help="an address of this machine (besides loopback) where the embedded Valkey listens, for workers on other "
+        "machines (password-protected users only); repeatable",
+    )
+    p.add_argument("--valkey-port", type=int, help="the embedded Valkey's port (default: the first free from 16379)")
     p.set_defaults(handler=_up)
 
 

@@ -10,6 +10,7 @@ import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from urllib.parse import parse_qsl, urlencode, urlsplit
 
 import httpx
 import pytest
@@ -56,10 +57,25 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def _own_database(url: str) -> str:
+    """$REDIS_URL for this pytest-xdist worker: database N+1 for worker gwN, so parallel workers, which flush
+    their database between tests, never share one (without xdist: the URL as given)."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    if not worker.startswith("gw"):
+        return url
+    offset, parts = 1 + int(worker[2:]), urlsplit(url)
+    if parts.scheme == "unix":  # unix:///path/to/socket?db=N
+        query = dict(parse_qsl(parts.query))
+        query["db"] = str(int(query.get("db", 0)) + offset)
+        return f"unix://{parts.netloc}{parts.path}?{urlencode(query)}"
+    return parts._replace(path=f"/{int(parts.path.strip('/') or 0) + offset}").geturl()
+
+
 @pytest.fixture(scope="session")
 def redis_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """An embedded Valkey per test process (each pytest-xdist worker has its own), or $REDIS_URL's server."""
     if os.environ.get("REDIS_URL"):
-        yield os.environ["REDIS_URL"]
+        yield _own_database(os.environ["REDIS_URL"])
         return
     from mogaslam.embedded import start_valkey
 

@@ -110,3 +110,27 @@ def test_a_taken_port_or_home_fails_clearly_and_leaves_the_other_stack_alone(tmp
         refused = subprocess.run(cli, capture_output=True, text=True, timeout=120)
         assert refused.returncode == 2 and "in use by another mogaslam stack" in refused.stderr
         assert "Traceback" not in refused.stderr
+
+
+def test_a_worker_turned_away_says_why_in_one_line_and_never_prints_its_password(redis_url):
+    from urllib.parse import urlsplit
+
+    server = urlsplit(redis_url)
+    wrong = server._replace(netloc=f"worker:wrong-secret@{server.hostname}:{server.port}").geturl()
+    for url, expected in ((wrong, "authentication refused"), ("http://127.0.0.1:1/0", "redis://")):
+        run = subprocess.run(
+            [sys.executable, "-m", "mogaslam.cli", "worker", "--url", url, "--burst"],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert run.returncode == 2 and expected in run.stderr, run.stderr
+        assert len(run.stderr.strip().splitlines()) == 1 and "Traceback" not in run.stderr
+        assert "wrong-secret" not in run.stderr
+
+
+def test_valkey_listens_beyond_loopback_only_with_passwords(tmp_path):
+    from mogaslam.embedded import start_valkey
+
+    with pytest.raises(ValueError, match="only with users and passwords"):
+        start_valkey(tmp_path, listen=("10.213.0.1",))

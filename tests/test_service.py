@@ -6,12 +6,13 @@ import contextlib
 import os
 import signal
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
 import pytest
 import redis
-from conftest import AUTH, finish, post, wait_until
+from conftest import AUTH, Processes, finish, post, wait_until
 
 from api.schemas import StudyCreate
 from ga import Evaluation, run_to_end, start
@@ -198,6 +199,15 @@ def test_cancel_stops_a_study(processes):
     assert post(f"{url}/studies/{study}/cancel").status_code == 409
 
 
+@pytest.fixture(scope="module")
+def spec_checking_api(redis_url: str, tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """One API for every invalid spec: a refused spec writes nothing, so the tests cannot disturb each other."""
+    processes = Processes(redis_url, tmp_path_factory.mktemp("spec-checking-api"))
+    _, url = processes.api()
+    yield url
+    processes.stop_all()
+
+
 @pytest.mark.parametrize(
     ("change", "field"),
     [
@@ -213,9 +223,8 @@ def test_cancel_stops_a_study(processes):
         ({"evaluation_timeout_s": -1}, "evaluation_timeout_s"),
     ],
 )
-def test_invalid_specs_get_a_422_naming_the_field(processes, change, field):
-    _, url = processes.api()
-    response = post(f"{url}/studies", json=spec(**change))
+def test_invalid_specs_get_a_422_naming_the_field(spec_checking_api, change, field):
+    response = post(f"{spec_checking_api}/studies", json=spec(**change))
     assert response.status_code == 422
     assert response.headers["content-type"].startswith("application/problem+json")
     problem = response.json()

@@ -12,7 +12,7 @@ import yaml
 from conftest import finish, mogaslam_run_template, post, wait_until
 
 RUN = mogaslam_run_template("noisy")
-HANG_TIMEOUT_S = 10
+HANG_TIMEOUT_S = 5
 """Odd candidates hang for good; even ones copy a map made beforehand (a bare Python start, ~0.05 s), so no
 candidate that should succeed comes anywhere near the timeout, however busy the machine."""
 ETA_FROM_METRICS = {"file": "{out}/metrics.json", "pattern": '"eta": (?P<eta>[0-9.e-]+)'}
@@ -76,12 +76,14 @@ def _study(runner: str, **extra) -> dict:
 
 def test_command_runners_through_the_service(processes, tmp_path):
     _, url = processes.api()
-    processes.worker("--runners", str(_runner_file(tmp_path)))
-    wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "the worker")
+    runners = str(_runner_file(tmp_path))
+    processes.worker("--runners", runners)
+    processes.worker("--runners", runners)
+    wait_until(lambda: len(httpx.get(f"{url}/workers").json()) == 2, 60, "the workers")
     workers = httpx.get(f"{url}/workers").json()
-    assert workers[0]["runners"] == ["hangs_on_odd", "mogaslam_cli"]  # only what its file configures
+    assert all(w["runners"] == ["hangs_on_odd", "mogaslam_cli"] for w in workers)  # only what its file configures
 
-    study = post(f"{url}/studies", json=_study("mogaslam_cli")).json()["id"]
+    study = post(f"{url}/studies", json=_study("mogaslam_cli", population=2)).json()["id"]
     status = finish(url, study, timeout_s=120)
     assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
     last = httpx.get(f"{url}/studies/{study}/generations/1").json()

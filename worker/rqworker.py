@@ -101,7 +101,8 @@ def make_worker(connection, runners: list[str], worker_class: str = "simple", na
     )
 
 
-RECONNECT_MAX_S = 30.0
+RECONNECT_MAX_S = 10.0
+"""A worker whose link comes back is serving again within this long (a PING every 10 s costs nothing)."""
 
 
 def serve(
@@ -113,7 +114,7 @@ def serve(
     stop: threading.Event | None = None,
 ) -> None:
     """Run a worker until told to stop; when Redis goes away (rq's worker then quits), wait for it with backoff
-    (1, 2, 4 ... 30 s, each wait logged) and start a fresh worker. A job lost meanwhile is retried by the
+    (1, 2, 4, 8, then every 10 s, each wait logged) and start a fresh worker. A job lost meanwhile is retried by the
     controller once its beat lapses. `stop` (for tests) ends the waiting."""
     stop = stop or threading.Event()
     for restart in itertools.count():

@@ -1,0 +1,59 @@
+"""Schemathesis hooks: the study spec's cross-field rules, which JSON Schema cannot state, taught to its generator.
+
+The OpenAPI schema says each field's type and bounds; StudyCreate also checks rules that compare fields, and
+answers 422 naming them (its schema description lists them). Without this hook schemathesis draws bodies that
+break them and reports the 422 as "valid data rejected". The rules are written out here on their own — not by
+calling the API's validator, which would make the check vacuous — so a spec the API refuses for any other reason
+is still reported. Loaded by `schemathesis.toml`: run `schemathesis run URL/openapi.json --checks all` from the
+repository's root.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import schemathesis
+
+from ga.space import PRESETS
+from slam_runner.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
+from slam_runner.rtabmap_params import NAMES as SIMULATOR_PARAMETERS
+
+
+def _gene_is_consistent(gene: dict[str, Any]) -> bool:
+    """low ≤ default ≤ high, and an int gene's three numbers whole."""
+    low, high, default = gene["low"], gene["high"], gene["default"]
+    if not low <= default <= high:
+        return False
+    return gene.get("kind", "float") != "int" or all(v == math.floor(v) for v in (low, high, default))
+
+
+def _names(space: str | dict[str, Any]) -> list[str]:
+    return PRESETS[space].names if isinstance(space, str) else [g["name"] for g in space["genes"]]
+
+
+def spec_is_consistent(body: dict[str, Any]) -> bool:
+    """Whether a schema-valid spec also keeps the rules between its fields."""
+    space = body.get("space", "rtabmap")
+    if isinstance(space, dict) and not all(_gene_is_consistent(g) for g in space["genes"]):
+        return False
+    runner = body.get("runner", {}).get("name", "simulator")
+    names = _names(space)
+    if runner == "simulator" and not set(names) <= set(SIMULATOR_PARAMETERS):
+        return False  # the built-in simulator knows RTAB-Map's parameters only
+    return runner != "rtabmap_sim" or all(RTABMAP_NAME.match(n) for n in names)
+
+
+@schemathesis.hook
+def filter_case(context: schemathesis.HookContext, case: schemathesis.Case) -> bool:
+    """Drop positive (schema-valid) POST /studies cases that break a cross-field rule, in every phase (the
+    coverage phase applies filter_case, not filter_body). Negative cases are left alone: they must be refused."""
+    meta = case.meta
+    if (case.method.upper(), case.path) != ("POST", "/studies") or meta is None:
+        return True
+    if not meta.generation.mode.is_positive or not isinstance(case.body, dict):
+        return True
+    try:
+        return spec_is_consistent(case.body)
+    except (KeyError, TypeError, AttributeError, ValueError):  # not the schema's shape after all: let it be judged
+        return True
