@@ -52,6 +52,15 @@ class Client:
     def submit(self, spec: dict) -> str:
         return self._json(self._request("POST", "/studies", json=spec))["id"]
 
+    def cancel(self, study: str) -> dict:
+        return self._json(self._request("POST", f"/studies/{study}/cancel"))
+
+    def validate(self, study: str, spec: dict) -> dict:
+        return self._json(self._request("POST", f"/studies/{study}/validate", json=spec))
+
+    def validation(self, study: str, validation: str) -> dict:
+        return self._json(self._request("GET", f"/studies/{study}/validations/{validation}"))
+
     def study(self, study: str) -> dict:
         return self._json(self._request("GET", f"/studies/{study}"))
 
@@ -197,6 +206,13 @@ def print_front(client: Client, study: str, out=sys.stdout) -> None:
         m = by_id[cid]
         params = "  ".join(f"{k}={v:.3g}" for k, v in m["params"].items())
         print(f"  #{cid:<5} {format_objectives(m['objectives'])}  |  {params}", file=out)
+
+
+def watch_validation(client: Client, study: str, validation: str, poll_s: float = 0.5) -> str:
+    """Wait for a validation's runs; its table as Markdown."""
+    while client.validation(study, validation)["status"] == "running":
+        time.sleep(poll_s)
+    return client.get_bytes(f"/studies/{study}/validations/{validation}?format=md").decode()
 
 
 def dump(obj: Any) -> str:

@@ -33,8 +33,18 @@ def add_metrics(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("metrics", help="print the thesis map-quality metrics of a map_server map")
     p.add_argument("map", help="a map_server YAML, or a bare PGM/PNG")
     p.add_argument("--json", action="store_true", help="print JSON")
-    p.add_argument("--resolution", type=float, default=0.05, help="metres per cell for a bare image (0.05)")
+    p.add_argument("--resolution", type=_positive_metres, default=0.05, help="metres per cell for a bare image (0.05)")
     p.set_defaults(handler=_metrics)
+
+
+def _positive_metres(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0 < value < 100:  # NaN and infinity fail too
+        raise argparse.ArgumentTypeError(f"must be a positive number of metres (below 100), got {text}")
+    return value
 
 
 def _parse_param(text: str) -> tuple[str, float | int]:
@@ -63,8 +73,9 @@ def _run(args: argparse.Namespace) -> int:
     from slam_runner.world import WorldError
 
     try:
+        params = _checked_params(dict(args.param))
         result = simulate(
-            dict(args.param),
+            params,
             world=args.world,
             mode=args.mode,
             odometry=args.odometry,
@@ -120,6 +131,26 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _checked_params(params: dict[str, float | int]) -> dict[str, float | int]:
+    """The parameters as a study would take them: the thesis's three within their ranges (as the default
+    `rtabmap` space checks them), any other known RTAB-Map parameter a finite number of its type."""
+    import math
+
+    from ga.space import RTABMAP
+    from slam_runner.rtabmap_params import NAMES
+
+    thesis = RTABMAP.validate_params({k: v for k, v in params.items() if k in RTABMAP.names}, complete=False)
+    others = {k: v for k, v in params.items() if k not in RTABMAP.names}
+    unknown = sorted(set(others) - set(NAMES))
+    if unknown:
+        raise ValueError(f"unknown RTAB-Map parameter(s) {', '.join(unknown)}; known: {', '.join(NAMES)}")
+    for name, value in others.items():
+        kind = NAMES[name][1]
+        if not math.isfinite(value) or (kind is not float and value != int(value)):
+            raise ValueError(f"parameter {name!r}: expected a finite {kind.__name__}, got {value}")
+    return {**others, **thesis}
+
+
 def _write_source_picture(result, out) -> None:
     """For a world derived from a real map: the source map and the run's map side by side."""
     import numpy as np
@@ -160,9 +191,16 @@ def add_run(sub: argparse._SubParsersAction) -> None:
         help=f"a built-in world ({', '.join(BUILTIN_WORLDS)}) or a world YAML file "
         "(e.g. from `mogaslam world from-map`)",
     )
-    p.add_argument("--mode", choices=MODES, default="deterministic")
-    p.add_argument("--odometry", choices=("gazebo", "kobuki"), default="gazebo")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--mode",
+        choices=MODES,
+        default="deterministic",
+        help="replay (one recording reprocessed, setup 1), deterministic (setup 2) or noisy (setup 3)",
+    )
+    p.add_argument(
+        "--odometry", choices=("gazebo", "kobuki"), default="gazebo", help="odometry error model (default gazebo)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="the run's seed: the same seed gives the same map (0)")
     p.add_argument(
         "--param",
         type=_parse_param,

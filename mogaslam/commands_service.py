@@ -183,7 +183,7 @@ def add_up(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("up", help="start Valkey (AOF on), the API on 127.0.0.1 and N workers on this machine")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="workers to start (default: one per core)")
-    p.add_argument("--port", type=int, default=8000)
+    p.add_argument("--port", type=int, default=8000, help="the API's port on 127.0.0.1 (default 8000)")
     p.add_argument("--home", default=str(DEFAULT_HOME), help="data and logs directory (default ~/.mogaslam)")
     p.add_argument(
         "--valkey-listen",
@@ -208,7 +208,9 @@ def _client(args: argparse.Namespace):
 def _api_argument(p: argparse.ArgumentParser) -> None:
     from mogaslam.client import DEFAULT_API
 
-    p.add_argument("--api", default=os.environ.get("MOGASLAM_API", DEFAULT_API), help=f"API URL ({DEFAULT_API})")
+    default = os.environ.get("MOGASLAM_API", DEFAULT_API)
+    source = "$MOGASLAM_API" if "MOGASLAM_API" in os.environ else "built in"
+    p.add_argument("--api", default=default, help=f"the API's URL (default: {default}, {source})")
     p.add_argument(
         "--token",
         help="the API's bearer token (default: $MOGASLAM_TOKEN, else the one `mogaslam up` keeps in its home)",
@@ -229,7 +231,7 @@ def _submit(args: argparse.Namespace) -> int:
 
 def add_submit(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("submit", help="POST a study spec (YAML) to the API")
-    p.add_argument("spec")
+    p.add_argument("spec", help="the study spec, a YAML file (see examples/)")
     p.add_argument("--watch", action="store_true", help="follow it to the end")
     _api_argument(p)
     p.set_defaults(handler=_submit)
@@ -246,7 +248,7 @@ def _status(args: argparse.Namespace) -> int:
 
 def add_status(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("status", help="one study's progress, or every study's")
-    p.add_argument("id", nargs="?")
+    p.add_argument("id", nargs="?", help="the study's id (default: every study)")
     _api_argument(p)
     p.set_defaults(handler=_status)
 
@@ -256,10 +258,17 @@ def _results(args: argparse.Namespace) -> int:
 
     client = _client(args)
     status = client.study(args.id)
-    generation = args.generation if args.generation is not None else status["generations_done"] - 1
-    if generation < 0:
-        print("no generation has finished yet", file=sys.stderr)
+    done = status["generations_done"]
+    if done == 0:
+        print("mogaslam results: no generation has finished yet", file=sys.stderr)
         return 1
+    generation = -1 if args.generation is None else args.generation
+    if not -done <= generation < done:
+        print(
+            f"mogaslam results: generations 0–{done - 1} have finished (or -1 … -{done} from the last)", file=sys.stderr
+        )
+        return 2
+    generation %= done  # -1: the last finished generation, as Python counts from the end
     record = client.generation(args.id, generation)
     if args.json:
         print(dump(record))
@@ -270,9 +279,9 @@ def _results(args: argparse.Namespace) -> int:
 
 def add_results(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("results", help="a finished generation's ranked pool (default: the last)")
-    p.add_argument("id")
-    p.add_argument("--generation", type=int)
-    p.add_argument("--json", action="store_true")
+    p.add_argument("id", help="the study's id")
+    p.add_argument("--generation", type=int, help="which generation: 0, 1, … or -1 for the last, -2 … (default: -1)")
+    p.add_argument("--json", action="store_true", help="print the generation's record as JSON")
     _api_argument(p)
     p.set_defaults(handler=_results)
 
@@ -306,11 +315,54 @@ def _report(args: argparse.Namespace) -> int:
 
 def add_report(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("report", help="a study's thesis-style report (Markdown), and its figures with --out")
-    p.add_argument("id")
+    p.add_argument("id", help="the study's id")
     p.add_argument("--out", help="directory for report.md and the figures (PNG)")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="the report's data as JSON instead of Markdown")
     _api_argument(p)
     p.set_defaults(handler=_report)
+
+
+def _cancel(args: argparse.Namespace) -> int:
+    status = _client(args).cancel(args.id)
+    print(f"study {args.id}: {status.get('status', 'cancelling')} (its running jobs finish, nothing new starts)")
+    return 0
+
+
+def add_cancel(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("cancel", help="stop a running study (what it has recorded stays)")
+    p.add_argument("id", help="the study's id")
+    _api_argument(p)
+    p.set_defaults(handler=_cancel)
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from mogaslam.client import watch_validation
+
+    client = _client(args)
+    spec = {
+        "runner": {"name": "simulator", "simulator": {"world": args.world, "odometry": args.odometry}},
+        "repeats": args.repeats,
+        **({"generation": args.generation} if args.generation is not None else {}),
+    }
+    validation = client.validate(args.id, spec)
+    print(f"validation {validation['id']} of study {args.id}, generation {validation['generation']}", flush=True)
+    if args.wait:
+        print(watch_validation(client, args.id, validation["id"]))
+    return 0
+
+
+def add_validate(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "validate", help="run a study's default, best and worst again on another world (the thesis's Table 23)"
+    )
+    p.add_argument("id", help="the study's id")
+    p.add_argument("--world", default="qbot2_room", help="the world to validate on (default qbot2_room)")
+    p.add_argument("--odometry", choices=("gazebo", "kobuki"), default="kobuki", help="odometry model (kobuki)")
+    p.add_argument("--repeats", type=int, default=3, help="runs per candidate (default 3)")
+    p.add_argument("--generation", type=int, help="whose best and worst (default: the last finished)")
+    p.add_argument("--wait", action="store_true", help="wait for the runs and print the table")
+    _api_argument(p)
+    p.set_defaults(handler=_validate)
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -392,8 +444,8 @@ def _demo(args: argparse.Namespace) -> int:
 
 def add_demo(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="bring the embedded stack up, run the demo study to the end, print results")
-    p.add_argument("--spec", default=str(EXAMPLES / "demo.yaml"))
+    p.add_argument("--spec", default=str(EXAMPLES / "demo.yaml"), help="the study spec (default: examples/demo.yaml)")
     p.add_argument("--report-dir", default="mogaslam-demo", help="where the report and figures go (mogaslam-demo)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    p.add_argument("--port", type=int, default=8000)
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="workers to start (default: one per core)")
+    p.add_argument("--port", type=int, default=8000, help="the API's port on 127.0.0.1 (default 8000)")
     p.set_defaults(handler=_demo)

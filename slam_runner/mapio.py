@@ -199,7 +199,25 @@ def read_map(path: Path | str, *, resolution_m: float = 0.05) -> OccupancyMap:
     path = Path(path)
     if path.suffix.lower() in (".yaml", ".yml"):
         return read_map_yaml(path)
+    _refuse_colour_picture(path)
     return OccupancyMap(grid=grid_from_image(_read_image(path)), resolution_m=resolution_m)
+
+
+def _refuse_colour_picture(path: Path) -> None:
+    """A bare colour image is a picture of a map (a run's annotated map.png: paths, closures), not a map: its
+    grey levels would be read as occupancy. map_server's maps are grey."""
+    data = path.read_bytes() if path.is_file() else b""
+    if not data.startswith(b"\x89PNG") and not data.startswith(b"\xff\xd8"):
+        return
+    import cv2
+
+    image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
+    if image is not None and not (
+        np.array_equal(image[..., 0], image[..., 1]) and np.array_equal(image[..., 1], image[..., 2])
+    ):
+        raise MapFileError(
+            path, "a colour picture (e.g. a run's annotated map.png), not a map: use map.yaml or map.pgm"
+        )
 
 
 RTABMAP_G2_VALUES = {"occupied": 0, "unknown": 89, "free": 178}

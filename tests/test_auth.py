@@ -55,7 +55,7 @@ def test_an_api_without_a_token_accepts_no_change(processes, token):
 
 def test_the_stack_keeps_its_secrets_private_and_valkey_closed(tmp_path):
     home = tmp_path / "home"
-    with Stack(home=home, api_port=free_port(), workers=1, redis_url=None) as stack:
+    with Stack(home=home, api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port()) as stack:
         secrets_file = home / "credentials.json"
         assert stat.S_IMODE(secrets_file.stat().st_mode) == 0o600
         assert stat.S_IMODE((home / "valkey" / "users.acl").stat().st_mode) == 0o600
@@ -93,14 +93,16 @@ def test_the_stack_keeps_its_secrets_private_and_valkey_closed(tmp_path):
 
 def test_a_taken_port_or_home_fails_clearly_and_leaves_the_other_stack_alone(tmp_path):
     home = tmp_path / "home"
-    with Stack(home=home, api_port=free_port(), workers=1, redis_url=None) as first:
+    with Stack(home=home, api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port()) as first:
         acl = (home / "valkey" / "users.acl").read_text()
-        second = Stack(home=home, api_port=free_port(), workers=1, redis_url=None)
+        second = Stack(home=home, api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port())
         with pytest.raises(RuntimeError, match="in use by another mogaslam stack"):
             second.start()
         second.stop()  # what `up` does after a failed start: must not touch the first's files
         assert (home / "valkey" / "users.acl").read_text() == acl
-        elsewhere = Stack(home=tmp_path / "other", api_port=first.api_port, workers=1, redis_url=None)
+        elsewhere = Stack(
+            home=tmp_path / "other", api_port=first.api_port, workers=1, redis_url=None, valkey_port=free_port()
+        )
         with pytest.raises(RuntimeError, match=f"port {first.api_port} on 127.0.0.1 is in use"):
             elsewhere.start()
         elsewhere.stop()

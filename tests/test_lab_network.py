@@ -74,6 +74,7 @@ def test_a_partitioned_host_and_a_host_that_never_returns_lose_nothing(tmp_path,
             home=tmp_path / "home",
             api_port=free_port(),
             workers=1,
+            valkey_port=free_port(),
             valkey_listen=(host_b.host_side_address, host_c.host_side_address),
         )
         stack.start()

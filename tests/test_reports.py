@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
 
 import httpx
 import numpy as np
 import pytest
-from conftest import finish, post, wait_until
+from conftest import API_TOKEN, finish, post, wait_until
 from scipy.stats import spearmanr
 
+from mogaslam.cli import main
 
-def test_report_figures_and_validation_of_a_finished_study(processes):
+
+def test_report_figures_and_validation_of_a_finished_study(processes, capsys, tmp_path):
     _, url = processes.api()
     processes.workers(2, url)
     study = post(
@@ -29,6 +33,7 @@ def test_report_figures_and_validation_of_a_finished_study(processes):
     ).json()["id"]
     finish(url, study)
     _exports_the_fittest(url, study)
+    _the_cli_acts_on_it(url, study, capsys, tmp_path)
 
     report = httpx.get(f"{url}/studies/{study}/report").json()
     roles = {row["role"]: row for row in report["table"]}
@@ -100,3 +105,38 @@ def _exports_the_fittest(url: str, study: str) -> None:
     assert httpx.get(f"{url}/studies/{study}/export", params={"candidate": 10**6}).status_code == 404
     bad = httpx.get(f"{url}/studies/{study}/export", params={"format": "exe"})
     assert bad.status_code == 422 and "format" in bad.text
+
+
+def _the_cli_acts_on_it(url: str, study: str, capsys, tmp_path) -> None:
+    """results counts generations from the end; bad --generation, --out and a closed pipe are one line (or
+    nothing), never a traceback; cancel and validate are commands."""
+
+    def cli(*argv: str) -> tuple[int, str, str]:
+        code = main([*argv, "--api", url, "--token", API_TOKEN])
+        out, err = capsys.readouterr()
+        assert "Traceback" not in err
+        return code, out, err
+
+    assert cli("results", study, "--generation", "-1")[1] == cli("results", study, "--generation", "3")[1]
+    code, _, err = cli("results", study, "--generation", "-5")
+    assert code == 2 and "generations 0–3 have finished" in err
+    a_file = tmp_path / "a-file"
+    a_file.write_text("")
+    for out in (a_file, a_file / "below", "/proc/mogaslam-report"):
+        code, _, err = cli("report", study, "--out", str(out))
+        assert code == 2 and len(err.strip().splitlines()) == 1, err
+    code, _, err = cli("cancel", study)
+    assert code == 2 and "409" in err  # finished: nothing to cancel
+    running = post(f"{url}/studies", json={"name": "to cancel", "population": 4, "generations": 50}).json()["id"]
+    assert cli("cancel", running)[0] == 0
+    assert finish(url, running)["status"] == "cancelled"
+    code, out, _ = cli("validate", study, "--repeats", "1", "--wait")
+    assert code == 0 and "qbot2_room" in out and "± " in out
+
+    reader_gone = subprocess.Popen(
+        [sys.executable, "-m", "mogaslam.cli", "report", study, "--api", url],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    reader_gone.stdout.close()  # like `| head` that has already exited: every write meets a closed pipe
+    assert reader_gone.wait(timeout=60) == 0 and reader_gone.stderr.read() == b""

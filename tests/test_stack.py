@@ -21,7 +21,9 @@ def _workers(url: str) -> int:
 def test_the_stack_restarts_whatever_dies(tmp_path):
     reports: list[str] = []
     stop = threading.Event()
-    with Stack(home=tmp_path / "home", api_port=free_port(), workers=1, redis_url=None) as stack:
+    with Stack(
+        home=tmp_path / "home", api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port()
+    ) as stack:
         supervisor = threading.Thread(target=stack.supervise, args=(stop, reports.append, 0.2), daemon=True)
         supervisor.start()
         try:
