@@ -42,6 +42,8 @@ services:
   worker:
     build: .
     command: ["mogaslam", "worker"]
+    healthcheck:
+      disable: true   # the image's check asks the API; a worker's health is its beat (/healthz counts it)
     environment:
       REDIS_URL: redis://worker:${VALKEY_WORKER_PASSWORD:?set VALKEY_WORKER_PASSWORD}@valkey:6379/0
     depends_on:

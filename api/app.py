@@ -13,7 +13,7 @@ from api import problems
 from api.auth import authorize
 from api.body_limit import BodyLimit
 from api.controller import Controller
-from api.routers import dashboard, exports, health, reports, studies, validations, workers
+from api.routers import dashboard, docs, exports, health, reports, studies, validations, workers
 from api.settings import Settings
 
 
@@ -42,11 +42,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         description="Multi-objective genetic tuning of SLAM parameters: POST a study, workers evaluate it. "
         "Changes need `Authorization: Bearer <MOGASLAM_API_TOKEN>`; reads too when MOGASLAM_AUTH_READS is set.",
         dependencies=[Depends(authorize)],
+        docs_url=None,  # served offline by api.routers.docs
+        redoc_url=None,
     )
     problems.install(app)
     problems.install_openapi(app, settings.auth_reads)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
-    routers = (studies, reports, exports, validations, workers, health, dashboard)
+    routers = (studies, reports, exports, validations, workers, health, dashboard, docs)
     for module in routers:
         app.include_router(module.router)
     return app

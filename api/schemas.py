@@ -27,24 +27,64 @@ class StudyCreate(BaseModel):
     unique names and keep low ≤ default ≤ high (int genes: whole numbers); the `simulator` runner tunes RTAB-Map
     parameters only (not the `gmapping` preset); `rtabmap_sim` takes `Group/Name` names only."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    name: str = Field(min_length=1, max_length=100)
-    space: ParameterSpace | Literal["rtabmap", "gmapping"] = "rtabmap"
-    objectives: list[Objective] = Field(
-        default=["n_c", "n_e", "eta"], min_length=1, max_length=4, json_schema_extra={"uniqueItems": True}
+    model_config = ConfigDict(
+        extra="forbid",
+        frozen=True,
+        use_attribute_docstrings=True,
+        json_schema_extra={
+            "examples": [
+                {
+                    "name": "setup 3, DR, RoboticsLab",
+                    "setup": 3,
+                    "ranking": "dr",
+                    "population": 50,
+                    "generations": 350,
+                    "seed": 7,
+                    "runner": {"name": "simulator", "simulator": {"world": "roboticslab", "odometry": "kobuki"}},
+                }
+            ]
+        },
     )
-    ranking: Literal["dc", "dr", "sf", "nsga2"] = "dr"
-    setup: Literal[1, 2, 3] = 3
+
+    name: str = Field(min_length=1, max_length=100, examples=["setup 3, DR, RoboticsLab"])
+    """A name for people (the dashboard, the report); studies are addressed by the id the API returns."""
+    space: ParameterSpace | Literal["rtabmap", "gmapping"] = Field(default="rtabmap", examples=["rtabmap"])
+    """What to tune: `rtabmap` (the thesis's Mem/RehearsalSimilarity, Kp/MaxDepth, Vis/MinInliers with the
+    demo launch's defaults), `gmapping` (slam_gmapping's particles, linearUpdate, angularUpdate: for a runner
+    that runs gmapping), or your own genes."""
+    objectives: list[Objective] = Field(
+        default=["n_c", "n_e", "eta"],
+        min_length=1,
+        max_length=4,
+        json_schema_extra={"uniqueItems": True},
+        examples=[["n_c", "n_e", "eta"]],
+    )
+    """What to minimise, from the saved map: n_c Harris corners, n_e contours, eta the mean occupied share of
+    the run's local maps (eta_canvas: of the saved map's cells)."""
+    ranking: Literal["dc", "dr", "sf", "nsga2"] = Field(default="dr", examples=["dr"])
+    """How candidates are ranked: dc Dominance Count, dr Dominance Rank, sf Switching Fitness (one objective at
+    a time, switched every `switch_every` generations), nsga2 (non-dominated sorting and crowding)."""
+    setup: Literal[1, 2, 3] = Field(default=3, examples=[3])
     """1: replay one recording; 2: deterministic runs, children only; 3: noisy runs, everyone every generation."""
-    population: JsonInt = Field(default=50, ge=2, le=1000)
-    generations: JsonInt = Field(default=20, ge=1, le=1000)
-    switch_every: JsonInt = Field(default=5, ge=1, le=1000)
-    seed: JsonInt = Field(default=0, ge=0, le=2**31 - 1)
+    population: JsonInt = Field(default=50, ge=2, le=1000, examples=[50])
+    """Candidates per generation (the thesis: 50); each makes one child, the best `population` of both survive."""
+    generations: JsonInt = Field(default=20, ge=1, le=1000, examples=[60])
+    """Generations to run (the thesis: 60 in setups 1–2, 350 in setup 3)."""
+    switch_every: JsonInt = Field(default=5, ge=1, le=1000, examples=[5])
+    """SF only: generations between objective switches (the thesis: 5)."""
+    seed: JsonInt = Field(default=0, ge=0, le=2**31 - 1, examples=[7])
+    """Every random choice (initial population, mutations, run seeds) flows from it: same spec and seed, same
+    result."""
     runner: RunnerChoice = RunnerChoice()
-    evaluation_timeout_s: JsonFloat = Field(default=600.0, ge=1.0, le=86_400.0)
-    retries: JsonInt = Field(default=2, ge=0, le=10)
-    crossover_rate: JsonFloat = Field(default=0.0, ge=0.0, le=1.0)
+    """Where candidates run: a runner name some worker offers, and the simulator's options."""
+    evaluation_timeout_s: JsonFloat = Field(default=600.0, ge=1.0, le=86_400.0, examples=[600])
+    """A job running longer is killed and recorded as failed (then retried)."""
+    retries: JsonInt = Field(default=2, ge=0, le=10, examples=[2])
+    """Further attempts after a failed evaluation (worker lost, timeout, crash) before the candidate counts as
+    failed."""
+    crossover_rate: JsonFloat = Field(default=0.0, ge=0.0, le=1.0, examples=[0.0])
+    """Share of children made by uniform crossover of two parents instead of mutation (the thesis: 0, mutation
+    only)."""
 
     @model_validator(mode="after")
     def _check(self) -> Self:

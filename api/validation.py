@@ -24,10 +24,14 @@ VALIDATION_STREAM = 0x76616C  # keeps validation seeds apart from the study's ow
 
 
 class ValidationCreate(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    """Run the default, best and worst candidates again somewhere else (the thesis's Table 23)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
     runner: RunnerChoice = RunnerChoice(simulator=SimulatorOptions(world="qbot2_room", odometry="kobuki"))
-    repeats: JsonInt = Field(default=3, ge=1, le=20)
+    """Where to run them (default: the simulator in qbot2_room with Kobuki odometry, as the thesis's QBot2)."""
+    repeats: JsonInt = Field(default=3, ge=1, le=20, examples=[3])
+    """Runs per candidate: the table shows mean ± standard deviation over them."""
     generation: json_int(ge=0) | None = Field(  # type: ignore[valid-type]
         default=None, description="whose best and worst (default: the last)"
     )

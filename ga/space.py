@@ -23,15 +23,19 @@ GENE_NAME_PATTERN = r"^[A-Za-z][A-Za-z0-9_]*(/[A-Za-z0-9][A-Za-z0-9_]*)*$"
 class Gene(BaseModel):
     """One tunable parameter: a float or an int with inclusive bounds and the package's default."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
-    name: str = Field(max_length=64, pattern=GENE_NAME_PATTERN)
+    name: str = Field(max_length=64, pattern=GENE_NAME_PATTERN, examples=["Kp/MaxDepth"])
     """RTAB-Map's `Group/Name` (or a bare name, as gmapping's): letters, digits and underscores, starting with a
     letter, so a name can never become another option on a runner's command line (`--{name} value`)."""
     kind: Literal["float", "int"] = "float"
-    low: JsonFloat = Field(ge=-1e12, le=1e12)
-    high: JsonFloat = Field(ge=-1e12, le=1e12)
-    default: JsonFloat = Field(ge=-1e12, le=1e12)
+    """float: any value in [low, high]; int: whole numbers only (low, high and default too)."""
+    low: JsonFloat = Field(ge=-1e12, le=1e12, examples=[0])
+    """The smallest value a candidate may take."""
+    high: JsonFloat = Field(ge=-1e12, le=1e12, examples=[10])
+    """The largest value a candidate may take (at least `low`)."""
+    default: JsonFloat = Field(ge=-1e12, le=1e12, examples=[4])
+    """The package's default (within [low, high]): the baseline every study also evaluates."""
 
     @model_validator(mode="after")
     def _check_bounds(self) -> Self:
@@ -71,9 +75,10 @@ class Gene(BaseModel):
 class ParameterSpace(BaseModel):
     """An ordered list of genes with unique names."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
     genes: list[Gene] = Field(min_length=1, max_length=64)
+    """The parameters to tune, each with its range and default; names unique."""
 
     @model_validator(mode="after")
     def _unique_names(self) -> Self:

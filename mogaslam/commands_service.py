@@ -11,7 +11,9 @@ import tempfile
 import threading
 from pathlib import Path
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+EXAMPLES = Path(__file__).resolve().parent / "examples"
+"""The example specs, package data (a checkout's `examples/` links here), so an installed wheel has them too."""
+LONG_STUDY_EVALUATIONS = 10_000
 
 
 def _worker(args: argparse.Namespace) -> int:
@@ -183,7 +185,7 @@ def add_up(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("up", help="start Valkey (AOF on), the API on 127.0.0.1 and N workers on this machine")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="workers to start (default: one per core)")
-    p.add_argument("--port", type=int, default=8000, help="the API's port on 127.0.0.1 (default 8000)")
+    p.add_argument("--port", type=int, default=8000, help="the API's port on 127.0.0.1 (default 8000; 0: any free one)")
     p.add_argument("--home", default=str(DEFAULT_HOME), help="data and logs directory (default ~/.mogaslam)")
     p.add_argument(
         "--valkey-listen",
@@ -221,12 +223,33 @@ def _submit(args: argparse.Namespace) -> int:
     from mogaslam.client import load_spec, print_front, print_status, watch
 
     client = _client(args)
-    study = client.submit(load_spec(Path(args.spec)))
+    spec = load_spec(Path(args.spec))
+    _print_size(spec)
+    study = client.submit(spec)
     print(f"submitted study {study}", flush=True)
     if args.watch:
         print_status(watch(client, study))
         print_front(client, study)
     return 0
+
+
+def _print_size(spec: dict) -> None:
+    """How many evaluations the spec asks for, before it is sent: a thesis-sized study runs for hours."""
+    from pydantic import ValidationError
+
+    from api.schemas import StudyCreate
+
+    try:
+        evaluations = StudyCreate.model_validate(spec).expected_evaluations()
+    except ValidationError:
+        return  # the API's 422 names the field
+    print(f"{spec.get('name', 'the study')}: {evaluations:,} evaluations", flush=True)
+    if evaluations > LONG_STUDY_EVALUATIONS:
+        print(
+            "  a long study (the demo is 1,200): on 2 cores expect hours; `mogaslam status` shows its throughput and "
+            "ETA once it runs, `mogaslam cancel ID` stops it",
+            flush=True,
+        )
 
 
 def add_submit(sub: argparse._SubParsersAction) -> None:
@@ -400,15 +423,22 @@ def _demo(args: argparse.Namespace) -> int:
     from mogaslam.embedded import Stack
 
     spec_path = Path(args.spec)
-    spec = load_spec(spec_path)
+    spec = load_spec(spec_path) | ({"generations": args.generations} if args.generations else {})
     home = Path(tempfile.mkdtemp(prefix="mogaslam-demo-"))
-    print(f"Starting the embedded stack (Valkey, API on 127.0.0.1:{args.port}, {args.workers} workers)...", flush=True)
+    where = f"127.0.0.1:{args.port}" if args.port else "a free port"
+    print(
+        f"Starting the embedded stack (Valkey, API on {where}, {args.workers} workers; a fresh install first "
+        "compiles the simulator's kernels, about a minute)...",
+        flush=True,
+    )
     stack = Stack(home=home, api_port=args.port, workers=args.workers)
+    keep_logs = False
     try:
         try:
             stack.start()
         except (RuntimeError, TimeoutError) as exc:
             print(f"mogaslam demo: {exc}", file=sys.stderr)
+            keep_logs = True
             return 2
         client = Client(stack.api_url, token=stack.api_token)
         study = client.submit(spec)
@@ -438,7 +468,8 @@ def _demo(args: argparse.Namespace) -> int:
         )
     finally:
         stack.stop()
-        shutil.rmtree(home, ignore_errors=True)
+        if not keep_logs:  # a stack that failed to start keeps its logs for the reader
+            shutil.rmtree(home, ignore_errors=True)
     return 0
 
 
@@ -446,6 +477,7 @@ def add_demo(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="bring the embedded stack up, run the demo study to the end, print results")
     p.add_argument("--spec", default=str(EXAMPLES / "demo.yaml"), help="the study spec (default: examples/demo.yaml)")
     p.add_argument("--report-dir", default="mogaslam-demo", help="where the report and figures go (mogaslam-demo)")
+    p.add_argument("--generations", type=int, help="run this many generations instead of the spec's (a quick look)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="workers to start (default: one per core)")
-    p.add_argument("--port", type=int, default=8000, help="the API's port on 127.0.0.1 (default 8000)")
+    p.add_argument("--port", type=int, default=8000, help="the API's port on 127.0.0.1 (default 8000; 0: any free one)")
     p.set_defaults(handler=_demo)

@@ -55,6 +55,12 @@ def start_valkey(data_dir: Path, port: int | None = None, aclfile: Path | None =
     return server
 
 
+def _any_free_port(host: str) -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.bind((host, 0))
+        return probe.getsockname()[1]
+
+
 RESTART_MAX_S = 60.0
 STABLE_S = 60.0
 
@@ -125,10 +131,12 @@ class Stack:
     def api_url(self) -> str:
         return f"http://{self.api_host}:{self.api_port}"
 
-    def start(self, timeout_s: float = 60.0) -> None:
+    def start(self, timeout_s: float = 300.0) -> None:
         """Lock the home, check the API's port, then start Valkey, the API and the workers. Fails with one
         line naming the problem (the caller then calls stop), before anything else has started."""
         self._lock_home()
+        if self.api_port == 0:  # any free port, chosen by the kernel
+            self.api_port = _any_free_port(self.api_host)
         _require_free_port(self.api_host, self.api_port)
         credentials = self.credentials
         if self.redis_url is None:

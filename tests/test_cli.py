@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from mogaslam.cli import build_parser, main
+from mogaslam.commands_service import EXAMPLES
 
 
 def _every_parser(parser: argparse.ArgumentParser):
@@ -68,3 +69,13 @@ def test_metrics_refuses_a_colour_picture_and_a_resolution_of_zero(tmp_path, cap
             main(["metrics", str(tmp_path / "grey.png"), "--resolution", resolution])
         err = capsys.readouterr().err
         assert refused.value.code == 2 and "positive number of metres" in err and "Traceback" not in err
+
+
+def test_submit_says_how_big_a_study_is_before_it_sends_it(capsys):
+    unreachable = "http://127.0.0.1:9"  # nothing listens: the size is printed first, then one line of error
+    assert main(["submit", str(EXAMPLES / "setup3_dr.yaml"), "--api", unreachable]) == 2
+    captured = capsys.readouterr()
+    assert "35,000 evaluations" in captured.out and "a long study" in captured.out
+    assert "cannot reach the API" in captured.err and "Traceback" not in captured.err
+    main(["submit", str(EXAMPLES / "demo.yaml"), "--api", unreachable])
+    assert "1,200 evaluations" in capsys.readouterr().out

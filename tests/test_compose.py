@@ -1,3 +1,5 @@
+import os
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -8,10 +10,11 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _compose_available() -> bool:
-    if shutil.which("docker") is None:
-        return False
-    return subprocess.run(["docker", "compose", "version"], capture_output=True).returncode == 0
+def _compose_command() -> list[str] | None:
+    """`docker compose` (the v2 plugin), else Debian's `docker-compose` (v1), else None."""
+    if shutil.which("docker") and subprocess.run(["docker", "compose", "version"], capture_output=True).returncode == 0:
+        return ["docker", "compose"]
+    return ["docker-compose"] if shutil.which("docker-compose") else None
 
 
 def test_compose_file_wires_valkey_api_and_scalable_workers():
@@ -42,13 +45,27 @@ def test_compose_refuses_to_start_without_its_secrets():
     assert "~rq:*" in user and "-@dangerous" in user and "~*" not in user
 
 
-@pytest.mark.skipif(
-    not _compose_available(), reason="no `docker compose` here (the docker client has no compose plugin)"
-)
-def test_docker_compose_config_accepts_the_file():
-    result = subprocess.run(
-        ["docker", "compose", "-f", str(ROOT / "docker-compose.yml"), "config", "--quiet"],
-        capture_output=True,
-        text=True,
-    )
-    assert result.returncode == 0, result.stderr
+@pytest.mark.skipif(_compose_command() is None, reason="neither `docker compose` nor `docker-compose` is installed")
+def test_compose_accepts_the_file_with_its_secrets_and_refuses_it_without():
+    compose = [*_compose_command(), "-f", str(ROOT / "docker-compose.yml"), "config", "--quiet"]
+    secrets = {"VALKEY_PASSWORD": "a", "VALKEY_WORKER_PASSWORD": "b", "MOGASLAM_API_TOKEN": "c"}
+    clean = {k: v for k, v in os.environ.items() if k not in secrets}
+    accepted = subprocess.run(compose, capture_output=True, text=True, env={**clean, **secrets})
+    assert accepted.returncode == 0, accepted.stderr
+    for missing in secrets:
+        refused = subprocess.run(
+            compose, capture_output=True, text=True, env={**clean, **{k: v for k, v in secrets.items() if k != missing}}
+        )
+        assert refused.returncode != 0 and f"set {missing}" in refused.stderr
+
+
+def test_the_image_is_pinned_unprivileged_layered_and_health_checked():
+    lines = [line.strip() for line in (ROOT / "Dockerfile").read_text().splitlines()]
+    base = next(line for line in lines if line.startswith("FROM "))
+    assert re.fullmatch(r"FROM python:\d+\.\d+\.\d+-slim-\w+", base), base  # a patch release, not a moving tag
+    user = next(i for i, line in enumerate(lines) if line.startswith("USER "))
+    assert lines[user] != "USER root" and user < next(i for i, line in enumerate(lines) if line.startswith("CMD "))
+    dependencies = next(i for i, line in enumerate(lines) if "pip install --no-cache-dir -r" in line)
+    first_source = next(i for i, line in enumerate(lines) if line.startswith("COPY ga "))
+    assert dependencies < first_source  # a change to the source does not reinstall the dependencies
+    assert any(line.startswith("HEALTHCHECK ") for line in lines) and "/healthz" in "\n".join(lines)

@@ -6,6 +6,7 @@ import os
 import shutil
 from pathlib import Path
 
+import httpx
 import pytest
 from conftest import finish, post
 
@@ -94,3 +95,23 @@ def test_the_dashboard_shows_a_study_advance_live(processes, browser):
     page.wait_for_selector(f"#studies tr[data-id='{study}'] .finished", timeout=15_000)
     page.screenshot(path=str(SCREENSHOTS / "dashboard-studies.png"))
     assert not errors, errors
+
+
+def test_the_api_docs_render_without_internet(processes, browser):
+    """Chromium here reaches nothing but loopback: /docs and /redoc must bring their own JavaScript."""
+    _, url = processes.api()
+    page = browser.new_page()
+    outside: list[str] = []
+    page.on("request", lambda r: outside.append(r.url) if not r.url.startswith(url) else None)
+    page.goto(f"{url}/docs")
+    page.wait_for_selector(".swagger-ui .opblock-summary-path", timeout=30_000)  # the routes, from openapi.json
+    assert "/studies" in page.inner_text(".swagger-ui")
+    page.goto(f"{url}/redoc")
+    page.wait_for_selector("redoc h1, [role=navigation]", timeout=30_000)
+    assert "mogaslam" in page.inner_text("body")
+    # nothing but blobs the pages make themselves, and ReDoc's "powered by" logo (a broken image offline)
+    harmless = ("blob:", "data:", "https://cdn.redoc.ly/redoc/logo-mini.svg")
+    assert [u for u in outside if not u.startswith(harmless)] == [], outside
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SCREENSHOTS / "redoc.png"))
+    assert httpx.get(f"{url}/docs-assets/../credentials.json").status_code == 404

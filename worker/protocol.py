@@ -21,11 +21,15 @@ WorldName = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_\-]{1,64}$")]
 class SimulatorOptions(BaseModel):
     """The built-in simulated run's options (the HTTP client picks values, never programs or paths)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
-    world: WorldName = "roboticslab"
-    odometry: Literal["gazebo", "kobuki"] = "gazebo"
-    time_cap_s: json_float(ge=10.0, le=3600.0) | None = None  # type: ignore[valid-type]
+    world: WorldName = Field(default="roboticslab", examples=["roboticslab"])
+    """A world by name: built in (roboticslab, qbot2_room, office_partition, tb3_office) or NAME.yaml in the
+    worker's worlds directory; never a path."""
+    odometry: Literal["gazebo", "kobuki"] = Field(default="gazebo", examples=["kobuki"])
+    """Odometry error model: gazebo (the simulated TurtleBot2's near-perfect odometry) or kobuki (a real
+    Kobuki's drift)."""
+    time_cap_s: json_float(ge=10.0, le=3600.0) | None = Field(default=None, examples=[300])  # type: ignore[valid-type]
     """Simulated seconds of exploration at most; None: the world's own cap, else 300 s."""
     recording_seed: JsonInt = Field(default=0, ge=0, le=2**31 - 1)
     """Setup 1: the seed of the one recording every candidate replays."""
@@ -34,10 +38,13 @@ class SimulatorOptions(BaseModel):
 class RunnerChoice(BaseModel):
     """Which runner evaluates a study's candidates, and its options."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
-    name: str = Field(default="simulator", pattern=r"^[A-Za-z0-9_\-]{1,64}$")
+    name: str = Field(default="simulator", pattern=r"^[A-Za-z0-9_\-]{1,64}$", examples=["simulator"])
+    """simulator (built in), rtabmap_sim (real RTAB-Map on the simulated robot), or a runner a worker's
+    machine configures (a Gazebo VM, a robot): a name only, never a command."""
     simulator: SimulatorOptions = SimulatorOptions()
+    """The simulated run's world and odometry (simulator and rtabmap_sim runners)."""
 
 
 class EvaluationJob(BaseModel):

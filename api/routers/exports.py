@@ -47,6 +47,8 @@ def export_parameters(
     format: Annotated[ExportFormat, Query(description="rtabmap-ini | ros-params | launch-args")] = "rtabmap-ini",
     candidate: Annotated[int | None, Query(ge=0, description="a candidate id; default: the fittest")] = None,
 ) -> Response:
+    """The fittest (or chosen) candidate's parameters as a file RTAB-Map or rtabmap_ros reads as it is: `rtabmap-ini`,
+    `ros-params` (ROS 2) or `launch-args` (ROS 1)."""
     cid, params = _chosen(store, study, candidate)
     spec = store.spec(study)
     title = f"mogaslam study {study} ({spec.name}): candidate {cid}\nRTAB-Map parameters tuned for {spec.runner.name}"

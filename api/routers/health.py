@@ -14,5 +14,6 @@ router = APIRouter(tags=["health"])
 
 @router.get("/healthz", response_model=Health, responses={503: PROBLEM_RESPONSES[503]})
 def health(connection: RedisDep) -> Health:
+    """Is the API up, can it reach Redis/Valkey (503 if not), and how many workers are alive by their beats."""
     connection.ping()
     return Health(status="ok", redis="reachable", workers=len(live_workers(connection)))

@@ -60,6 +60,8 @@ def _require(store: StudyStore, study: str) -> None:
     },
 )
 def get_report(study: str, store: StoreDep, format: Literal["json", "md"] = "json") -> Response | Report:
+    """The study's thesis-style report: default, best and worst candidates with their objectives and ground truth,
+    convergence, and whether the map proxies track the truth (JSON, or Markdown with `format=md`)."""
     _require(store, study)
     report = build_report(store, study)
     if format == "md":
@@ -99,6 +101,8 @@ def get_plot(
     store: StoreDep,
     generation: int | None = Query(default=None, ge=0, description="pareto and maps: which generation"),
 ) -> Response:
+    """A report figure as PNG: fittest (per generation), pareto (the last front), hypervolume, parameters (over
+    generations) or maps (default / best / worst)."""
     _require(store, study)
     meta = store.meta(study)
     key = (study, name, generation, meta.get("generations_done"), meta.get("status"), store.baseline_count(study))

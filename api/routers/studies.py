@@ -39,6 +39,8 @@ def _require(store: StoreDep, study: str) -> None:
     },
 )
 def create_study(spec: StudyCreate, store: StoreDep, connection: RedisDep, response: Response) -> StudyCreated:
+    """Submit a study: the spec is checked (422 naming the field), its runner must be offered by a live worker (409),
+    then the controller breeds and enqueues generation 0."""
     offered = offered_runners(connection)
     if spec.runner.name not in offered:
         raise StateConflict(
@@ -52,11 +54,13 @@ def create_study(spec: StudyCreate, store: StoreDep, connection: RedisDep, respo
 
 @router.get("", response_model=list[StudySummary], responses={503: PROBLEM_RESPONSES[503]})
 def list_studies(store: StoreDep) -> list[StudySummary]:
+    """Every study, newest first: id, name, status and progress."""
     return [views.study_summary(store, s) for s in store.ids()]
 
 
 @router.get("/{study}", response_model=StudyPublic, responses=NOT_FOUND)
 def get_study(study: str, store: StoreDep) -> StudyPublic:
+    """One study's status: its spec, generation, evaluations done/failed/running/expected, throughput and ETA."""
     _require(store, study)
     return views.study_public(store, study)
 
@@ -68,6 +72,7 @@ def get_study(study: str, store: StoreDep) -> StudyPublic:
     responses={**NOT_FOUND, 409: {"description": "The study already finished or was cancelled"}},
 )
 def cancel_study(study: str, store: StoreDep) -> StudyPublic:
+    """Stop a running study: nothing new is enqueued; what it recorded stays readable (409 if it already ended)."""
     _require(store, study)
     if store.meta(study)["status"] != "running":
         raise HTTPException(409, f"study {study!r} is {store.meta(study)['status']}")
@@ -91,12 +96,15 @@ def delete_study(study: str, store: StoreDep) -> Response:
 
 @router.get("/{study}/generations", response_model=list[GenerationSummary], responses=NOT_FOUND)
 def list_generations(study: str, store: StoreDep) -> list[GenerationSummary]:
+    """A summary per finished generation: fittest candidate, front size, hypervolume, failures."""
     _require(store, study)
     return views.generation_summaries(store, study)
 
 
 @router.get("/{study}/generations/{generation}", response_model=GenerationPublic, responses=NOT_FOUND)
 def get_generation(study: str, generation: int, store: StoreDep) -> GenerationPublic:
+    """A finished generation's ranked pool: every member's parameters, objectives, score, place and whether it
+    survived."""
     _require(store, study)
     record = store.generation(study, generation) if generation >= 0 else None
     if record is None:
@@ -106,6 +114,7 @@ def get_generation(study: str, generation: int, store: StoreDep) -> GenerationPu
 
 @router.get("/{study}/candidates/{candidate}", response_model=CandidatePublic, responses=NOT_FOUND)
 def get_candidate(study: str, candidate: int, store: StoreDep) -> CandidatePublic:
+    """One candidate: its parameters, parent, the generation it was born in, and every evaluation of it."""
     _require(store, study)
     public = views.candidate_public(store, study, candidate)
     if public is None:
@@ -133,6 +142,8 @@ GENERATION_QUERY = Query(default=None, ge=0, description="whose evaluation's map
     responses={200: {"content": {"image/x-portable-graymap": {}}, "description": "The map_saver PGM"}, **MAP_RESPONSES},
 )
 def get_map_pgm(study: str, candidate: int, store: StoreDep, generation: int | None = GENERATION_QUERY) -> Response:
+    """A candidate's saved occupancy map as map_saver writes it (PGM); `generation` picks the evaluation (default: its
+    last)."""
     from slam_runner.mapcodec import pgm_from_zlib
 
     return Response(
@@ -146,6 +157,7 @@ def get_map_pgm(study: str, candidate: int, store: StoreDep, generation: int | N
     responses={200: {"content": {"image/png": {}}, "description": "The map as a PNG"}, **MAP_RESPONSES},
 )
 def get_map_png(study: str, candidate: int, store: StoreDep, generation: int | None = GENERATION_QUERY) -> Response:
+    """A candidate's occupancy map as a PNG picture (grey: unknown, white: free, black: occupied)."""
     from slam_runner.mapcodec import occupancy_from_zlib
     from slam_runner.render import map_picture
 

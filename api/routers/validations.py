@@ -27,6 +27,8 @@ RESPONSES = {404: PROBLEM_RESPONSES[404], 503: PROBLEM_RESPONSES[503]}
     },
 )
 def validate(study: str, spec: ValidationCreate, store: StoreDep, connection: RedisDep) -> ValidationPublic:
+    """Run the default, the best and the worst candidate of a finished generation again, `repeats` times each, on
+    another world or runner (the thesis's Table 23)."""
     if not store.exists(study):
         raise HTTPException(404, f"no study {study!r}")
     done = int(store.meta(study).get("generations_done", 0))
@@ -53,6 +55,7 @@ def validate(study: str, spec: ValidationCreate, store: StoreDep, connection: Re
 
 @router.get("/validations", response_model=list[ValidationPublic], responses=RESPONSES)
 def list_validations(study: str, store: StoreDep, connection: RedisDep) -> list[ValidationPublic]:
+    """Every validation of the study, with its runs and per-candidate mean ± standard deviation."""
     if not store.exists(study):
         raise HTTPException(404, f"no study {study!r}")
     validations = ValidationStore(connection)
@@ -70,6 +73,7 @@ def list_validations(study: str, store: StoreDep, connection: RedisDep) -> list[
 def get_validation(
     study: str, validation: str, connection: RedisDep, format: Literal["json", "md"] = "json"
 ) -> Response | ValidationPublic:
+    """One validation: its runs and table (JSON, or Markdown with `format=md`)."""
     public = ValidationStore(connection).public(study, validation)
     if public is None:
         raise HTTPException(404, f"study {study!r} has no validation {validation!r}")

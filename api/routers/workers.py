@@ -59,4 +59,5 @@ def offered_runners(connection) -> set[str]:
 
 @router.get("/workers", response_model=list[WorkerPublic], responses={503: PROBLEM_RESPONSES[503]})
 def list_workers(connection: RedisDep) -> list[WorkerPublic]:
+    """Live workers (those that beat): name, queues, runners offered, state, current job, counts."""
     return live_workers(connection)
