@@ -37,6 +37,8 @@ from worker.protocol import EVALUATE, EvaluationJob, EvaluationOutcome, job_id
 log = logging.getLogger("mogaslam.controller")
 
 BATCH_WINDOW_S = 0.08
+MEASURES = ("coverage_m2",)
+"""What a study's constraints may bound, passed to the engine with each evaluation (it keeps those it needs)."""
 SCAN_INTERVAL_S = 1.0
 """How often a study's unfinished jobs are checked in rq (failed, lost, never enqueued); finished jobs post
 their outcomes and are collected on every step."""
@@ -312,7 +314,8 @@ class Controller:
     ) -> None:
         info = {"worker": outcome.worker, "duration_s": round(outcome.duration_s, 4)}
         if outcome.objectives is not None and outcome.error is None:
-            evaluation = Evaluation.success(request, outcome.objectives, **info)
+            measures = {k: float(v) for k in MEASURES if isinstance(v := outcome.metrics.get(k), int | float)}
+            evaluation = Evaluation.success(request, outcome.objectives, measures=measures, **info)
         else:
             evaluation = Evaluation.failure(request, outcome.error or "no objectives returned", **info)
         collected.records[request.key] = EvaluationRecord(

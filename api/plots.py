@@ -21,6 +21,7 @@ LABELS = {
     "eta_canvas": "occupied share of the map η_canvas",
 }
 """Plain text, no mathtext: its parser is not thread-safe either."""
+NOISY_NOTE = "setup 3: every generation is re-run with new seeds, so the curve zig-zags with noise; read its trend"
 RENDERING = threading.Lock()
 """Figures are separate objects, but matplotlib's text layout caches are shared: one figure is drawn at a time
 (a plot takes ~0.1–0.3 s; concurrent requests wait their turn instead of failing)."""
@@ -53,20 +54,31 @@ def _empty(message: str) -> bytes:
     return _png(figure)
 
 
-def fittest_plot(records: list[GenerationRecord], objectives: list[str], title: str) -> bytes:
-    """Figures 32–48: the fittest candidate's objectives over generations, one panel per objective."""
+def fittest_plot(
+    records: list[GenerationRecord],
+    objectives: list[str],
+    title: str,
+    default: dict[str, float] | None = None,
+    noisy: bool = False,
+) -> bytes:
+    """Figures 32–48: the fittest candidate's objectives over generations, one panel per objective, with the
+    default parameters' values as a dashed line (below it: better than the default)."""
     if not records:
         return _empty("no generation finished yet")
     figure, axes = _subplots(len(objectives), 1, figsize=(7, 2.2 * len(objectives)), sharex=True, squeeze=False)
     generations = [r.generation for r in records]
     for axis, name in zip(axes[:, 0], objectives, strict=True):
         values = [r.member(r.fittest).objectives[name] if r.fittest is not None else np.nan for r in records]
-        axis.plot(generations, values, marker="o", markersize=3)
+        axis.plot(generations, values, marker="o", markersize=3, label="fittest")
+        if default and name in default:
+            axis.axhline(default[name], color="#777", linestyle="--", linewidth=1, label="default parameters")
         axis.set_ylabel(LABELS.get(name, name))
         axis.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("generation")
+    if default:
+        axes[0, 0].legend(loc="best", fontsize=8)
+    axes[-1, 0].set_xlabel("generation" + (f"\n{NOISY_NOTE}" if noisy else ""))
     axes[-1, 0].xaxis.set_major_locator(MaxNLocator(integer=True))
-    axes[0, 0].set_title(f"{title}: evolution of the fittest candidate", **USER_TEXT)
+    axes[0, 0].set_title(f"{title}: evolution of the fittest candidate (lower is better)", **USER_TEXT)
     return _png(figure)
 
 
@@ -97,16 +109,25 @@ def pareto_plot(record: GenerationRecord | None, objectives: list[str]) -> bytes
     return _png(figure)
 
 
-def hypervolume_plot(records: list[GenerationRecord], reference: list[float] | None) -> bytes:
+def hypervolume_plot(
+    records: list[GenerationRecord],
+    reference: list[float] | None,
+    default_volume: float | None = None,
+    noisy: bool = False,
+) -> bytes:
+    """Each generation's front's hypervolume (higher is better), the default parameters' own as a dashed line."""
     if not records:
         return _empty("no generation finished yet")
-    figure, axis = _subplots(figsize=(7, 3))
+    figure, axis = _subplots(figsize=(7, 3.2))
     axis.plot([r.generation for r in records], [r.hypervolume or 0 for r in records], marker="o", markersize=3)
-    axis.set_xlabel("generation")
+    if default_volume is not None:
+        axis.axhline(default_volume, color="#777", linestyle="--", linewidth=1, label="the default alone")
+        axis.legend(loc="lower right", fontsize=8)
+    axis.set_xlabel("generation" + (f"\n{NOISY_NOTE}" if noisy else ""))
     axis.xaxis.set_major_locator(MaxNLocator(integer=True))
     axis.set_ylabel("hypervolume")
     ref = ", ".join(f"{v:.3g}" for v in reference) if reference else "–"
-    axis.set_title(f"hypervolume of each generation's front (reference {ref})")
+    axis.set_title(f"hypervolume of each generation's front, higher is better (reference {ref})")
     axis.grid(alpha=0.3)
     return _png(figure)
 
@@ -139,8 +160,11 @@ def parameters_plot(store: StudyStore, study: str, records: list[GenerationRecor
 
 
 def maps_plot(maps: list[tuple[str, str | None]]) -> bytes:
-    """Figures 51–52: maps side by side; `maps` holds (caption, zlib PGM or None)."""
-    figure, axes = _subplots(1, len(maps), figsize=(4 * len(maps), 4.3), squeeze=False)
+    """Figures 51–52: maps side by side at one scale, each with a 1 m bar and its own metrics under it;
+    `maps` holds (caption, zlib PGM or None)."""
+    from slam_runner.metrics import map_metrics
+
+    figure, axes = _subplots(1, len(maps), figsize=(4 * len(maps), 4.8), squeeze=False)
     for axis, (caption, encoded) in zip(axes[0], maps, strict=True):
         axis.set_xticks([])
         axis.set_yticks([])
@@ -148,9 +172,29 @@ def maps_plot(maps: list[tuple[str, str | None]]) -> bytes:
         if encoded is None:
             axis.text(0.5, 0.5, "no map", ha="center", va="center", transform=axis.transAxes)
             continue
-        image = occupancy_from_zlib(encoded).to_image()
+        occupancy = occupancy_from_zlib(encoded)
+        image = occupancy.to_image()
         rows, cols = np.nonzero(image != 205)
         if rows.size:
             image = image[max(rows.min() - 8, 0) : rows.max() + 8, max(cols.min() - 8, 0) : cols.max() + 8]
         axis.imshow(image, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
+        metre_px = 1.0 / occupancy.resolution_m
+        x0, y0 = 4, image.shape[0] - 6  # image axes: x right, y down
+        axis.plot([x0, x0 + metre_px], [y0, y0], color="#c0392b", linewidth=3, solid_capstyle="butt")
+        axis.text(
+            x0 + metre_px / 2,
+            y0 - 3,
+            "1 m",
+            color="#c0392b",
+            ha="center",
+            va="bottom",
+            fontsize=9,
+            bbox={"facecolor": "white", "edgecolor": "none", "pad": 1, "alpha": 0.8},
+        )
+        metrics = map_metrics(occupancy)
+        axis.set_xlabel(
+            f"n_c {metrics.n_c}   n_e {metrics.n_e}   η_canvas {metrics.eta_canvas:.4f}\n"
+            f"known {metrics.coverage_m2:.1f} m² at {occupancy.resolution_m * 100:g} cm/cell",
+            fontsize=9,
+        )
     return _png(figure)

@@ -49,6 +49,14 @@ class Report(BaseModel):
     proxy_vs_truth: list[Correlation]
     verdicts: list[str]
     evaluations_with_truth: int
+    chosen_by: str = ""
+    """How the table's best and worst were chosen, in words."""
+    warnings: list[str] = []
+    """Plain-words warnings, e.g. the recommended set is worse than the default on ground truth."""
+    min_coverage_m2: float | None = None
+    """The study's constraint, if any: maps knowing less are infeasible."""
+    infeasible: int = 0
+    """Members of the table's generation that broke the constraint."""
 
     def markdown(self) -> str:
         return render_markdown(self)
@@ -124,6 +132,51 @@ def proxy_correlations(records: list[EvaluationRecord]) -> tuple[list[Correlatio
     return result, len(rows)
 
 
+HOW_BEST_IS_CHOSEN = {
+    "dc": "the highest dominance count (it dominates the most members of the pool)",
+    "dr": "dominated by no member of the pool (dominance rank 0)",
+    "sf": "the lowest {objective}, the objective that generation optimised (switching fitness)",
+    "nsga2": "on the first non-dominated front, with the largest crowding distance",
+}
+ATE_WORSE_FACTOR = 1.1
+PRECISION_WORSE_BY = 0.02
+
+
+def chosen_by(ranking: str, record: GenerationRecord | None) -> str:
+    if record is None:
+        return ""
+    rule = HOW_BEST_IS_CHOSEN[ranking].format(objective=record.current_objective or "objective")
+    return (
+        f"Best: candidate #{record.best}, first in generation {record.generation}'s ranking: {rule}; ties go to "
+        f"the older candidate. Worst: candidate #{record.worst}, the last member of that generation's pool with a "
+        "successful evaluation."
+    )
+
+
+def truth_warnings(table: list[ReportRow]) -> list[str]:
+    """The recommended (best) set against the default on ground truth: worse in plain words, else nothing."""
+    rows = {row.role: row for row in table}
+    best, default = rows.get("best"), rows.get("default")
+    if best is None or default is None or not best.ground_truth or not default.ground_truth:
+        return []
+    warnings = []
+    ate_best, ate_default = best.ground_truth.get("ate_m"), default.ground_truth.get("ate_m")
+    if ate_best is not None and ate_default is not None and ate_best > ATE_WORSE_FACTOR * ate_default:
+        warnings.append(
+            f"The recommended parameters are worse than the defaults on ground truth: the robot's estimated path "
+            f"is off by {ate_best * 100:.1f} cm (ATE) against the defaults' {ate_default * 100:.1f} cm. The map "
+            "proxies preferred them, the truth does not: compare the maps (maps.png) and prefer the defaults or "
+            "another member of the front."
+        )
+    p_best, p_default = best.ground_truth.get("occupied_precision"), default.ground_truth.get("occupied_precision")
+    if p_best is not None and p_default is not None and p_best < p_default - PRECISION_WORSE_BY:
+        warnings.append(
+            f"The recommended parameters draw walls less truly than the defaults: occupied precision "
+            f"{p_best:.3f} against {p_default:.3f}."
+        )
+    return warnings
+
+
 def build_report(store: StudyStore, study: str) -> Report:
     spec = store.spec(study)
     count = int(store.meta(study).get("generations_done", 0))
@@ -169,6 +222,10 @@ def build_report(store: StudyStore, study: str) -> Report:
         proxy_vs_truth=correlations,
         verdicts=verdicts(correlations),
         evaluations_with_truth=with_truth,
+        chosen_by=chosen_by(spec.ranking, last),
+        warnings=truth_warnings(table),
+        min_coverage_m2=spec.min_coverage_m2,
+        infeasible=last.infeasible if last else 0,
     )
 
 
@@ -188,6 +245,40 @@ def _cell(value: float | int | None, name: str = "") -> str:
     return f"{value:.3g}" if isinstance(value, float) and not float(value).is_integer() else f"{value:g}"
 
 
+def _recommendation(report: Report, roles: dict[str, ReportRow]) -> list[str]:
+    """What to put on the robot: the best set beside the default, how it was chosen, what convergence means,
+    and any warning in plain words."""
+    best, default = roles.get("best"), roles.get("default")
+    if best is None:
+        return ["", "No generation has finished yet: nothing to recommend."]
+    lines = ["", "## Recommended parameters", "", "| parameter | recommended | default |", "|---|---|---|"]
+    for name, value in best.params.items():
+        lines.append(f"| {name} | {_cell(value)} | {_cell(default.params.get(name) if default else None)} |")
+    lines += [
+        "",
+        f"Put them on the robot with `mogaslam export {report.study}` (RTAB-Map's INI: `rtabmap -c FILE`), "
+        "`--format ros-params` (ROS 2) or `--format launch-args` (ROS 1).",
+        "",
+        report.chosen_by,
+    ]
+    converged = report.converged_generation
+    if converged is not None:
+        lines += [
+            "",
+            f"Converged in generation {converged}: from generation {converged} to the last, every generation's "
+            "fittest candidate is the same one — found then, not beaten since.",
+        ]
+    for warning in report.warnings:
+        lines += ["", f"**Warning:** {warning}"]
+    if report.warnings and report.setup == 3:
+        lines += [
+            "",
+            f"(Setup 3: each figure comes from one noisy run. `mogaslam validate {report.study} --wait` runs the "
+            "default, best and worst again, several times each, and says whether the difference is more than noise.)",
+        ]
+    return [*lines, "", f"## Generation {report.generation}: default, best and worst"]
+
+
 def render_markdown(report: Report) -> str:
     roles = {row.role: row for row in report.table}
     columns = [r for r in ("default", "best", "worst") if r in roles]
@@ -197,12 +288,11 @@ def render_markdown(report: Report) -> str:
         f"Study `{report.study}`: thesis setup {report.setup}, ranking {report.ranking.upper()}, objectives "
         f"{', '.join(report.objectives)}.",
     ]
-    if report.generation is not None:
-        converged = report.converged_generation
+    lines += _recommendation(report, roles)
+    if report.min_coverage_m2 is not None:
         lines.append(
-            f"Table for generation {report.generation}; the fittest candidate converged in generation {converged}."
-            if converged is not None
-            else ""
+            f"Constraint: a map must know at least {report.min_coverage_m2:g} m²; {report.infeasible} member(s) of "
+            "the table's generation did not and ranked after every feasible one."
         )
     lines += ["", "| | " + " | ".join(c.capitalize() for c in columns) + " |", "|---" * (len(columns) + 1) + "|"]
     params = list(roles[columns[0]].params) if columns else []

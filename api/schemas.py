@@ -7,7 +7,8 @@ from typing import Any, Literal, Self
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
-from ga.numbers import JsonFloat, JsonInt
+from ga.constraints import Constraint
+from ga.numbers import JsonFloat, JsonInt, json_float
 from slam_runner.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
 from slam_runner.rtabmap_params import NAMES as RTABMAP_NAMES
 from worker.protocol import RunnerChoice
@@ -85,6 +86,9 @@ class StudyCreate(BaseModel):
     crossover_rate: JsonFloat = Field(default=0.0, ge=0.0, le=1.0, examples=[0.0])
     """Share of children made by uniform crossover of two parents instead of mutation (the thesis: 0, mutation
     only)."""
+    min_coverage_m2: json_float(ge=0.0, le=1e6) | None = Field(default=None, examples=[20.0])  # type: ignore[valid-type]
+    """Degenerate maps never win: a candidate whose map knows less than this many m² is infeasible and ranks
+    after every feasible one, in every ranking method (constraint domination). None: no constraint."""
 
     @model_validator(mode="after")
     def _check(self) -> Self:
@@ -117,7 +121,13 @@ class StudyCreate(BaseModel):
             seed=self.seed,
             max_attempts=self.retries + 1,
             crossover_rate=self.crossover_rate,
+            constraints=self.constraints(),
         )
+
+    def constraints(self) -> list[Constraint]:
+        if self.min_coverage_m2 is None:
+            return []
+        return [Constraint(measure="coverage_m2", min=self.min_coverage_m2)]
 
     def expected_evaluations(self) -> int:
         """Successful evaluations a complete study records (failures and retries aside)."""
@@ -188,6 +198,8 @@ class GenerationSummary(BaseModel):
     front_size: int
     hypervolume: float | None
     failed: int
+    infeasible: int
+    """Members that broke the study's constraint (min_coverage_m2): ranked after every feasible one."""
     links: dict[str, str]
 
 
@@ -199,6 +211,8 @@ class MemberPublic(BaseModel):
     place: int
     survived: bool
     nondominated: bool
+    violation: float
+    """0: feasible (or no constraint); above 0, how far it misses, relative to the bound (0.25: 25 % short)."""
     seed: int | None
     worker: str | None
     duration_s: float | None
@@ -220,6 +234,7 @@ class GenerationPublic(BaseModel):
     hypervolume: float | None
     hypervolume_reference: list[float] | None
     failed: int
+    infeasible: int
 
 
 class EvaluationPublic(BaseModel):

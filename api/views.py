@@ -94,6 +94,7 @@ def generation_summaries(store: StudyStore, study: str) -> list[GenerationSummar
                 front_size=len(record.front),
                 hypervolume=record.hypervolume,
                 failed=record.failed,
+                infeasible=record.infeasible,
                 links={"self": f"/studies/{study}/generations/{record.generation}"},
             )
         )
@@ -143,6 +144,7 @@ def generation_public(store: StudyStore, study: str, record: GenerationRecord) -
                 place=m.place,
                 survived=m.survived,
                 nondominated=m.nondominated,
+                violation=m.violation,
                 seed=r.evaluation.seed if r else None,
                 worker=info.get("worker"),
                 duration_s=info.get("duration_s"),
@@ -163,6 +165,7 @@ def generation_public(store: StudyStore, study: str, record: GenerationRecord) -
         hypervolume=record.hypervolume,
         hypervolume_reference=store.state(study).hv_reference,
         failed=record.failed,
+        infeasible=record.infeasible,
     )
 
 

@@ -6,6 +6,7 @@ while not state.finished:
     state = tell(state, [my_evaluate(request) for request in ask(state)])
 """
 
+from ga.constraints import Constraint, total_violation
 from ga.dominance import dominance_count, dominance_counts, dominance_rank, nondominated
 from ga.engine import ask, compact, run_to_end, start, tell
 from ga.ranking import NSGA2, RANKERS, DominanceCount, DominanceRank, Ranker, Ranking, SwitchingFitness, make_ranker
@@ -31,6 +32,7 @@ __all__ = [
     "RANKERS",
     "RTABMAP",
     "Candidate",
+    "Constraint",
     "DominanceCount",
     "DominanceRank",
     "Evaluation",
@@ -60,5 +62,6 @@ __all__ = [
     "run_to_end",
     "start",
     "tell",
+    "total_violation",
     "uniform_crossover",
 ]

@@ -68,7 +68,8 @@ def tell(state: StudyState, results: Iterable[Evaluation]) -> StudyState:
         request = wanted.pop(_key(result), None)
         if request is None:
             continue  # a duplicate, a stale generation, or an attempt already recorded
-        accepted.setdefault(result.candidate, []).append(_checked(result, request, state.config.objectives))
+        measures = [c.measure for c in state.config.constraints]
+        accepted.setdefault(result.candidate, []).append(_checked(result, request, state.config.objectives, measures))
     if not accepted:
         return state
     evaluations = {**state.evaluations}
@@ -89,16 +90,25 @@ def _key(result: Evaluation) -> str:
     return f"g{result.generation}-c{result.candidate}-a{result.attempt}"
 
 
-def _checked(result: Evaluation, request: EvaluationRequest, objectives: list[str]) -> Evaluation:
-    """The result as recorded: its seed is the request's, and incomplete or non-finite objectives fail it."""
-    result = result.model_copy(update={"seed": request.seed})
+def _checked(result: Evaluation, request: EvaluationRequest, objectives: list[str], measures: list[str]) -> Evaluation:
+    """The result as recorded: its seed is the request's; incomplete or non-finite objectives, or a constrained
+    measure it does not report, fail it."""
+    kept = {m: result.measures[m] for m in measures if m in result.measures}  # what the constraints bound only
+    result = result.model_copy(update={"seed": request.seed, "measures": kept})
     if not result.ok:
         return result
     assert result.objectives is not None
     missing = [name for name in objectives if name not in result.objectives]
     bad = [name for name in objectives if name in result.objectives and not math.isfinite(result.objectives[name])]
-    if missing or bad:
-        reason = f"missing objectives {missing}" if missing else f"non-finite objectives {bad}"
+    unmeasured = [m for m in measures if not math.isfinite(result.measures.get(m, math.nan))]
+    if missing or bad or unmeasured:
+        reason = (
+            f"missing objectives {missing}"
+            if missing
+            else f"non-finite objectives {bad}"
+            if bad
+            else f"missing constrained measures {unmeasured}"
+        )
         return Evaluation.failure(request, f"invalid result: {reason}", **result.info)
     return result
 
@@ -108,10 +118,13 @@ def _advance(state: StudyState) -> StudyState:
     config = state.config
     F = np.array([state.objective_row(cid, state.generation) for cid in state.pool], dtype=float)
     ids = np.array(state.pool)
-    ranking = make_ranker(config.ranking, switch_every=config.switch_every).rank(F, ids, state.generation)
+    violation = np.array([state.violation_of(cid, state.generation) for cid in state.pool])
+    violation[~np.isfinite(F).all(axis=1)] = 0.0  # failed rows rank last on their own
+    ranker = make_ranker(config.ranking, switch_every=config.switch_every)
+    ranking = ranker.rank(F, ids, state.generation, violation)
     survivors = [int(ids[i]) for i in ranking.order[: config.population_size]]
     hv_reference = state.hv_reference or _reference_from(F)
-    record = summarise(state, F, ranking, survivors, hv_reference)
+    record = summarise(state, F, ranking, survivors, hv_reference, violation)
     state = state.model_copy(
         update={
             "history": [*state.history, record],

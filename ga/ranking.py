@@ -2,9 +2,11 @@
 
 Every method orders a pool best-first from an (n, m) array of minimised objectives.
 
-Tie rule (all methods): rows with a failed evaluation (any objective +inf) come last; among rows the method
-scores equally, the lower candidate id wins — the older candidate, so a parent keeps its place against a child
-that is only as good. NSGA-II breaks ties within a front by larger crowding distance first, then by id.
+Constraint domination (all methods, ga.constraints): feasible rows first, ranked by the method among themselves
+only; then infeasible rows, least violation first; rows with a failed evaluation (any objective +inf) last.
+Tie rule: among rows the method scores equally, the lower candidate id wins — the older candidate, so a parent
+keeps its place against a child that is only as good. NSGA-II breaks ties within a front by larger crowding
+distance first, then by id.
 """
 
 from __future__ import annotations
@@ -41,22 +43,29 @@ class Ranker(ABC):
     name: ClassVar[str]
     score_name: ClassVar[str]
 
-    def rank(self, F: np.ndarray, ids: np.ndarray, generation: int) -> Ranking:
+    def rank(self, F: np.ndarray, ids: np.ndarray, generation: int, violation: np.ndarray | None = None) -> Ranking:
+        """Rows of F (n, m: minimised objectives) best first; `violation` (n,) ≥ 0, 0 = feasible (default)."""
         F = np.asarray(F, dtype=float)
         ids = np.asarray(ids)
         if F.ndim != 2 or F.shape[0] != ids.shape[0]:
             raise ValueError(f"need F of shape (n, m) and n ids; got {F.shape} and {ids.shape}")
+        violation = np.zeros(F.shape[0]) if violation is None else np.asarray(violation, dtype=float)
+        if violation.shape != ids.shape or (violation < 0).any():
+            raise ValueError(f"need n violations ≥ 0; got shape {violation.shape}")
         failed = ~np.isfinite(F).all(axis=1)
+        infeasible = ~failed & (violation > 0)
         score = np.full(F.shape[0], np.nan)
-        valid = np.flatnonzero(~failed)
+        feasible = np.flatnonzero(~failed & ~infeasible)
         keys: list[np.ndarray] = [ids]
-        if valid.size:
-            valid_score, valid_keys = self._score(F[valid], generation)
-            score[valid] = valid_score
-            for key in valid_keys:  # most significant last, as np.lexsort wants
+        if feasible.size:
+            feasible_score, feasible_keys = self._score(F[feasible], generation)
+            score[feasible] = feasible_score
+            for key in feasible_keys:  # most significant last, as np.lexsort wants
                 full = np.zeros(F.shape[0])
-                full[valid] = key
+                full[feasible] = key
                 keys.append(full)
+        keys.append(np.where(infeasible, violation, 0.0))
+        keys.append(infeasible)
         keys.append(failed)
         order = np.lexsort(keys)
         return Ranking(order=order, score=score, score_name=self.score_name)

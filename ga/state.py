@@ -8,6 +8,7 @@ from typing import Any, Literal, Self
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ga.constraints import Constraint, total_violation
 from ga.space import ParameterSpace, Params
 
 RankingName = Literal["dc", "dr", "sf", "nsga2"]
@@ -37,6 +38,8 @@ class MogaConfig(BaseModel):
     seed: int = Field(default=0, ge=0, le=2**63 - 1)
     max_attempts: int = Field(default=3, ge=1, le=20)
     crossover_rate: float = Field(default=0.0, ge=0.0, le=1.0)
+    constraints: list[Constraint] = Field(default_factory=list, max_length=16)
+    """Bounds on measures each evaluation reports; breaking one makes a candidate infeasible (ga.constraints)."""
     hv_reference: list[float] | None = None
 
     @model_validator(mode="after")
@@ -86,6 +89,8 @@ class Evaluation(BaseModel):
     seed: int
     objectives: dict[str, float] | None = None
     error: str | None = None
+    measures: dict[str, float] = Field(default_factory=dict)
+    """Values the study's constraints bound (e.g. coverage_m2); empty without constraints."""
     info: dict[str, Any] = Field(default_factory=dict)
 
     @model_validator(mode="after")
@@ -103,8 +108,15 @@ class Evaluation(BaseModel):
         return cls(**_request_fields(request), error=error, info=info)
 
     @classmethod
-    def success(cls, request: EvaluationRequest, objectives: dict[str, float], **info: Any) -> Evaluation:
-        return cls(**_request_fields(request), objectives=objectives, info=info)
+    def success(
+        cls,
+        request: EvaluationRequest,
+        objectives: dict[str, float],
+        *,
+        measures: dict[str, float] | None = None,
+        **info: Any,
+    ) -> Evaluation:
+        return cls(**_request_fields(request), objectives=objectives, measures=measures or {}, info=info)
 
 
 def _request_fields(request: EvaluationRequest) -> dict[str, int]:
@@ -128,6 +140,8 @@ class PoolMember(BaseModel):
     place: int
     survived: bool
     nondominated: bool
+    violation: float = 0.0
+    """0 when feasible (or the study has no constraints); above 0, how far it misses (ga.constraints)."""
 
 
 class GenerationRecord(BaseModel):
@@ -148,6 +162,8 @@ class GenerationRecord(BaseModel):
     front: list[int]
     hypervolume: float | None
     failed: int
+    infeasible: int = 0
+    """Members with a successful evaluation that break a constraint (ranked after every feasible one)."""
 
     def member(self, candidate: int) -> PoolMember:
         for m in self.members:
@@ -189,6 +205,15 @@ class StudyState(BaseModel):
             if e.ok:
                 return e.objectives
         return None
+
+    def violation_of(self, candidate: int, generation: int) -> float:
+        """The constraint violation of the first successful evaluation (0 without constraints; +inf if none)."""
+        if not self.config.constraints:
+            return 0.0
+        for e in self.evaluations_for(candidate, generation):
+            if e.ok:
+                return total_violation(self.config.constraints, e.measures)
+        return math.inf
 
     def objective_row(self, candidate: int, generation: int) -> list[float]:
         """Minimised objectives in config order; +inf for a member whose evaluation failed."""

@@ -26,17 +26,22 @@ def summarise(
     ranking: Ranking,
     survivors: list[int],
     hv_reference: list[float] | None,
+    violation: np.ndarray | None = None,
 ) -> GenerationRecord:
     """The record of the generation `state` is in, ranked as `ranking` (rows of F follow `state.pool`).
 
     fittest = best = the first in rank order, as the thesis plots it (DC: highest count; DR: the first rank-0
-    member; SF: best on the current objective). worst = the last member with a successful evaluation.
+    member; SF: best on the current objective): a feasible member whenever there is one. worst = the last
+    member with a successful evaluation. The front is the feasible members' (all valid ones' if none is).
     """
     config = state.config
+    violation = np.zeros(len(state.pool)) if violation is None else violation
     valid = np.isfinite(F).all(axis=1)
+    infeasible = valid & (violation > 0)
+    contenders = valid & ~infeasible if (valid & ~infeasible).any() else valid
     front_mask = np.zeros(len(state.pool), dtype=bool)
-    if valid.any():
-        front_mask[np.flatnonzero(valid)] = nondominated(F[valid])
+    if contenders.any():
+        front_mask[np.flatnonzero(contenders)] = nondominated(F[contenders])
     survived = set(survivors)
     members = [
         PoolMember(
@@ -46,6 +51,7 @@ def summarise(
             place=place,
             survived=state.pool[i] in survived,
             nondominated=bool(front_mask[i]),
+            violation=float(violation[i]),
         )
         for place, i in enumerate(ranking.order)
     ]
@@ -67,4 +73,5 @@ def summarise(
         front=[state.pool[i] for i in ranking.order if front_mask[i]],
         hypervolume=hypervolume(F[front_mask], hv_reference) if hv_reference and front_mask.any() else None,
         failed=int((~valid).sum()),
+        infeasible=int(infeasible.sum()),
     )

@@ -59,6 +59,11 @@ def test_report_figures_and_validation_of_a_finished_study(processes, capsys, tm
     text = markdown.text
     assert "| | Default | Best | Worst |" in text and "## Do the proxies track the truth?" in text
     assert "ATE (truth)" in text
+    assert "## Recommended parameters" in text and f"mogaslam export {study}" in text
+    best = roles["best"]["candidate"]
+    assert f"Best: candidate #{best}, first in generation 3's ranking: the lowest" in text  # SF's rule, in words
+    assert any(line.startswith("| Kp/MaxDepth |") and line.endswith("| 4 |") for line in text.splitlines())
+    assert report["chosen_by"] and isinstance(report["warnings"], list)
 
     for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):
         png = httpx.get(f"{url}/studies/{study}/plots/{name}.png")
@@ -140,3 +145,15 @@ def _the_cli_acts_on_it(url: str, study: str, capsys, tmp_path) -> None:
     )
     reader_gone.stdout.close()  # like `| head` that has already exited: every write meets a closed pipe
     assert reader_gone.wait(timeout=60) == 0 and reader_gone.stderr.read() == b""
+
+
+def test_a_recommendation_worse_than_the_default_on_the_truth_is_said_in_plain_words():
+    from api.report import ReportRow, truth_warnings
+
+    def row(role: str, ate_m: float, precision: float) -> ReportRow:
+        truth = {"ate_m": ate_m, "occupied_precision": precision}
+        return ReportRow(role=role, candidate=0, params={}, objectives=None, ground_truth=truth)
+
+    worse = truth_warnings([row("default", 0.018, 0.90), row("best", 0.033, 0.80)])
+    assert len(worse) == 2 and "3.3 cm (ATE) against the defaults' 1.8 cm" in worse[0]
+    assert truth_warnings([row("default", 0.018, 0.90), row("best", 0.019, 0.89)]) == []  # within the margins

@@ -260,3 +260,20 @@ def test_a_finished_study_can_be_deleted_with_the_token_only(processes, clean_re
     assert clean_redis.keys(f"mogaslam:study:{study}:*") == []
     assert httpx.delete(f"{url}/studies/{study}", headers=AUTH).status_code == 404
     assert httpx.get(f"{url}/studies/{running}").status_code == 200  # the other study is untouched
+
+
+def test_a_coverage_constraint_reaches_the_engine_and_the_report(processes):
+    _, url = processes.api()
+    processes.workers(1, url)
+    impossible = submit(url, spec(population=4, generations=2, min_coverage_m2=1e6))  # no map knows 1 km²
+    assert finish(url, impossible)["status"] == "finished"
+    for g in range(2):
+        record = httpx.get(f"{url}/studies/{impossible}/generations/{g}").json()
+        assert record["failed"] == 0 and record["infeasible"] == len(record["members"]) == 8
+        violations = [m["violation"] for m in record["members"]]
+        assert violations == sorted(violations) and all(0.99 < v < 1 for v in violations)  # least short first
+    assert httpx.get(f"{url}/studies/{impossible}/generations").json()[-1]["infeasible"] == 8
+    report = httpx.get(f"{url}/studies/{impossible}/report?format=md").text
+    assert "at least 1e+06 m²; 8 member(s)" in report
+    refused = post(f"{url}/studies", json=spec(min_coverage_m2=-1))
+    assert refused.status_code == 422 and refused.json()["errors"][0]["field"] == "min_coverage_m2"

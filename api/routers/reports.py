@@ -6,6 +6,7 @@ import threading
 from collections import OrderedDict
 from typing import Literal
 
+import numpy as np
 from fastapi import APIRouter, HTTPException, Query, Response
 
 from api import plots
@@ -14,7 +15,7 @@ from api.problems import PROBLEM_RESPONSES
 from api.report import Report, build_report
 from api.store import StudyStore
 from api.views import map_key
-from ga import EvaluationPolicy
+from ga import EvaluationPolicy, hypervolume
 
 router = APIRouter(prefix="/studies/{study}", tags=["reports"])
 RESPONSES = {404: PROBLEM_RESPONSES[404], 503: PROBLEM_RESPONSES[503]}
@@ -112,13 +113,19 @@ def get_plot(
 def _draw(store: StudyStore, study: str, name: str, generation: int | None) -> bytes:
     spec = store.spec(study)
     records = _generations(store, study)
+    baseline = store.baseline(study)
+    default = baseline.evaluation.objectives if baseline is not None and baseline.evaluation.ok else None
     if name == "fittest":
-        png = plots.fittest_plot(records, list(spec.objectives), spec.name)
+        png = plots.fittest_plot(records, list(spec.objectives), spec.name, default, noisy=spec.setup == 3)
     elif name == "pareto":
         record = store.generation(study, generation) if generation is not None else (records[-1] if records else None)
         png = plots.pareto_plot(record, list(spec.objectives))
     elif name == "hypervolume":
-        png = plots.hypervolume_plot(records, store.state(study).hv_reference)
+        reference = store.state(study).hv_reference
+        default_volume = (
+            hypervolume(np.array([[default[o] for o in spec.objectives]]), reference) if default and reference else None
+        )
+        png = plots.hypervolume_plot(records, reference, default_volume, noisy=spec.setup == 3)
     elif name == "parameters":
         png = plots.parameters_plot(store, study, records)
     else:

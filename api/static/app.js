@@ -42,7 +42,8 @@ function poolTable(record) {
   });
   const cols = ["place", "candidate", "score", ...names, ...objectives, "ate", "survived"];
   const head = cols.map((c) => `<th data-key="${esc(c)}" class="${c === key ? "sorted" + (asc ? " asc" : "") : ""}">${esc(c)}</th>`).join("");
-  const body = members.map((m) => `<tr data-cid="${m.candidate}" class="${m.nondominated ? "front" : ""} ${m.candidate === state.selected ? "selected" : ""}">` +
+  const body = members.map((m) => `<tr data-cid="${m.candidate}" class="${m.nondominated ? "front" : ""} ${m.violation > 0 ? "infeasible" : ""} ${m.candidate === state.selected ? "selected" : ""}"` +
+    (m.violation > 0 ? ` title="infeasible: its map misses the coverage constraint by ${Math.round(m.violation * 100)} %"` : "") + ">" +
     cols.map((c) => `<td>${c === "survived" ? (m.survived ? "yes" : "") : c === "ate" ? fmt(value(m, c) === null ? null : value(m, c) * 100) + (value(m, c) === null ? "" : " cm")
       : fmt(value(m, c), c)}</td>`).join("") + `</tr>`).join("");
   return `<table id="pool"><thead><tr>${head}</tr></thead><tbody>${body}</tbody></table>`;
