@@ -348,12 +348,12 @@ class Controller:
             Queue.prepare_data(
                 EVALUATE,
                 args=(
-                    EvaluationJob(study=study, job_id=jid, request=r, setup=spec.setup, runner=spec.runner).model_dump(
-                        mode="json"
-                    ),
+                    EvaluationJob(
+                        study=study, job_id=jid, request=r, setup=spec.setup, runner=spec.runner, repeats=spec.repeats
+                    ).model_dump(mode="json"),
                 ),
                 job_id=jid,
-                timeout=math.ceil(spec.evaluation_timeout_s),
+                timeout=math.ceil(spec.evaluation_timeout_s * spec.repeats),  # the timeout is per run
                 result_ttl=0,
                 failure_ttl=self.settings.result_ttl_s,
                 description=f"{spec.name}: {r.key}",

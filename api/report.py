@@ -3,6 +3,7 @@ objectives track the ground truth the simulator knows (the question the thesis c
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Literal
 
@@ -25,6 +26,8 @@ class ReportRow(BaseModel):
     params: dict[str, float | int]
     objectives: dict[str, float] | None
     ground_truth: dict[str, float] | None
+    objectives_std: dict[str, float] | None = None
+    """With repeats > 1: each objective's standard deviation over the runs (objectives are their mean)."""
 
 
 class Correlation(BaseModel):
@@ -53,6 +56,10 @@ class Report(BaseModel):
     """How the table's best and worst were chosen, in words."""
     warnings: list[str] = []
     """Plain-words warnings, e.g. the recommended set is worse than the default on ground truth."""
+    repeats: int = 1
+    """Runs per evaluation (their mean is ranked)."""
+    front_noise: str = ""
+    """With repeats > 1: whether the last front's members differ by more than their noise, in words."""
     min_coverage_m2: float | None = None
     """The study's constraint, if any: maps knowing less are infeasible."""
     infeasible: int = 0
@@ -153,6 +160,44 @@ def chosen_by(ranking: str, record: GenerationRecord | None) -> str:
     )
 
 
+NOISE_Z = 2.0
+"""Two means differ by more than their noise when they are further apart than 2 standard errors of the
+difference (≈ 95 %)."""
+
+
+def _std_of(record: EvaluationRecord | None) -> dict[str, float] | None:
+    return record.outcome.metrics.get("objectives_std") if record is not None else None
+
+
+def front_noise(
+    last: GenerationRecord, records: dict[str, EvaluationRecord], repeats: int, objectives: list[str]
+) -> str:
+    """Do the last front's members differ by more than their noise? Pairs apart by more than NOISE_Z standard
+    errors on at least one objective, in words."""
+    if repeats < 2 or len(last.front) < 2:
+        return ""
+    stats = []
+    for cid in last.front:
+        member, std = last.member(cid), _std_of(_member_record(records, cid, last.generation))
+        if member.objectives is None or std is None:
+            return ""
+        stats.append((member.objectives, std))
+    pairs = list(itertools.combinations(stats, 2))
+    apart = sum(
+        any(abs(a[o] - b[o]) > NOISE_Z * math.sqrt((sa[o] ** 2 + sb[o] ** 2) / repeats) for o in objectives)
+        for (a, sa), (b, sb) in pairs
+    )
+    if apart == 0:
+        return (
+            f"The {len(last.front)} members of the last front lie within each other's noise ({repeats} runs each): "
+            "as far as the runs can tell, any of them is as good as the others. More repeats would separate them."
+        )
+    return (
+        f"{apart} of the {len(pairs)} pairs of the last front's members differ by more than their noise on at least "
+        f"one objective (means over {repeats} runs, {NOISE_Z:g} standard errors); the others are within it."
+    )
+
+
 def truth_warnings(table: list[ReportRow]) -> list[str]:
     """The recommended (best) set against the default on ground truth: worse in plain words, else nothing."""
     rows = {row.role: row for row in table}
@@ -191,6 +236,7 @@ def build_report(store: StudyStore, study: str) -> Report:
             params=spec.parameter_space().defaults(),
             objectives=baseline.evaluation.objectives if baseline else None,
             ground_truth=_truth(baseline),
+            objectives_std=_std_of(baseline),
         )
     )
     last = generations[-1] if generations else None
@@ -207,6 +253,7 @@ def build_report(store: StudyStore, study: str) -> Report:
                     params=store.candidate(study, cid).params,
                     objectives=member.objectives,
                     ground_truth=_truth(record),
+                    objectives_std=_std_of(record),
                 )
             )
     correlations, with_truth = proxy_correlations(list(records.values()))
@@ -224,6 +271,8 @@ def build_report(store: StudyStore, study: str) -> Report:
         evaluations_with_truth=with_truth,
         chosen_by=chosen_by(spec.ranking, last),
         warnings=truth_warnings(table),
+        repeats=spec.repeats,
+        front_noise=front_noise(last, records, spec.repeats, list(spec.objectives)) if last else "",
         min_coverage_m2=spec.min_coverage_m2,
         infeasible=last.infeasible if last else 0,
     )
@@ -243,6 +292,13 @@ def _cell(value: float | int | None, name: str = "") -> str:
     if name == "ate_m":
         return f"{value * 100:.1f} cm"
     return f"{value:.3g}" if isinstance(value, float) and not float(value).is_integer() else f"{value:g}"
+
+
+def _objective_cell(row: ReportRow, name: str) -> str:
+    """The objective, as mean ± standard deviation when the study repeats its runs."""
+    value = _cell((row.objectives or {}).get(name), name)
+    std = (row.objectives_std or {}).get(name)
+    return value if std is None or value == "–" else f"{value} ± {_cell(std, name)}"
 
 
 def _recommendation(report: Report, roles: dict[str, ReportRow]) -> list[str]:
@@ -268,6 +324,12 @@ def _recommendation(report: Report, roles: dict[str, ReportRow]) -> list[str]:
             f"Converged in generation {converged}: from generation {converged} to the last, every generation's "
             "fittest candidate is the same one — found then, not beaten since.",
         ]
+    if report.repeats > 1:
+        lines += [
+            "",
+            f"Each evaluation is the mean of {report.repeats} runs with their own seeds (objectives below: "
+            "mean ± standard deviation). " + report.front_noise,
+        ]
     for warning in report.warnings:
         lines += ["", f"**Warning:** {warning}"]
     if report.warnings and report.setup == 3:
@@ -290,6 +352,7 @@ def render_markdown(report: Report) -> str:
     ]
     lines += _recommendation(report, roles)
     if report.min_coverage_m2 is not None:
+        lines.append("")
         lines.append(
             f"Constraint: a map must know at least {report.min_coverage_m2:g} m²; {report.infeasible} member(s) of "
             "the table's generation did not and ranked after every feasible one."
@@ -305,11 +368,7 @@ def render_markdown(report: Report) -> str:
         "eta_canvas": "η_canvas (occupied share of the saved map)",
     }
     for name in PROXIES:
-        lines.append(
-            f"| {symbols[name]} | "
-            + " | ".join(_cell((roles[c].objectives or {}).get(name), name) for c in columns)
-            + " |"
-        )
+        lines.append(f"| {symbols[name]} | " + " | ".join(_objective_cell(roles[c], name) for c in columns) + " |")
     if any(roles[c].ground_truth for c in columns):
         labels = {
             "ate_m": "ATE (truth)",

@@ -86,6 +86,10 @@ class StudyCreate(BaseModel):
     crossover_rate: JsonFloat = Field(default=0.0, ge=0.0, le=1.0, examples=[0.0])
     """Share of children made by uniform crossover of two parents instead of mutation (the thesis: 0, mutation
     only)."""
+    repeats: JsonInt = Field(default=1, ge=1, le=10, examples=[1])
+    """Mapping runs per evaluation, each with its own seed derived from the evaluation's: the GA ranks on their
+    mean, and every member shows mean ± standard deviation (1: one run, as the thesis). Meant for setup 3's noise;
+    a job's timeout grows with it (evaluation_timeout_s per run)."""
     min_coverage_m2: json_float(ge=0.0, le=1e6) | None = Field(default=None, examples=[20.0])  # type: ignore[valid-type]
     """Degenerate maps never win: a candidate whose map knows less than this many m² is infeasible and ranks
     after every feasible one, in every ranking method (constraint domination). None: no constraint."""
@@ -213,6 +217,8 @@ class MemberPublic(BaseModel):
     nondominated: bool
     violation: float
     """0: feasible (or no constraint); above 0, how far it misses, relative to the bound (0.25: 25 % short)."""
+    objectives_std: dict[str, float] | None
+    """With `repeats` > 1: the sample standard deviation of each objective over the runs (objectives: their mean)."""
     seed: int | None
     worker: str | None
     duration_s: float | None

@@ -145,6 +145,7 @@ def generation_public(store: StudyStore, study: str, record: GenerationRecord) -
                 survived=m.survived,
                 nondominated=m.nondominated,
                 violation=m.violation,
+                objectives_std=r.outcome.metrics.get("objectives_std") if r else None,
                 seed=r.evaluation.seed if r else None,
                 worker=info.get("worker"),
                 duration_s=info.get("duration_s"),

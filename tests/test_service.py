@@ -277,3 +277,17 @@ def test_a_coverage_constraint_reaches_the_engine_and_the_report(processes):
     assert "at least 1e+06 m²; 8 member(s)" in report
     refused = post(f"{url}/studies", json=spec(min_coverage_m2=-1))
     assert refused.status_code == 422 and refused.json()["errors"][0]["field"] == "min_coverage_m2"
+
+
+def test_repeats_rank_on_the_mean_and_show_the_spread(processes):
+    _, url = processes.api()
+    processes.workers(2, url)
+    study = submit(url, spec(setup=3, population=4, generations=2, seed=6, repeats=2))
+    assert finish(url, study, timeout_s=180)["status"] == "finished"
+    record = httpx.get(f"{url}/studies/{study}/generations/1").json()
+    assert all(set(m["objectives_std"]) >= {"n_c", "n_e", "eta"} for m in record["members"])
+    evaluation = httpx.get(f"{url}/studies/{study}/candidates/{record['fittest']}").json()["evaluations"][-1]
+    runs = evaluation["metrics"]["objectives_runs"]
+    assert len(runs) == 2 and evaluation["objectives"]["n_c"] == (runs[0]["n_c"] + runs[1]["n_c"]) / 2
+    report = httpx.get(f"{url}/studies/{study}/report?format=md").text
+    assert "the mean of 2 runs" in report and " ± " in report

@@ -17,6 +17,7 @@ from rq import get_current_job
 
 from worker import keys
 from worker.protocol import EvaluationJob, EvaluationOutcome
+from worker.repeats import run_repeated
 from worker.runners import BUILTIN_RUNNERS, Runner
 
 BEAT_INTERVAL_S = 2.0
@@ -84,7 +85,7 @@ def evaluate(payload: dict) -> dict:
     current = get_current_job()
     worker = (current.worker_name if current is not None else None) or f"{socket.gethostname()}:{os.getpid()}"
     with beating(job.job_id):
-        outcome = runner.run(job)
+        outcome = run_repeated(runner, job) if job.repeats > 1 else runner.run(job)
         outcome = outcome.model_copy(update={"worker": worker, "duration_s": time.perf_counter() - started})
         if current is not None:  # posted while the beat still runs: see beating()
             with current.connection.pipeline() as pipe:

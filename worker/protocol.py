@@ -57,6 +57,8 @@ class EvaluationJob(BaseModel):
     request: EvaluationRequest
     setup: Literal[1, 2, 3]
     runner: RunnerChoice
+    repeats: JsonInt = Field(default=1, ge=1, le=10)
+    """Runs of the candidate this job makes and averages (worker.repeats)."""
 
 
 class EvaluationOutcome(BaseModel):

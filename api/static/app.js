@@ -45,7 +45,7 @@ function poolTable(record) {
   const body = members.map((m) => `<tr data-cid="${m.candidate}" class="${m.nondominated ? "front" : ""} ${m.violation > 0 ? "infeasible" : ""} ${m.candidate === state.selected ? "selected" : ""}"` +
     (m.violation > 0 ? ` title="infeasible: its map misses the coverage constraint by ${Math.round(m.violation * 100)} %"` : "") + ">" +
     cols.map((c) => `<td>${c === "survived" ? (m.survived ? "yes" : "") : c === "ate" ? fmt(value(m, c) === null ? null : value(m, c) * 100) + (value(m, c) === null ? "" : " cm")
-      : fmt(value(m, c), c)}</td>`).join("") + `</tr>`).join("");
+      : fmt(value(m, c), c) + (m.objectives_std && m.objectives_std[c] !== undefined ? ` ± ${fmt(m.objectives_std[c], c)}` : "")}</td>`).join("") + `</tr>`).join("");
   return `<table id="pool"><thead><tr>${head}</tr></thead><tbody>${body}</tbody></table>`;
 }
 
