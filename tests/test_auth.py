@@ -136,3 +136,8 @@ def test_valkey_listens_beyond_loopback_only_with_passwords(tmp_path):
 
     with pytest.raises(ValueError, match="only with users and passwords"):
         start_valkey(tmp_path, listen=("10.213.0.1",))
+    absent = "203.0.113.77"  # TEST-NET-3: no machine here has it
+    up = [sys.executable, "-m", "mogaslam.cli", "up", "--home", str(tmp_path / "home"), "--port", "0"]
+    run = subprocess.run([*up, "--valkey-listen", absent], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2 and "Traceback" not in run.stderr and len(run.stderr.strip().splitlines()) == 1
+    assert f"Valkey did not start: Warning: Could not create server TCP listening socket {absent}" in run.stderr
