@@ -243,6 +243,18 @@ class GenerationPublic(BaseModel):
     infeasible: int
 
 
+class FailurePublic(BaseModel):
+    key: str
+    """The evaluation's key: g{generation}-c{candidate}-a{attempt} (candidate −1: the defaults' baseline)."""
+    generation: int
+    candidate: int
+    attempt: int
+    error: str
+    """Why it failed, as the worker or the controller said (a command runner's includes its stderr's tail)."""
+    worker: str | None
+    recorded_at: float
+
+
 class EvaluationPublic(BaseModel):
     key: str
     generation: int

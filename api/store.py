@@ -159,6 +159,12 @@ class StudyStore:
             pipe.execute()
         return len(doomed)
 
+    def failures(self, study: str, limit: int) -> list[tuple[str, EvaluationRecord]]:
+        """The study's failed attempts, newest first, at most `limit`."""
+        raw = self.redis.hgetall(keys.study_failures(study))
+        records = [(k.decode(), EvaluationRecord.model_validate_json(v)) for k, v in raw.items()]
+        return sorted(records, key=lambda kr: kr[1].recorded_at, reverse=True)[:limit]
+
     def baseline_count(self, study: str) -> int:
         return int(self.redis.hlen(keys.study_baseline(study)))
 
@@ -198,6 +204,9 @@ class StudyStore:
                 pipe.hincrby(keys.study_meta(study), "failed", failed)
         if change.baseline:
             pipe.hset(keys.study_baseline(study), mapping={k: r.model_dump_json() for k, r in change.baseline.items()})
+        failures = {k: r for k, r in [*change.records.items(), *change.baseline.items()] if not r.evaluation.ok}
+        if failures:
+            pipe.hset(keys.study_failures(study), mapping={k: r.model_dump_json() for k, r in failures.items()})
         if change.maps:
             pipe.hset(keys.study_maps(study), mapping=change.maps)
         for record in change.generations:

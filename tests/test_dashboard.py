@@ -8,7 +8,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-from conftest import finish, post
+from conftest import API_TOKEN, finish, post
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 FLAGS = [
@@ -115,3 +115,50 @@ def test_the_api_docs_render_without_internet(processes, browser):
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SCREENSHOTS / "redoc.png"))
     assert httpx.get(f"{url}/docs-assets/../credentials.json").status_code == 404
+
+
+def test_figures_enlarge_failures_are_listed_and_cancel_needs_the_token(processes, browser):
+    _, url = processes.api()
+    processes.workers(1, url)
+    nowhere = {"name": "simulator", "simulator": {"world": "not_here"}}  # no worker has it: every attempt fails
+    broken = post(
+        f"{url}/studies",
+        json={"name": "broken", "setup": 2, "population": 2, "generations": 1, "retries": 0, "runner": nowhere},
+    ).json()["id"]
+    assert finish(url, broken)["status"] == "finished"
+    page = browser.new_page(viewport={"width": 1300, "height": 900})
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(f"{url}/#/studies/{broken}")
+    page.wait_for_selector("#failures tbody tr", timeout=30_000)
+    assert page.locator("#failures tbody tr").count() == 5  # four pool members and the defaults, one attempt each
+    assert "'not_here' is neither built in" in page.inner_text("#failures")
+    for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):  # a study with no map still draws
+        assert httpx.get(f"{url}/studies/{broken}/plots/{name}.png").headers["content-type"] == "image/png", name
+    page.wait_for_function(FIGURES_LOADED, timeout=30_000)
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SCREENSHOTS / "dashboard-failures.png"), full_page=True)
+
+    spec = {"name": "long", "setup": 3, "population": 6, "generations": 50, "seed": 2}
+    running = post(f"{url}/studies", json=spec).json()["id"]
+    page.goto(f"{url}/#/studies/{running}")  # the same page: the hash changes, the study's page is rebuilt
+    page.wait_for_selector("h1:has-text('long')", timeout=15_000)
+    page.wait_for_function(FIGURES_LOADED + " && document.querySelectorAll('#plots img').length === 5", timeout=60_000)
+    page.click("#plot-maps")
+    page.wait_for_function(
+        "(() => { const i = document.querySelector('#lightbox:not([hidden]) img');"
+        " return i && i.complete && i.naturalWidth > 0; })()",
+        timeout=10_000,
+    )
+    page.screenshot(path=str(SCREENSHOTS / "dashboard-enlarged.png"))
+    page.keyboard.press("Escape")
+    page.wait_for_selector("#lightbox", state="hidden", timeout=10_000)
+
+    answers = iter(["not-the-token", API_TOKEN])
+    page.on("dialog", lambda dialog: dialog.accept(next(answers)))
+    page.click("#cancel")
+    page.wait_for_function("document.getElementById('notice').textContent.includes('refused')", timeout=15_000)
+    assert httpx.get(f"{url}/studies/{running}").json()["status"] == "running"  # a wrong token changes nothing
+    page.click("#cancel")
+    page.wait_for_function("document.querySelector('#facts .status').textContent === 'cancelled'", timeout=60_000)
+    assert not errors, errors

@@ -37,6 +37,12 @@ def study_baseline(study: str) -> str:
     return f"{PREFIX}:study:{study}:baseline"
 
 
+def study_failures(study: str) -> str:
+    """Hash: evaluation key → a failed attempt's record (GA and baseline), so failures are listed without reading
+    every evaluation."""
+    return f"{PREFIX}:study:{study}:failures"
+
+
 def study_maps(study: str) -> str:
     """Hash: evaluation key → the map's PGM, zlib-compressed and base64-encoded."""
     return f"{PREFIX}:study:{study}:maps"

@@ -11,6 +11,7 @@ from api.problems import PROBLEM_RESPONSES, StateConflict
 from api.routers.workers import offered_runners
 from api.schemas import (
     CandidatePublic,
+    FailurePublic,
     GenerationPublic,
     GenerationSummary,
     StudyCreate,
@@ -110,6 +111,27 @@ def get_generation(study: str, generation: int, store: StoreDep) -> GenerationPu
     if record is None:
         raise HTTPException(404, f"study {study!r} has no finished generation {generation}")
     return views.generation_public(store, study, record)
+
+
+@router.get("/{study}/failures", response_model=list[FailurePublic], responses=NOT_FOUND)
+def list_failures(
+    study: str, store: StoreDep, limit: int = Query(default=50, ge=1, le=1000, description="newest first, at most")
+) -> list[FailurePublic]:
+    """The study's failed attempts, newest first: which evaluation, the reason, the worker (the dashboard's
+    failures panel). Each was retried up to the study's `retries`."""
+    _require(store, study)
+    return [
+        FailurePublic(
+            key=key,
+            generation=r.evaluation.generation,
+            candidate=r.evaluation.candidate,
+            attempt=r.evaluation.attempt,
+            error=r.evaluation.error or "",
+            worker=r.evaluation.info.get("worker") or None,
+            recorded_at=r.recorded_at,
+        )
+        for key, r in store.failures(study, limit)
+    ]
 
 
 @router.get("/{study}/candidates/{candidate}", response_model=CandidatePublic, responses=NOT_FOUND)

@@ -72,14 +72,21 @@ async function studyPage(id) {
     <span>evaluations <b>${s.evaluations.done}</b>/${s.evaluations.expected}, ${s.evaluations.failed} failed, ${s.evaluations.running} in flight</span>
     <span>${s.throughput_per_s.toFixed(1)} eval/s, ETA ${eta(s.eta_s)}</span>
     <span>setup ${s.spec.setup}, ${s.spec.ranking.toUpperCase()}, population ${s.spec.population}</span>
-    <span><a href="/studies/${id}/report?format=md">report</a></span></div>`;
+    <span><a href="/studies/${id}/report?format=md">report</a></span>
+    ${s.status === "running" ? `<span><button id="cancel" data-id="${id}">cancel study</button></span>` : ""}</div>`;
   const changed = s.generations_done !== state.lastDone;
   if (!document.getElementById("facts") || state.id !== id) {
-    state = { sort: { key: "place", asc: true }, selected: null, lastDone: -1, id };
+    state = { sort: { key: "place", asc: true }, selected: null, lastDone: -1, failed: null, id };
     app.innerHTML = `<p><a href="#/">← studies</a></p><h1>${esc(s.name)} <span class="muted">${id}</span></h1><div id="factsbox"></div>
-      <h2>Figures</h2><div class="plots" id="plots"></div>
+      <p id="notice" class="muted"></p>
+      <h2>Figures <span class="muted">(click one to enlarge)</span></h2><div class="plots" id="plots"></div>
       <h2 id="pooltitle">Pool</h2><div class="split"><div class="pool" id="poolbox"><p class="muted">no generation finished yet</p></div>
-      <div id="candidate" class="muted">Click a candidate to see its map.</div></div>`;
+      <div id="candidate" class="muted">Click a candidate to see its map.</div></div>
+      <div id="failuresbox"></div>`;
+  }
+  if (s.evaluations.failed !== state.failed) {
+    state.failed = s.evaluations.failed;
+    showFailures(id, s.evaluations.failed);
   }
   document.getElementById("factsbox").innerHTML = facts;
   if (changed && s.generations_done > 0) {
@@ -110,6 +117,44 @@ async function studyPage(id) {
   }
   if (s.status === "running") timer = setTimeout(() => route(), POLL_MS);
 }
+
+async function showFailures(id, count) {
+  const box = document.getElementById("failuresbox");
+  if (!count) { box.innerHTML = ""; return; }
+  const failures = await api(`/studies/${id}/failures?limit=50`);
+  box.innerHTML = `<h2>Failures <span class="muted">(${count} attempt${count === 1 ? "" : "s"}, each retried up to the study's retries; newest first)</span></h2>
+    <table id="failures"><thead><tr><th>evaluation</th><th>generation</th><th>candidate</th><th>attempt</th><th>worker</th><th>reason</th></tr></thead><tbody>` +
+    failures.map((f) => `<tr><td>${esc(f.key)}</td><td>${f.generation}</td><td>${f.candidate === -1 ? "default" : f.candidate}</td><td>${f.attempt}</td>
+      <td>${esc(f.worker ?? "–")}</td><td class="reason">${esc(f.error)}</td></tr>`).join("") + `</tbody></table>`;
+}
+
+async function cancelStudy(id) {
+  // changes need the API's token (MOGASLAM_API_TOKEN; `mogaslam up` keeps it in ~/.mogaslam/credentials.json);
+  // it is kept for this tab only
+  const notice = document.getElementById("notice");
+  const token = sessionStorage.getItem("mogaslam-token") || prompt("The API token (api_token in ~/.mogaslam/credentials.json):");
+  if (!token) return;
+  const r = await fetch(`/studies/${id}/cancel`, { method: "POST", headers: { Authorization: `Bearer ${token}` } });
+  if (r.status === 401) { sessionStorage.removeItem("mogaslam-token"); notice.textContent = "The token was refused: nothing was cancelled."; return; }
+  if (!r.ok) { notice.textContent = `Could not cancel: ${r.status}`; return; }
+  sessionStorage.setItem("mogaslam-token", token);
+  notice.textContent = "Cancelling: running jobs finish, nothing new starts.";
+  route();
+}
+
+function enlarge(img) {
+  const box = document.getElementById("lightbox");
+  box.querySelector("img").src = img.src;
+  box.querySelector("figcaption").textContent = img.nextElementSibling ? img.nextElementSibling.textContent : "";
+  box.hidden = false;
+}
+
+document.addEventListener("click", (e) => {
+  if (e.target.id === "cancel") cancelStudy(e.target.dataset.id);
+  else if (e.target.matches("#plots img") && e.target.dataset.shown !== undefined) enlarge(e.target);
+  else if (e.target.closest("#lightbox")) document.getElementById("lightbox").hidden = true;
+});
+document.addEventListener("keydown", (e) => { if (e.key === "Escape") document.getElementById("lightbox").hidden = true; });
 
 function renderPool(id) {
   const record = state.record;
