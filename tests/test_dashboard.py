@@ -85,6 +85,18 @@ def test_the_dashboard_shows_a_study_advance_live(processes, browser):
         " return i && i.complete && i.naturalWidth > 0; })()",
         timeout=15_000,
     )
+    # a refresh (the next generation) keeps the sort, the chosen row and the open candidate where they are
+    chosen = page.get_attribute("#pool tbody tr.selected", "data-cid")
+    shown = page.inner_text("#candidate b")
+    now = int(page.inner_text("#generation"))
+    page.wait_for_function(f"Number(document.getElementById('generation').textContent) > {now}", timeout=60_000)
+    page.wait_for_function(
+        f"document.getElementById('pooltitle').textContent.includes('generation {now}')", timeout=60_000
+    )
+    assert page.get_attribute("#pool tbody tr.selected", "data-cid") == chosen
+    assert page.inner_text("#candidate b") == shown and "sorted" in page.get_attribute(
+        "#pool th[data-key='n_c']", "class"
+    )
     status = finish(url, study, timeout_s=120)
     assert status["status"] == "finished"
     page.wait_for_function("document.querySelector('#facts .status').textContent === 'finished'", timeout=15_000)

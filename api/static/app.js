@@ -159,7 +159,9 @@ document.addEventListener("keydown", (e) => { if (e.key === "Escape") document.g
 function renderPool(id) {
   const record = state.record;
   document.getElementById("pooltitle").textContent = `Pool of generation ${record.generation} (red: Pareto front; click a header to sort)`;
-  document.getElementById("poolbox").innerHTML = poolTable(record);
+  const box = document.getElementById("poolbox"), scrolled = box.scrollTop;  // a refresh must not move the table
+  box.innerHTML = poolTable(record);
+  box.scrollTop = scrolled;
   document.querySelectorAll("#pool th").forEach((th) => th.onclick = () => {
     const key = th.dataset.key;
     state.sort = { key, asc: state.sort.key === key ? !state.sort.asc : true };
