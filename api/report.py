@@ -149,10 +149,12 @@ ATE_WORSE_FACTOR = 1.1
 PRECISION_WORSE_BY = 0.02
 
 
-def chosen_by(ranking: str, record: GenerationRecord | None) -> str:
+def chosen_by(ranking: str, record: GenerationRecord | None, constrained: bool = False) -> str:
     if record is None:
         return ""
     rule = HOW_BEST_IS_CHOSEN[ranking].format(objective=record.current_objective or "objective")
+    if constrained:
+        rule += ", among the members that keep the study's constraint"
     return (
         f"Best: candidate #{record.best}, first in generation {record.generation}'s ranking: {rule}; ties go to "
         f"the older candidate. Worst: candidate #{record.worst}, the last member of that generation's pool with a "
@@ -269,7 +271,7 @@ def build_report(store: StudyStore, study: str) -> Report:
         proxy_vs_truth=correlations,
         verdicts=verdicts(correlations),
         evaluations_with_truth=with_truth,
-        chosen_by=chosen_by(spec.ranking, last),
+        chosen_by=chosen_by(spec.ranking, last, constrained=bool(spec.constraints())),
         warnings=truth_warnings(table),
         repeats=spec.repeats,
         front_noise=front_noise(last, records, spec.repeats, list(spec.objectives)) if last else "",
