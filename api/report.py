@@ -320,7 +320,13 @@ def _recommendation(report: Report, roles: dict[str, ReportRow]) -> list[str]:
         report.chosen_by,
     ]
     converged = report.converged_generation
-    if converged is not None:
+    if converged is not None and converged == report.generation and converged > 0:
+        lines += [
+            "",
+            f"Not converged: the fittest candidate changed in the last generation ({converged}); more generations "
+            "may still improve it.",
+        ]
+    elif converged is not None:
         lines += [
             "",
             f"Converged in generation {converged}: from generation {converged} to the last, every generation's "

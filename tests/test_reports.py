@@ -157,3 +157,18 @@ def test_a_recommendation_worse_than_the_default_on_the_truth_is_said_in_plain_w
     worse = truth_warnings([row("default", 0.018, 0.90), row("best", 0.033, 0.80)])
     assert len(worse) == 2 and "3.3 cm (ATE) against the defaults' 1.8 cm" in worse[0]
     assert truth_warnings([row("default", 0.018, 0.90), row("best", 0.019, 0.89)]) == []  # within the margins
+
+
+def test_a_fittest_that_changed_in_the_last_generation_is_not_called_converged():
+    from api.report import Report, ReportRow
+
+    best = ReportRow(role="best", candidate=7, params={"Kp/MaxDepth": 3.0}, objectives=None, ground_truth=None)
+    base = {"study": "s", "name": "n", "setup": 2, "ranking": "dr", "objectives": ["n_c"], "generation": 5}
+    base |= {"table": [best], "proxy_vs_truth": [], "verdicts": [], "evaluations_with_truth": 0}
+    assert (
+        "Not converged: the fittest candidate changed in the last generation (5)"
+        in Report(**base, converged_generation=5).markdown()
+    )
+    assert (
+        "Converged in generation 2: from generation 2 to the last" in Report(**base, converged_generation=2).markdown()
+    )
