@@ -79,24 +79,30 @@ def test_the_dashboard_shows_a_study_advance_live(processes, browser):
     page.click("#pool th[data-key='n_c']")
     values = [float(t) for t in page.locator("#pool tbody tr td:nth-child(7)").all_inner_texts()]
     assert values == sorted(values)
-    page.click("#pool tbody tr >> nth=0")
+    # pick a survivor (it is in the next generation's pool too) in one turn of the page's script: generations
+    # pass every second or two, and the table may be rebuilt between any two steps of the test
+    chosen = page.evaluate(
+        """(() => { const row = [...document.querySelectorAll('#pool tbody tr')]
+              .find((tr) => tr.lastElementChild.textContent === 'yes');
+            row.click(); return row.dataset.cid; })()"""
+    )
     page.wait_for_function(
         "(() => { const i = document.querySelector('#candidate img');"
         " return i && i.complete && i.naturalWidth > 0; })()",
         timeout=15_000,
     )
-    # a refresh (the next generation) keeps the sort, the chosen row and the open candidate where they are
-    chosen = page.get_attribute("#pool tbody tr.selected", "data-cid")
-    shown = page.inner_text("#candidate b")
-    now = int(page.inner_text("#generation"))
-    page.wait_for_function(f"Number(document.getElementById('generation').textContent) > {now}", timeout=60_000)
+    assert page.inner_text("#candidate b") == f"candidate #{chosen}"
+    # a refresh (a later generation) keeps the open candidate, the sort, and the chosen row chosen
+    pooled = int(page.inner_text("#pooltitle").split("generation ")[1].split(" ")[0])
     page.wait_for_function(
-        f"document.getElementById('pooltitle').textContent.includes('generation {now}')", timeout=60_000
+        f"Number(/generation (\\d+)/.exec(document.getElementById('pooltitle').textContent)[1]) > {pooled}",
+        timeout=60_000,
     )
-    assert page.get_attribute("#pool tbody tr.selected", "data-cid") == chosen
-    assert page.inner_text("#candidate b") == shown and "sorted" in page.get_attribute(
-        "#pool th[data-key='n_c']", "class"
-    )
+    assert page.inner_text("#candidate b") == f"candidate #{chosen}"
+    assert "sorted" in page.get_attribute("#pool th[data-key='n_c']", "class")
+    selected = page.evaluate("[...document.querySelectorAll('#pool tbody tr.selected')].map((tr) => tr.dataset.cid)")
+    present = page.locator(f"#pool tbody tr[data-cid='{chosen}']").count()
+    assert selected == [chosen] * present  # chosen wherever it still is, and nothing else
     status = finish(url, study, timeout_s=120)
     assert status["status"] == "finished"
     page.wait_for_function("document.querySelector('#facts .status').textContent === 'finished'", timeout=15_000)
