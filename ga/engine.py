@@ -119,7 +119,6 @@ def _advance(state: StudyState) -> StudyState:
     F = np.array([state.objective_row(cid, state.generation) for cid in state.pool], dtype=float)
     ids = np.array(state.pool)
     violation = np.array([state.violation_of(cid, state.generation) for cid in state.pool])
-    violation[~np.isfinite(F).all(axis=1)] = 0.0  # failed rows rank last on their own
     ranker = make_ranker(config.ranking, switch_every=config.switch_every)
     ranking = ranker.rank(F, ids, state.generation, violation)
     survivors = [int(ids[i]) for i in ranking.order[: config.population_size]]

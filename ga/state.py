@@ -207,13 +207,14 @@ class StudyState(BaseModel):
         return None
 
     def violation_of(self, candidate: int, generation: int) -> float:
-        """The constraint violation of the first successful evaluation (0 without constraints; +inf if none)."""
+        """The constraint violation of the first successful evaluation; 0 without constraints, and 0 for a member
+        whose every attempt failed (it ranks last for its failure, not for a violation)."""
         if not self.config.constraints:
             return 0.0
         for e in self.evaluations_for(candidate, generation):
             if e.ok:
                 return total_violation(self.config.constraints, e.measures)
-        return math.inf
+        return 0.0
 
     def objective_row(self, candidate: int, generation: int) -> list[float]:
         """Minimised objectives in config order; +inf for a member whose evaluation failed."""

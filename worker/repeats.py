@@ -10,15 +10,11 @@ One job, not k: a lost worker retries the whole evaluation, and the attempt acco
 from __future__ import annotations
 
 from statistics import fmean, stdev
-from typing import Protocol
 
 import numpy as np
 
 from worker.protocol import EvaluationJob, EvaluationOutcome
-
-
-class _Runs(Protocol):
-    def run(self, job: EvaluationJob) -> EvaluationOutcome: ...
+from worker.runners import Runner
 
 
 def repeat_seed(seed: int, repeat: int) -> int:
@@ -28,7 +24,7 @@ def repeat_seed(seed: int, repeat: int) -> int:
     return int(np.random.SeedSequence([seed, repeat]).generate_state(1, np.uint32)[0])
 
 
-def run_repeated(runner: _Runs, job: EvaluationJob) -> EvaluationOutcome:
+def run_repeated(runner: Runner, job: EvaluationJob) -> EvaluationOutcome:
     """`job.repeats` runs of one candidate, averaged; the first failure fails the evaluation, with its reason."""
     outcomes = []
     for repeat in range(job.repeats):
