@@ -70,7 +70,7 @@ class ValidationPublic(BaseModel):
         by_role = {r.role: r for r in self.rows}
         where = self.spec.runner.name
         if where == "simulator":
-            where += f" ({self.spec.runner.simulator.world}, {self.spec.runner.simulator.odometry} odometry)"
+            where += f" ({self.spec.runner.simulator.world_name}, {self.spec.runner.simulator.odometry} odometry)"
         lines = [
             f"## Validation {self.id} of generation {self.generation} on {where}",
             "",

@@ -224,6 +224,8 @@ def _submit(args: argparse.Namespace) -> int:
 
     client = _client(args)
     spec = load_spec(Path(args.spec))
+    if args.world_file:
+        spec = with_inline_world(spec, Path(args.world_file))
     _print_size(spec)
     study = client.submit(spec)
     print(f"submitted study {study}", flush=True)
@@ -231,6 +233,24 @@ def _submit(args: argparse.Namespace) -> int:
         print_status(watch(client, study))
         print_front(client, study)
     return 0
+
+
+def with_inline_world(spec: dict, path: Path) -> dict:
+    """The spec with the world file's content as its simulator world (the API validates and bounds it)."""
+    import yaml
+
+    from mogaslam.client import ApiError
+
+    try:
+        world = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ApiError(f"--world-file {path}: {str(exc).splitlines()[0]}") from None
+    if not isinstance(world, dict):
+        raise ApiError(f"--world-file {path}: not a world (a YAML mapping)")
+    world.pop("source_map", None)  # a path on this machine: the workers compare with it only for their own files
+    runner = dict(spec.get("runner") or {})
+    runner["simulator"] = {**(runner.get("simulator") or {}), "world": world}
+    return {**spec, "runner": runner}
 
 
 def _print_size(spec: dict) -> None:
@@ -256,6 +276,12 @@ def add_submit(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("submit", help="POST a study spec (YAML) to the API")
     p.add_argument("spec", help="the study spec, a YAML file (see examples/)")
     p.add_argument("--watch", action="store_true", help="follow it to the end")
+    p.add_argument(
+        "--world-file",
+        metavar="WORLD.yaml",
+        help="send this world file inline as the spec's runner.simulator.world (e.g. from `mogaslam world "
+        "from-map`), so workers need no copy of it; its source_map stays here",
+    )
     _api_argument(p)
     p.set_defaults(handler=_submit)
 

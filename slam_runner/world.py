@@ -28,68 +28,96 @@ Vec2 = tuple[float, float]
 class Texture(BaseModel):
     """How many visual features a surface offers; `tile_m` > 0 repeats one tile's words (brick, tiles)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, use_attribute_docstrings=True)
 
     features_per_m2: float = Field(ge=0, le=2000)
+    """Visual features (corners ORB would find) per m² of the surface: plain paint ~10, brick ~30, a poster ~150."""
     tile_m: float = Field(default=0.0, ge=0, le=10)
+    """Repeat one tile of this length (m) along every face, so its words recur (brick, tiles); 0: no tiles."""
     tile_repeat: float = Field(default=0.7, ge=0, le=1)
     """With tiles: the fraction of a tile's features whose word recurs on every tile."""
     strength: float = Field(default=1.0, gt=0, le=10)
+    """How strongly the features respond (their detector score's scale): more survive a detector's threshold."""
 
 
 class _Object(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, use_attribute_docstrings=True)
 
     name: str = ""
+    """A label for people."""
     at: Vec2
+    """Where the object stands: its centre (x, y), metres, in the world frame."""
     yaw_deg: float = 0.0
+    """Its heading, degrees counter-clockwise from +x."""
     texture: str
+    """A name under the world's `textures`."""
 
 
 class Box(_Object):
     """A solid block standing on the floor (shelf, case, box, chest of drawers)."""
 
     kind: Literal["box"]
+    """The object kind."""
     size_m: Vec2
+    """Its footprint (along its x, along its y), metres."""
     height_m: float = Field(gt=0, le=10)
+    """Its height above the floor, metres."""
 
 
 class Cylinder(_Object):
     """A solid upright cylinder (jar, pedestal, a parked TurtleBot)."""
 
     kind: Literal["cylinder"]
+    """The object kind."""
     radius_m: float = Field(gt=0, le=5)
+    """Its radius, metres."""
     height_m: float = Field(gt=0, le=10)
+    """Its height above the floor, metres."""
 
 
 class Table(_Object):
     """A rectangular top on four square legs."""
 
     kind: Literal["table"]
+    """The object kind."""
     size_m: Vec2
+    """The top (along its x, along its y), metres."""
     height_m: float = Field(default=0.75, gt=0.05, le=3)
+    """The top surface above the floor, metres."""
     top_thickness_m: float = Field(default=0.03, gt=0, le=0.3)
+    """The top slab, metres."""
     leg_m: float = Field(default=0.05, gt=0, le=0.5)
+    """A square leg's side, metres."""
 
 
 class RoundTable(_Object):
     """A round top on one central pedestal (a café table)."""
 
     kind: Literal["round_table"]
+    """The object kind."""
     radius_m: float = Field(gt=0, le=3)
+    """The top's radius, metres."""
     pedestal_radius_m: float = Field(default=0.06, gt=0, le=1)
+    """The central pedestal's radius, metres."""
     height_m: float = Field(default=0.72, gt=0.05, le=3)
+    """The top surface above the floor, metres."""
     top_thickness_m: float = Field(default=0.03, gt=0, le=0.3)
+    """The top slab, metres."""
 
 
 class Chair(_Object):
     """Four legs, a seat and a backrest along the object's −y edge."""
 
     kind: Literal["chair"]
+    """The object kind."""
     size_m: Vec2 = (0.45, 0.45)
+    """The seat (along its x, along its y), metres."""
     seat_height_m: float = Field(default=0.45, gt=0.05, le=2)
+    """The seat above the floor, metres."""
     back_height_m: float = Field(default=0.9, gt=0.1, le=3)
+    """The backrest's top above the floor, metres."""
     leg_m: float = Field(default=0.04, gt=0, le=0.3)
+    """A leg's side, metres."""
 
 
 WorldObject = Annotated[Box | Cylinder | Table | RoundTable | Chair, Field(discriminator="kind")]
@@ -98,11 +126,14 @@ WorldObject = Annotated[Box | Cylinder | Table | RoundTable | Chair, Field(discr
 class Walls(BaseModel):
     """The rectangular room's four walls, outside its interior."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, use_attribute_docstrings=True)
 
     thickness_m: float = Field(default=0.15, gt=0, le=2)
+    """The wall's thickness, metres."""
     height_m: float = Field(default=2.5, gt=0, le=20)
+    """The wall's height, metres (what the camera sees; the scan plane is at 0.30 m)."""
     texture: str = "brick"
+    """A name under the world's `textures`."""
 
 
 MAX_WALL_POINTS = 20_000
@@ -118,13 +149,18 @@ class WallLine(BaseModel):
     The wall is centred on the line, `thickness_m` across, and covers its ends (a corner of two lines is
     closed). Only its faces exist: a closed outline is a hollow ring, never a filled block."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, use_attribute_docstrings=True)
 
     points: list[Vec2] = Field(min_length=2, max_length=MAX_WALL_POINTS)
+    """The line's points (x, y), metres, in the world frame."""
     closed: bool = False
+    """Also join the last point to the first (a room's outline)."""
     thickness_m: float = Field(default=0.15, gt=0, le=2)
+    """The wall's thickness, metres."""
     height_m: float = Field(default=2.5, gt=0, le=20)
+    """The wall's height, metres (what the camera sees; the scan plane is at 0.30 m)."""
     texture: str = "brick"
+    """A name under the world's `textures`."""
 
     @model_validator(mode="after")
     def _check(self) -> WallLine:
@@ -146,18 +182,26 @@ class WorldSpec(BaseModel):
     `wall_lines`, or both; and objects. `source_map` names the map_server YAML a derived world was made from
     (`mogaslam world from-map`), relative to the world file: its coordinates are that map's."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, use_attribute_docstrings=True)
 
     name: str = Field(min_length=1, max_length=100)
+    """The world's name (it seeds the floor's features)."""
     description: str = ""
+    """Words for people."""
     interior_m: Vec2 | None = None
+    """A rectangular room's interior (x, y), metres, from the origin; its walls stand outside it."""
     walls: Walls = Walls()
+    """The rectangular room's walls (with `interior_m`)."""
     wall_lines: list[WallLine] = Field(default_factory=list, max_length=MAX_WALL_POINTS)
+    """Free-form walls: polylines and outlines of a floor plan."""
     start: tuple[float, float, float]
     """Robot start pose (x, y, yaw in degrees): the map frame's origin, as RTAB-Map's map starts at odom 0."""
     textures: dict[str, Texture]
+    """The surfaces' textures by name (walls and objects name them)."""
     objects: list[WorldObject] = Field(default_factory=list, max_length=MAX_WALL_POINTS)
+    """Furniture: boxes, cylinders, tables, round tables, chairs."""
     source_map: str | None = None
+    """The map_server YAML the world was derived from, relative to the world file (ground truth compares with it)."""
     time_cap_s: float | None = Field(default=None, ge=10, le=3600)
     """How long exploring this world may take (simulated s) when a run does not say: a building takes longer
     than a room."""

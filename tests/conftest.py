@@ -166,6 +166,15 @@ def processes(clean_redis: redis.Redis, redis_url: str, tmp_path: Path) -> Itera
     procs.stop_all()
 
 
+@pytest.fixture(scope="module")
+def spec_checking_api(redis_url: str, tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """One API for every invalid spec: a refused spec writes nothing, so the tests cannot disturb each other."""
+    processes = Processes(redis_url, tmp_path_factory.mktemp("spec-checking-api"))
+    _, url = processes.api()
+    yield url
+    processes.stop_all()
+
+
 def finish(url: str, study: str, timeout_s: float = 120) -> dict:
     def done() -> dict | None:
         status = httpx.get(f"{url}/studies/{study}").json()

@@ -37,6 +37,10 @@ def spec_is_consistent(body: dict[str, Any]) -> bool:
     space = body.get("space", "rtabmap")
     if isinstance(space, dict) and not all(_gene_is_consistent(g) for g in space["genes"]):
         return False
+    world = body.get("runner", {}).get("simulator", {}).get("world")
+    if isinstance(world, dict):
+        return False  # an inline world's own rules (textures defined, start inside, bounded features) are
+        # many; tests/test_inline_world.py covers them, the fuzzer sends world names
     runner = body.get("runner", {}).get("name", "simulator")
     names = _names(space)
     if runner == "simulator" and not set(names) <= set(SIMULATOR_PARAMETERS):

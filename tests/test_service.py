@@ -6,13 +6,12 @@ import contextlib
 import os
 import signal
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
 import pytest
 import redis
-from conftest import AUTH, Processes, finish, post, wait_until
+from conftest import AUTH, finish, post, wait_until
 
 from api.schemas import StudyCreate
 from ga import Evaluation, run_to_end, start
@@ -197,15 +196,6 @@ def test_cancel_stops_a_study(processes):
     status = finish(url, study, timeout_s=30)
     assert status["status"] == "cancelled"
     assert post(f"{url}/studies/{study}/cancel").status_code == 409
-
-
-@pytest.fixture(scope="module")
-def spec_checking_api(redis_url: str, tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    """One API for every invalid spec: a refused spec writes nothing, so the tests cannot disturb each other."""
-    processes = Processes(redis_url, tmp_path_factory.mktemp("spec-checking-api"))
-    _, url = processes.api()
-    yield url
-    processes.stop_all()
 
 
 @pytest.mark.parametrize(

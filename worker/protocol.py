@@ -8,6 +8,7 @@ from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
 from ga import EvaluationRequest
 from ga.numbers import JsonInt, json_float
+from worker.inline_world import StrictInlineWorld
 
 EVALUATE = "worker.jobs.evaluate"
 """The only job function workers run (an allow-list of one)."""
@@ -23,9 +24,17 @@ class SimulatorOptions(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
-    world: WorldName = Field(default="roboticslab", examples=["roboticslab"])
-    """A world by name: built in (roboticslab, qbot2_room, office_partition, tb3_office) or NAME.yaml in the
-    worker's worlds directory; never a path."""
+    world: WorldName | StrictInlineWorld = Field(default="roboticslab", examples=["roboticslab"])
+    """A world by name — built in (roboticslab, qbot2_room, office_partition, tb3_office) or NAME.yaml in the
+    worker's worlds directory; never a path — or the world itself, inline: the world YAML's schema as JSON
+    (what `mogaslam world from-map` writes, without `source_map`), bounded in points, objects, textures and
+    visual features (worker.inline_world)."""
+
+    @property
+    def world_name(self) -> str:
+        """The world's name for people: the name given, or the inline world's own."""
+        return self.world if isinstance(self.world, str) else self.world.name
+
     odometry: Literal["gazebo", "kobuki"] = Field(default="gazebo", examples=["kobuki"])
     """Odometry error model: gazebo (the simulated TurtleBot2's near-perfect odometry) or kobuki (a real
     Kobuki's drift)."""
