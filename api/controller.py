@@ -25,7 +25,7 @@ from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
 from api import validation
-from api.baseline import BASELINE_CANDIDATE, baseline_request
+from api.baseline import BASELINE_CANDIDATE, baseline_request, bound_by_baseline
 from api.schemas import StudyCreate
 from api.settings import Settings
 from api.store import Commit, EvaluationRecord, StudyStore
@@ -191,13 +191,13 @@ class Controller:
             new_state = tell(state, [r.evaluation for r in collected.records.values()])
             accepted = self._accepted(new_state, collected)
             baseline = {k: r for k, r in collected.records.items() if r.evaluation.candidate == BASELINE_CANDIDATE}
-            attempts = [
-                EvaluationRecord.model_validate_json(v).evaluation.ok for v in pipe.hvals(keys.study_baseline(study))
-            ]
-            attempts += [r.evaluation.ok for r in baseline.values()]
-            pending_baseline = baseline_request(spec, attempts)
+            tries = [EvaluationRecord.model_validate_json(v) for v in pipe.hvals(keys.study_baseline(study))]
+            tries += baseline.values()
+            pending_baseline = baseline_request(spec, [r.evaluation.ok for r in tries])
+            new_state, waiting = bound_by_baseline(spec, new_state, tries, pending_baseline)
             remaining = {j: r for j, r in inflight.items() if j not in collected.done_jobs}
-            wanted = {job_id(study, r): r for r in [*filter(None, [pending_baseline]), *ask(new_state)]}
+            asked = [] if waiting else ask(new_state)
+            wanted = {job_id(study, r): r for r in [*filter(None, [pending_baseline]), *asked]}
             stale = [j for j in remaining if j not in wanted]  # asked for no more (e.g. a past generation)
             serving = (workers or {}).get(keys.queue_name(spec.runner.name), 1)
             budget = self._budget(serving, active) - (len(remaining) - len(stale))

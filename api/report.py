@@ -61,7 +61,10 @@ class Report(BaseModel):
     front_noise: str = ""
     """With repeats > 1: whether the last front's members differ by more than their noise, in words."""
     min_coverage_m2: float | None = None
-    """The study's constraint, if any: maps knowing less are infeasible."""
+    """The study's constraint, if any: maps knowing less are infeasible (with min_coverage_fraction: the bound
+    it gave, from the default run's coverage)."""
+    min_coverage_fraction: float | None = None
+    """The constraint as a share of the default run's coverage, if the spec gave it so."""
     infeasible: int = 0
     """Members of the table's generation that broke the constraint."""
 
@@ -259,6 +262,8 @@ def build_report(store: StudyStore, study: str) -> Report:
                 )
             )
     correlations, with_truth = proxy_correlations(list(records.values()))
+    bounds = [c.min for c in store.state(study).config.constraints if c.measure == "coverage_m2"]
+    min_coverage = bounds[0] if bounds else None  # the engine's own: min_coverage_fraction's resolved
     return Report(
         study=study,
         name=spec.name,
@@ -271,13 +276,32 @@ def build_report(store: StudyStore, study: str) -> Report:
         proxy_vs_truth=correlations,
         verdicts=verdicts(correlations),
         evaluations_with_truth=with_truth,
-        chosen_by=chosen_by(spec.ranking, last, constrained=bool(spec.constraints())),
+        chosen_by=chosen_by(spec.ranking, last, constrained=min_coverage is not None),
         warnings=truth_warnings(table),
         repeats=spec.repeats,
         front_noise=front_noise(last, records, spec.repeats, list(spec.objectives)) if last else "",
-        min_coverage_m2=spec.min_coverage_m2,
+        min_coverage_m2=min_coverage,
+        min_coverage_fraction=spec.min_coverage_fraction,
         infeasible=last.infeasible if last else 0,
     )
+
+
+def constraint_lines(report: Report) -> list[str]:
+    fraction = report.min_coverage_fraction
+    if report.min_coverage_m2 is None:
+        if fraction is None:
+            return []
+        return [
+            "",
+            f"Constraint not applied: min_coverage_fraction {fraction:g} is a share of the default run's coverage, "
+            "and the default parameters' run failed (or measured no coverage), so the study ran unconstrained.",
+        ]
+    share = f" ({fraction:.0%} of the default run's coverage)" if fraction is not None else ""
+    return [
+        "",
+        f"Constraint: a map must know at least {report.min_coverage_m2:.3g} m²{share}; {report.infeasible} member(s) "
+        "of the table's generation did not and ranked after every feasible one.",
+    ]
 
 
 def _member_record(records: dict[str, EvaluationRecord], cid: int, generation: int) -> EvaluationRecord | None:
@@ -359,12 +383,7 @@ def render_markdown(report: Report) -> str:
         f"{', '.join(report.objectives)}.",
     ]
     lines += _recommendation(report, roles)
-    if report.min_coverage_m2 is not None:
-        lines.append("")
-        lines.append(
-            f"Constraint: a map must know at least {report.min_coverage_m2:g} m²; {report.infeasible} member(s) of "
-            "the table's generation did not and ranked after every feasible one."
-        )
+    lines += constraint_lines(report)
     lines += ["", "| | " + " | ".join(c.capitalize() for c in columns) + " |", "|---" * (len(columns) + 1) + "|"]
     params = list(roles[columns[0]].params) if columns else []
     for name in params:

@@ -26,7 +26,8 @@ class StudyCreate(BaseModel):
 
     Rules between fields, each a 422 naming the rule: objectives do not repeat; a custom space's genes have
     unique names and keep low ≤ default ≤ high (int genes: whole numbers); the `simulator` runner tunes RTAB-Map
-    parameters only (not the `gmapping` preset); `rtabmap_sim` takes `Group/Name` names only."""
+    parameters only (not the `gmapping` preset); `rtabmap_sim` takes `Group/Name` names only; at most one of
+    min_coverage_m2 and min_coverage_fraction."""
 
     model_config = ConfigDict(
         extra="forbid",
@@ -93,11 +94,18 @@ class StudyCreate(BaseModel):
     min_coverage_m2: json_float(ge=0.0, le=1e6) | None = Field(default=None, examples=[20.0])  # type: ignore[valid-type]
     """Degenerate maps never win: a candidate whose map knows less than this many m² is infeasible and ranks
     after every feasible one, in every ranking method (constraint domination). None: no constraint."""
+    min_coverage_fraction: json_float(gt=0.0, le=1.0) | None = Field(default=None, examples=[0.5])  # type: ignore[valid-type]
+    """The same bound as a share of the default parameters' run (the baseline): 0.5 makes a map that knows less
+    than half the area the defaults' map knows infeasible. Generation 0 starts once the baseline is in; if the
+    baseline fails after every retry the study runs unconstrained and its report says so. Not with
+    min_coverage_m2."""
 
     @model_validator(mode="after")
     def _check(self) -> Self:
         if len(set(self.objectives)) != len(self.objectives):
             raise ValueError("objectives must not repeat")
+        if self.min_coverage_m2 is not None and self.min_coverage_fraction is not None:
+            raise ValueError("give min_coverage_m2 or min_coverage_fraction, not both")
         if self.runner.name == "simulator":
             unknown = [g for g in self.parameter_space().names if g not in RTABMAP_NAMES]
             if unknown:
@@ -129,6 +137,8 @@ class StudyCreate(BaseModel):
         )
 
     def constraints(self) -> list[Constraint]:
+        """The constraints known from the spec alone (min_coverage_fraction's bound waits for the baseline:
+        api.baseline.bound_by_baseline)."""
         if self.min_coverage_m2 is None:
             return []
         return [Constraint(measure="coverage_m2", min=self.min_coverage_m2)]

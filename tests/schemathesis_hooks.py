@@ -37,6 +37,8 @@ def spec_is_consistent(body: dict[str, Any]) -> bool:
     space = body.get("space", "rtabmap")
     if isinstance(space, dict) and not all(_gene_is_consistent(g) for g in space["genes"]):
         return False
+    if body.get("min_coverage_m2") is not None and body.get("min_coverage_fraction") is not None:
+        return False  # one coverage bound at most
     world = body.get("runner", {}).get("simulator", {}).get("world")
     if isinstance(world, dict):
         return False  # an inline world's own rules (textures defined, start inside, bounded features) are

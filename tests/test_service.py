@@ -281,3 +281,29 @@ def test_repeats_rank_on_the_mean_and_show_the_spread(processes):
     assert len(runs) == 2 and evaluation["objectives"]["n_c"] == (runs[0]["n_c"] + runs[1]["n_c"]) / 2
     report = httpx.get(f"{url}/studies/{study}/report?format=md").text
     assert "the mean of 2 runs" in report and " ± " in report
+
+
+def test_a_coverage_share_of_the_default_is_bound_once_the_baseline_is_in(processes, clean_redis):
+    from api.store import EvaluationRecord
+    from ga import StudyState
+    from worker import keys
+
+    _, url = processes.api()
+    processes.workers(2, url)
+    study = submit(url, spec(population=4, generations=2, min_coverage_fraction=0.97))
+    assert finish(url, study)["status"] == "finished"
+    (baseline,) = [EvaluationRecord.model_validate_json(v) for v in clean_redis.hvals(keys.study_baseline(study))]
+    records = [EvaluationRecord.model_validate_json(v) for v in clean_redis.hvals(keys.study_evaluations(study))]
+    assert min(r.recorded_at for r in records) >= baseline.recorded_at  # generation 0 waited for the defaults
+    (bound,) = StudyState.model_validate_json(clean_redis.get(keys.study_state(study))).config.constraints
+    assert bound.min == pytest.approx(0.97 * baseline.outcome.metrics["coverage_m2"])
+    # setup 2 evaluates each candidate once: its one map decides its feasibility in every generation
+    coverage = {r.evaluation.candidate: r.outcome.metrics["coverage_m2"] for r in records if r.evaluation.ok}
+    for g in range(2):
+        for member in httpx.get(f"{url}/studies/{study}/generations/{g}").json()["members"]:
+            own = coverage[member["candidate"]]
+            assert member["violation"] == pytest.approx(max(0.0, (bound.min - own) / bound.min))
+    report = httpx.get(f"{url}/studies/{study}/report?format=md").text
+    assert f"at least {bound.min:.3g} m² (97% of the default run's coverage)" in report
+    both = post(f"{url}/studies", json=spec(min_coverage_m2=10, min_coverage_fraction=0.5))
+    assert both.status_code == 422 and "not both" in both.text
