@@ -224,10 +224,12 @@ def candidate_public(store: StudyStore, study: str, cid: int) -> CandidatePublic
 
 
 def map_key(store: StudyStore, study: str, cid: int, generation: int | None) -> str | None:
-    """The evaluation key of the candidate's map: its successful evaluation in `generation` (or its latest)."""
+    """The evaluation key of the map that placed the candidate in `generation`: its latest successful evaluation
+    up to then (setup 3: the one in that generation; setups 1–2: its only one, however many generations it has
+    survived since), or its latest of all."""
     ok = [r.evaluation for r in _records_of(store, study, cid) if r.evaluation.ok]
     if generation is not None:
-        ok = [e for e in ok if e.generation == generation]
+        ok = [e for e in ok if e.generation <= generation]
     if not ok:
         return None
     e = max(ok, key=lambda e: (e.generation, e.attempt))

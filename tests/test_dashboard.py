@@ -180,3 +180,122 @@ def test_figures_enlarge_failures_are_listed_and_cancel_needs_the_token(processe
     page.click("#cancel")
     page.wait_for_function("document.querySelector('#facts .status').textContent === 'cancelled'", timeout=60_000)
     assert not errors, errors
+
+
+def _point_on_page(page, candidate: int) -> tuple[float, float]:
+    """Where the Pareto view draws a member, in page pixels (from the chart's own scales)."""
+    return tuple(
+        page.evaluate(
+            """(cid) => { const v = state.pareto, u = v.chart.plot, m = v.members.find((x) => x.candidate === cid);
+                const r = u.over.getBoundingClientRect(), [x, y] = v.axes;
+                return [r.left + u.valToPos(m.objectives[x], 'x'), r.top + u.valToPos(m.objectives[y], 'y')]; }""",
+            candidate,
+        )
+    )
+
+
+def test_the_pareto_view_hovers_zooms_and_opens_maps_and_studies_compare_side_by_side(processes, browser):
+    _, url = processes.api()
+    processes.workers(2, url)
+    body = {"setup": 2, "population": 6, "generations": 4, "seed": 5}
+    studies = {
+        r: post(f"{url}/studies", json={**body, "name": f"{r} run", "ranking": r}).json()["id"] for r in ("dc", "dr")
+    }
+    for study in studies.values():
+        assert finish(url, study)["status"] == "finished"
+    page = browser.new_page(viewport={"width": 1300, "height": 1000})
+    errors: list[str] = []
+    outside: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.on("request", lambda r: outside.append(r.url) if not r.url.startswith(url) else None)
+    study = studies["dr"]
+    record = httpx.get(f"{url}/studies/{study}/generations/3").json()
+    for m in record["members"]:  # setup 2: a parent's one map, made generations ago, is its map in generation 3
+        assert httpx.get(f"{url}/studies/{study}/candidates/{m['candidate']}/map.png?generation=3").status_code == 200
+    page.goto(f"{url}/#/studies/{study}")
+    page.wait_for_function("state.pareto && state.pareto.members.length > 0", timeout=30_000)
+    assert page.evaluate("state.pareto.members.length") == len(record["members"])
+
+    # hover: the tooltip names the candidate with its parameters and objectives (one drawn apart from the others)
+    at = {m["candidate"]: _point_on_page(page, m["candidate"]) for m in record["members"]}
+    apart = lambda c: min(((at[c][0] - p[0]) ** 2 + (at[c][1] - p[1]) ** 2) ** 0.5 for o, p in at.items() if o != c)  # noqa: E731
+    member = max(record["members"], key=lambda m: (m["nondominated"], apart(m["candidate"])))
+    page.mouse.move(*_point_on_page(page, member["candidate"]))
+    page.wait_for_selector("#pareto-tip:not([hidden])", timeout=5_000)
+    tip = page.inner_text("#pareto-tip")
+    assert f"candidate #{member['candidate']}" in tip and ("rank 0" in tip) == member["nondominated"]
+    assert "Kp/MaxDepth" in tip and f"n_c {member['objectives']['n_c']:g}" in tip.replace(".000", "")
+    page.wait_for_function(FIGURES_LOADED, timeout=30_000)
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SCREENSHOTS / "dashboard-pareto-hover.png"))
+    # click: its map opens beside the pool
+    page.mouse.click(*_point_on_page(page, member["candidate"]))
+    page.wait_for_function(
+        "(() => { const i = document.querySelector('#candidate img');"
+        " return i && i.complete && i.naturalWidth > 0; })()",
+        timeout=15_000,
+    )
+    assert page.inner_text("#candidate b") == f"candidate #{member['candidate']}"
+
+    # zoom: drag a rectangle; a refresh keeps it; a double-click zooms out
+    full = page.evaluate("[state.pareto.chart.plot.scales.x.min, state.pareto.chart.plot.scales.x.max]")
+    box = page.locator("#pareto-chart .u-over").bounding_box()
+    page.mouse.move(box["x"] + box["width"] * 0.1, box["y"] + box["height"] * 0.1)
+    page.mouse.down()
+    page.mouse.move(box["x"] + box["width"] * 0.5, box["y"] + box["height"] * 0.6, steps=8)
+    page.mouse.up()
+    zoomed = page.evaluate("[state.pareto.chart.plot.scales.x.min, state.pareto.chart.plot.scales.x.max]")
+    assert zoomed[1] - zoomed[0] < 0.6 * (full[1] - full[0])
+    page.evaluate("state.pareto.show(state.record)")  # what every refresh does
+    assert page.evaluate("[state.pareto.chart.plot.scales.x.min, state.pareto.chart.plot.scales.x.max]") == zoomed
+    page.mouse.dblclick(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    page.wait_for_function(
+        f"state.pareto.chart.plot.scales.x.max - state.pareto.chart.plot.scales.x.min > {0.9 * (full[1] - full[0])}"
+    )
+    # another pair of objectives
+    page.select_option("#pareto-y", "eta")
+    assert page.evaluate("state.pareto.axes") == ["n_c", "eta"]
+    assert page.evaluate("state.pareto.chart.plot.axes.map((a) => a.label)") == ["n_c", "eta"]
+    assert page.evaluate("state.pareto.chart.plot.data[0].length") == len(record["members"])
+
+    # side by side: tick both studies, compare
+    page.goto(f"{url}/#/")
+    for sid in studies.values():
+        page.wait_for_selector(f"#studies .pick[data-id='{sid}']", timeout=15_000)
+        page.click(f"#studies .pick[data-id='{sid}']")
+    assert page.locator("#studies .pick:checked").count() == 2  # ticking did not open the study
+    page.click("#compare")
+    page.wait_for_function("state.curves && state.curves[1] && state.curves[1].chart", timeout=30_000)
+    hypervolumes = page.evaluate("state.curves[0].chart.plot.data.slice(1)")
+    for series, sid in zip(hypervolumes, studies.values(), strict=True):
+        assert series == [g["hypervolume"] for g in httpx.get(f"{url}/studies/{sid}/generations").json()]
+    legend = page.inner_text("#hvchart")
+    assert "dc run (DC)" in legend and "dr run (DR)" in legend
+    assert "same reference point" in page.inner_text("#hvnote")  # one seed, one setup: the heights compare
+    page.select_option("#objective", "n_e")
+    fittest = page.evaluate("state.curves[1].chart.plot.data[2]")
+    assert fittest == [
+        g["fittest"]["objectives"]["n_e"] for g in httpx.get(f"{url}/studies/{studies['dr']}/generations").json()
+    ]
+    page.screenshot(path=str(SCREENSHOTS / "dashboard-compare.png"), full_page=True)
+    assert outside == [] and not errors, (outside, errors)
+
+
+def test_the_charting_library_is_vendored_as_recorded_and_nothing_comes_from_a_cdn():
+    import hashlib
+    import re
+
+    static = Path(__file__).resolve().parents[1] / "api" / "static"
+    recorded = dict(re.findall(r"`(uplot\.[a-z.]+)`.*?sha256 `([0-9a-f]{64})`", (static / "VENDORED.md").read_text()))
+    assert set(recorded) == {"uplot.iife.min.js", "uplot.min.css"}
+    for name, digest in recorded.items():
+        assert hashlib.sha256((static / name).read_bytes()).hexdigest() == digest, name
+    assert "MIT License" in (static / "uplot.LICENSE").read_text()
+    page = (static / "index.html").read_text()
+    assert re.findall(r'(?:src|href)="([^"#]+)"', page) == [
+        "/static/uplot.min.css",
+        "/static/style.css",
+        "/static/uplot.iife.min.js",
+        "/static/charts.js",
+        "/static/app.js",
+    ]

@@ -155,7 +155,11 @@ def _map_zlib(store: StoreDep, study: str, candidate: int, generation: int | Non
 
 
 MAP_RESPONSES = {**NOT_FOUND}
-GENERATION_QUERY = Query(default=None, ge=0, description="whose evaluation's map (setup 3); default: the latest")
+GENERATION_QUERY = Query(
+    default=None,
+    ge=0,
+    description="the map that placed it in this generation (setup 3: that generation's run); default: the latest",
+)
 
 
 @router.get(

@@ -17,14 +17,74 @@ const eta = (s) => s === null ? "–" : `${Math.floor(s / 60)}m${String(Math.flo
 async function studiesPage() {
   const studies = await api("/studies");
   const rows = await Promise.all(studies.map((s) => api(`/studies/${s.id}`)));
+  const chosen = state.compare = new Set([...(state.compare || [])].filter((id) => rows.some((s) => s.id === id)));
   app.innerHTML = `<h1>Studies</h1>` + (rows.length === 0 ? `<p class="muted">No study yet: <code>mogaslam submit examples/demo.yaml</code></p>` :
-    `<table id="studies"><thead><tr><th>study</th><th>status</th><th>setup</th><th>ranking</th><th>generation</th>
+    `<p><button id="compare" ${chosen.size < 2 ? "disabled" : ""}>compare ${chosen.size} selected</button>
+     <span class="muted">tick two or more studies to see their curves on one chart</span></p>
+    <table id="studies"><thead><tr><th></th><th>study</th><th>status</th><th>setup</th><th>ranking</th><th>generation</th>
      <th>evaluations</th><th>eval/s</th><th>ETA</th></tr></thead><tbody>` +
-    rows.map((s) => `<tr data-id="${s.id}"><td><a href="#/studies/${s.id}">${esc(s.name)}</a> <span class="muted">${s.id}</span></td>
+    rows.map((s) => `<tr data-id="${s.id}"><td><input type="checkbox" class="pick" data-id="${s.id}" ${chosen.has(s.id) ? "checked" : ""}
+      aria-label="compare ${esc(s.name)}"></td><td><a href="#/studies/${s.id}">${esc(s.name)}</a> <span class="muted">${s.id}</span></td>
       <td><span class="status ${s.status}">${s.status}</span></td><td>${s.spec.setup}</td><td>${s.spec.ranking.toUpperCase()}</td>
       <td>${s.generations_done}/${s.generations}</td><td>${s.evaluations.done}/${s.evaluations.expected}</td>
       <td>${s.throughput_per_s.toFixed(1)}</td><td>${eta(s.eta_s)}</td></tr>`).join("") + `</tbody></table>`);
   app.querySelectorAll("#studies tbody tr").forEach((tr) => tr.onclick = () => location.hash = `#/studies/${tr.dataset.id}`);
+  app.querySelectorAll("#studies .pick").forEach((box) => box.onclick = (e) => {
+    e.stopPropagation();  // ticking is not opening
+    if (box.checked) chosen.add(box.dataset.id); else chosen.delete(box.dataset.id);
+    const button = document.getElementById("compare");
+    button.disabled = chosen.size < 2;
+    button.textContent = `compare ${chosen.size} selected`;
+  });
+  const button = document.getElementById("compare");
+  if (button) button.onclick = () => { location.hash = `#/compare/${[...chosen].join(",")}`; };
+}
+
+async function comparePage(ids) {
+  // several studies side by side: hypervolume and the fittest's objective per generation, one curve per study
+  const { CurvesView, STUDY_COLOURS } = window.mogaslamCharts;
+  const studies = await Promise.all(ids.map(async (id) => {
+    const s = await api(`/studies/${id}`);
+    const generations = await api(`/studies/${id}/generations`);
+    const last = generations.length ? await api(`/studies/${id}/generations/${generations.length - 1}`) : null;
+    return { id, name: s.name, ranking: s.spec.ranking, setup: s.spec.setup, seed: s.spec.seed, status: s.status,
+      objectives: s.spec.objectives, generations, reference: last ? JSON.stringify(last.hypervolume_reference) : null, done: s.generations_done, total: s.generations };
+  }));
+  const objectives = [...new Set(studies.flatMap((s) => s.objectives))];
+  if (state.page !== `compare:${ids}`) {
+    dropCharts();
+    state = { ...state, page: `compare:${ids}`, id: null, objective: objectives[0] };
+    app.innerHTML = `<p><a href="#/">← studies</a></p><h1>Comparing ${studies.length} studies</h1>
+      <div id="comparetable"></div><p id="hvnote" class="muted"></p>
+      <h2>Hypervolume over generations <span class="muted">(higher is better; drag to zoom)</span></h2><div class="chart" id="hvchart"></div>
+      <h2>Fittest candidate's <select id="objective">${objectives.map((o) => `<option>${esc(o)}</option>`).join("")}</select>
+        over generations <span class="muted">(lower is better)</span></h2><div class="chart" id="fitchart"></div>`;
+    state.curves = [new CurvesView(document.getElementById("hvchart"), "hypervolume"), null];
+    document.getElementById("objective").onchange = (e) => { state.objective = e.target.value; drawFittest(studies); };
+  }
+  document.getElementById("comparetable").innerHTML = `<table id="compared"><thead><tr><th>study</th><th>ranking</th><th>setup</th>
+    <th>seed</th><th>status</th><th>generations</th><th>last hypervolume</th></tr></thead><tbody>` +
+    studies.map((s, i) => `<tr><td><span class="swatch" style="background:${STUDY_COLOURS[i % STUDY_COLOURS.length]}"></span>
+      <a href="#/studies/${s.id}">${esc(s.name)}</a> <span class="muted">${s.id}</span></td><td>${s.ranking.toUpperCase()}</td><td>${s.setup}</td>
+      <td>${s.seed}</td><td><span class="status ${s.status}">${s.status}</span></td><td>${s.done}/${s.total}</td>
+      <td>${fmt(s.generations.length ? s.generations[s.generations.length - 1].hypervolume : null)}</td></tr>`).join("") + `</tbody></table>`;
+  const references = new Set(studies.filter((s) => s.reference).map((s) => s.reference));
+  document.getElementById("hvnote").textContent = references.size > 1
+    ? "These studies measure hypervolume from different reference points (different seeds, setups or worlds): compare each curve's shape, not their heights."
+    : "Every study here measures hypervolume from the same reference point, so the heights compare.";
+  state.curves[0].show(studies, (g) => g.hypervolume);
+  drawFittest(studies);
+  if (studies.some((s) => s.status === "running")) timer = setTimeout(route, POLL_MS * 2);
+}
+
+function drawFittest(studies) {
+  const { CurvesView } = window.mogaslamCharts;
+  const objective = state.objective;
+  if (!state.curves[1] || state.curves[1].label !== objective) {
+    if (state.curves[1]) state.curves[1].destroy();
+    state.curves[1] = new CurvesView(document.getElementById("fitchart"), objective);
+  }
+  state.curves[1].show(studies, (g) => g.fittest && g.fittest.objectives ? g.fittest.objectives[objective] : null);
 }
 
 function poolTable(record) {
@@ -76,9 +136,11 @@ async function studyPage(id) {
     ${s.status === "running" ? `<span><button id="cancel" data-id="${id}">cancel study</button></span>` : ""}</div>`;
   const changed = s.generations_done !== state.lastDone;
   if (!document.getElementById("facts") || state.id !== id) {
-    state = { sort: { key: "place", asc: true }, selected: null, lastDone: -1, failed: null, id };
+    dropCharts();
+    state = { sort: { key: "place", asc: true }, selected: null, lastDone: -1, failed: null, id, compare: state.compare };
     app.innerHTML = `<p><a href="#/">← studies</a></p><h1>${esc(s.name)} <span class="muted">${id}</span></h1><div id="factsbox"></div>
       <p id="notice" class="muted"></p>
+      <h2 id="paretotitle">Objective space</h2><div id="paretobox"><p class="muted">no generation finished yet</p></div>
       <h2>Figures <span class="muted">(click one to enlarge)</span></h2><div class="plots" id="plots"></div>
       <h2 id="pooltitle">Pool</h2><div class="split"><div class="pool" id="poolbox"><p class="muted">no generation finished yet</p></div>
       <div id="candidate" class="muted">Click a candidate to see its map.</div></div>
@@ -114,6 +176,9 @@ async function studyPage(id) {
     const record = await api(`/studies/${id}/generations/${g}`);
     state.record = record;
     renderPool(id);
+    if (!state.pareto) state.pareto = new window.mogaslamCharts.ParetoView(document.getElementById("paretobox"), (cid, gen) => showCandidate(id, cid, gen));
+    document.getElementById("paretotitle").textContent = `Objective space, generation ${record.generation} (the pool: red rank 0, blue dominated, grey infeasible)`;
+    state.pareto.show(record);
   }
   if (s.status === "running") timer = setTimeout(() => route(), POLL_MS);
 }
@@ -170,11 +235,22 @@ function renderPool(id) {
   document.querySelectorAll("#pool tbody tr").forEach((tr) => tr.onclick = () => showCandidate(id, Number(tr.dataset.cid), record.generation));
 }
 
+function dropCharts() {
+  // a page that goes away takes its charts' window listeners with it
+  if (state.pareto && state.pareto.chart) state.pareto.chart.destroy();
+  (state.curves || []).forEach((c) => c && c.destroy());
+  state.pareto = null;
+  state.curves = null;
+}
+
 async function route() {
   clearTimeout(timer);
   const m = location.hash.match(/^#\/studies\/([A-Za-z0-9]+)/);
+  const compare = location.hash.match(/^#\/compare\/([A-Za-z0-9,]+)/);
   try {
-    if (m) await studyPage(m[1]); else { state.id = null; await studiesPage(); timer = setTimeout(route, POLL_MS * 2); }
+    if (m) await studyPage(m[1]);
+    else if (compare) await comparePage(compare[1].split(",").filter(Boolean).slice(0, 8));
+    else { dropCharts(); state.id = null; state.page = null; await studiesPage(); timer = setTimeout(route, POLL_MS * 2); }
   } catch (err) {
     app.innerHTML = `<p>Could not load: ${esc(err.message)}</p>`;
     timer = setTimeout(route, POLL_MS * 2);
