@@ -13,6 +13,7 @@ from api import problems
 from api.auth import authorize
 from api.body_limit import BodyLimit
 from api.controller import Controller
+from api.read_cache import GenerationCache
 from api.routers import dashboard, docs, exports, health, reports, studies, validations, workers
 from api.settings import Settings
 
@@ -24,6 +25,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         connection = redis.Redis.from_url(settings.redis_url)
         app.state.settings, app.state.redis = settings, connection
+        app.state.generation_cache = GenerationCache()
         controller = Controller(connection, settings) if settings.controller else None
         if controller:
             controller.start()

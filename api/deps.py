@@ -7,6 +7,7 @@ from typing import Annotated
 import redis
 from fastapi import Depends, Request
 
+from api.read_cache import GenerationCache
 from api.settings import Settings
 from api.store import StudyStore
 
@@ -23,6 +24,11 @@ def get_store(request: Request) -> StudyStore:
     return StudyStore(request.app.state.redis)
 
 
+def get_generation_cache(request: Request) -> GenerationCache:
+    return request.app.state.generation_cache
+
+
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 RedisDep = Annotated[redis.Redis, Depends(get_redis)]
 StoreDep = Annotated[StudyStore, Depends(get_store)]
+GenerationCacheDep = Annotated[GenerationCache, Depends(get_generation_cache)]

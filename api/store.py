@@ -10,12 +10,13 @@ from __future__ import annotations
 import time
 import uuid
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import redis
 from pydantic import BaseModel, ConfigDict
 
 from api.schemas import StudyCreate, StudyStatus
-from ga import Candidate, Evaluation, GenerationRecord, StudyState, compact, start
+from ga import Candidate, Evaluation, GenerationRecord, StudyState, ask, compact, start
 from worker import keys
 from worker.protocol import EvaluationOutcome
 
@@ -53,6 +54,27 @@ def _glob_escape(text: str) -> str:
     return "".join(f"\\{c}" if c in "*?[]\\" else c for c in text)
 
 
+def progress_fields(state: StudyState) -> dict[str, int]:
+    """What `GET /studies/{id}` reports of the GA's state, written beside the state at every commit so that a
+    read never parses the state (tens of KB of JSON) itself: the current generation, and how many of its pool's
+    members that need an evaluation have one."""
+    if state.finished:
+        return {"progress_generation": state.generation, "progress_evaluated": 0, "progress_total": 0}
+    g = state.generation
+    needing = [c for c in state.pool if not any(e.ok and e.generation < g for e in state.evaluations_for(c, g))]
+    return {
+        "progress_generation": g,
+        "progress_evaluated": len(needing) - len(ask(state)),
+        "progress_total": len(needing),
+    }
+
+
+@lru_cache(maxsize=256)
+def parse_spec(raw: bytes) -> StudyCreate:
+    """A study's spec never changes: each process parses each one once (an inline world makes it large)."""
+    return StudyCreate.model_validate_json(raw)
+
+
 class StudyStore:
     def __init__(self, connection: redis.Redis) -> None:
         self.redis = connection
@@ -71,6 +93,7 @@ class StudyStore:
                     "status": "running",
                     "created_at": now,
                     "started_at": now,
+                    **progress_fields(state),
                 },
             )
             pipe.set(keys.study_state(study), compact(state).model_dump_json())
@@ -101,7 +124,7 @@ class StudyStore:
         return {k.decode(): v.decode() for k, v in self.redis.hgetall(keys.study_meta(study)).items()}
 
     def spec(self, study: str) -> StudyCreate:
-        return StudyCreate.model_validate_json(self.redis.hget(keys.study_meta(study), "spec"))
+        return parse_spec(self.redis.hget(keys.study_meta(study), "spec"))
 
     def state(self, study: str) -> StudyState:
         return StudyState.model_validate_json(self.redis.get(keys.study_state(study)))
@@ -111,10 +134,18 @@ class StudyStore:
         return GenerationRecord.model_validate_json(raw) if raw else None
 
     def generations(self, study: str, count: int) -> list[GenerationRecord]:
-        if count == 0:
+        return self.generations_at(study, list(range(count)))
+
+    def generations_at(self, study: str, numbers: list[int]) -> list[GenerationRecord]:
+        if not numbers:
             return []
-        raws = self.redis.mget([keys.study_generation(study, g) for g in range(count)])
+        raws = self.redis.mget([keys.study_generation(study, g) for g in numbers])
         return [GenerationRecord.model_validate_json(r) for r in raws if r]
+
+    def generations_done(self, study: str) -> int | None:
+        """Finished generations, or None if there is no such study (one round trip)."""
+        status, done = self.redis.hmget(keys.study_meta(study), ["status", "generations_done"])
+        return None if status is None else int(done or 0)
 
     def candidate(self, study: str, candidate: int) -> Candidate | None:
         raw = self.redis.hget(keys.study_candidates(study), str(candidate))
@@ -180,11 +211,15 @@ class StudyStore:
     def inflight(self, study: str) -> dict[str, str]:
         return {k.decode(): v.decode() for k, v in self.redis.hgetall(keys.study_inflight(study)).items()}
 
-    def counts(self, study: str) -> tuple[int, int, int]:
-        """(successful evaluations, failed attempts, jobs in flight)."""
-        failed = int(self.redis.hget(keys.study_meta(study), "failed") or 0)
-        total = self.redis.hlen(keys.study_evaluations(study))
-        return total - failed, failed, self.redis.hlen(keys.study_inflight(study))
+    def counts(self, study: str, meta: dict[str, str] | None = None) -> tuple[int, int, int]:
+        """(successful evaluations, failed attempts, jobs in flight), in one round trip (given the meta)."""
+        meta = self.meta(study) if meta is None else meta
+        failed = int(meta.get("failed") or 0)
+        with self.redis.pipeline(transaction=False) as pipe:
+            pipe.hlen(keys.study_evaluations(study))
+            pipe.hlen(keys.study_inflight(study))
+            total, inflight = pipe.execute()
+        return total - failed, failed, inflight
 
     def request_cancel(self, study: str) -> None:
         self.redis.hset(keys.study_meta(study), "cancel_requested", "1")
@@ -195,6 +230,7 @@ class StudyStore:
         """Queue `change` on a pipeline that WATCHes the study's state; the caller EXECs it."""
         pipe.multi()
         pipe.set(keys.study_state(study), compact(change.state).model_dump_json())
+        pipe.hset(keys.study_meta(study), mapping=progress_fields(change.state))
         if change.records:
             pipe.hset(
                 keys.study_evaluations(study), mapping={k: r.model_dump_json() for k, r in change.records.items()}

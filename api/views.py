@@ -17,16 +17,17 @@ from api.schemas import (
     StudyPublic,
     StudySummary,
 )
-from api.store import EvaluationRecord, StudyStore
-from ga import Candidate, EvaluationPolicy, GenerationRecord, StudyState, ask
+from api.store import EvaluationRecord, StudyStore, parse_spec, progress_fields
+from ga import Candidate, EvaluationPolicy, GenerationRecord
 
 
-def generation_progress(state: StudyState) -> GenerationProgress:
-    if state.finished:
-        return GenerationProgress(evaluated=0, total=0)
-    g = state.generation
-    needing = [c for c in state.pool if not any(e.ok and e.generation < g for e in state.evaluations_for(c, g))]
-    return GenerationProgress(evaluated=len(needing) - len(ask(state)), total=len(needing))
+def progress(store: StudyStore, study: str, meta: dict[str, str]) -> tuple[int, GenerationProgress]:
+    """(current generation, its progress) from the meta the controller writes at every commit; a study stored by
+    an older version without them is read from its state."""
+    if "progress_generation" not in meta:
+        meta = {k: str(v) for k, v in progress_fields(store.state(study)).items()}
+    evaluated, total = int(meta["progress_evaluated"]), int(meta["progress_total"])
+    return int(meta["progress_generation"]), GenerationProgress(evaluated=evaluated, total=total)
 
 
 def study_links(study: str) -> dict[str, str]:
@@ -35,9 +36,10 @@ def study_links(study: str) -> dict[str, str]:
 
 
 def study_public(store: StudyStore, study: str) -> StudyPublic:
-    meta, spec = store.meta(study), store.spec(study)
-    state = store.state(study)
-    done, failed, running = store.counts(study)
+    meta = store.meta(study)
+    spec = parse_spec(meta["spec"].encode())
+    generation, generation_progress = progress(store, study, meta)
+    done, failed, running = store.counts(study, meta)
     expected = spec.expected_evaluations()
     started = float(meta["started_at"])
     finished_at = float(meta["finished_at"]) if "finished_at" in meta else None
@@ -51,10 +53,10 @@ def study_public(store: StudyStore, study: str) -> StudyPublic:
         status=status,
         created_at=float(meta["created_at"]),
         finished_at=finished_at,
-        generation=state.generation,
+        generation=generation,
         generations=spec.generations,
         generations_done=int(meta.get("generations_done", 0)),
-        generation_progress=generation_progress(state),
+        generation_progress=generation_progress,
         evaluations=EvaluationCounts(done=done, failed=failed, running=running, expected=expected),
         throughput_per_s=throughput,
         eta_s=eta,
@@ -64,20 +66,21 @@ def study_public(store: StudyStore, study: str) -> StudyPublic:
 
 
 def study_summary(store: StudyStore, study: str) -> StudySummary:
-    meta, spec = store.meta(study), store.spec(study)
+    meta = store.meta(study)
+    spec = parse_spec(meta["spec"].encode())
     return StudySummary(
         id=study,
         name=spec.name,
         status=meta["status"],
-        generation=store.state(study).generation,
+        generation=progress(store, study, meta)[0],
         generations=spec.generations,
         links=study_links(study),
     )
 
 
-def generation_summaries(store: StudyStore, study: str) -> list[GenerationSummary]:
-    count = int(store.meta(study).get("generations_done", 0))
-    records = store.generations(study, count)
+def generation_summaries(store: StudyStore, study: str, numbers: list[int]) -> list[GenerationSummary]:
+    """The summaries of the finished generations `numbers`."""
+    records = store.generations_at(study, numbers)
     fittest_ids = [r.fittest for r in records if r.fittest is not None]
     candidates = store.candidates(study, sorted(set(fittest_ids)))
     summaries = []

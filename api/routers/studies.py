@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import numpy as np
-from fastapi import APIRouter, HTTPException, Query, Response, status
+from fastapi import APIRouter, Header, HTTPException, Query, Response, status
 
 from api import views
-from api.deps import RedisDep, StoreDep
+from api.deps import GenerationCacheDep, RedisDep, StoreDep
 from api.problems import PROBLEM_RESPONSES, StateConflict
 from api.routers.workers import offered_runners
 from api.schemas import (
@@ -22,6 +24,10 @@ from api.schemas import (
 
 router = APIRouter(prefix="/studies", tags=["studies"])
 NOT_FOUND = {404: PROBLEM_RESPONSES[404], 503: PROBLEM_RESPONSES[503]}
+NOT_MODIFIED = {"description": "Not modified: If-None-Match named the current ETag (no body)"}
+IfNoneMatch = Annotated[
+    str | None, Header(description="An ETag this route gave before: 304 if it still holds", max_length=200)
+]
 
 
 def _require(store: StoreDep, study: str) -> None:
@@ -95,22 +101,59 @@ def delete_study(study: str, store: StoreDep) -> Response:
     return Response(status_code=status.HTTP_204_NO_CONTENT)
 
 
-@router.get("/{study}/generations", response_model=list[GenerationSummary], responses=NOT_FOUND)
-def list_generations(study: str, store: StoreDep) -> list[GenerationSummary]:
-    """A summary per finished generation: fittest candidate, front size, hypervolume, failures."""
-    _require(store, study)
-    return views.generation_summaries(store, study)
+def _finished(store: StoreDep, study: str) -> int:
+    done = store.generations_done(study)
+    if done is None:
+        raise HTTPException(404, f"no study {study!r}")
+    return done
 
 
-@router.get("/{study}/generations/{generation}", response_model=GenerationPublic, responses=NOT_FOUND)
-def get_generation(study: str, generation: int, store: StoreDep) -> GenerationPublic:
+def _json(body: bytes, etag: str) -> Response:
+    return Response(body, media_type="application/json", headers={"ETag": etag, "Cache-Control": "no-cache"})
+
+
+@router.get(
+    "/{study}/generations",
+    response_model=list[GenerationSummary],
+    responses={**NOT_FOUND, 304: NOT_MODIFIED},
+)
+def list_generations(
+    study: str, store: StoreDep, cache: GenerationCacheDep, if_none_match: IfNoneMatch = None
+) -> Response:
+    """A summary per finished generation: fittest candidate, front size, hypervolume, failures. ETagged: it
+    changes only when a generation finishes."""
+    done = _finished(store, study)
+    etag = cache.list_etag(study, done)
+    if if_none_match == etag:
+        return Response(status_code=status.HTTP_304_NOT_MODIFIED, headers={"ETag": etag})
+    summaries = cache.summaries(study, done, lambda numbers: views.generation_summaries(store, study, numbers))
+    body = b"[" + b",".join(s.model_dump_json().encode() for s in summaries) + b"]"  # type: ignore[attr-defined]
+    return _json(body, etag)
+
+
+@router.get(
+    "/{study}/generations/{generation}",
+    response_model=GenerationPublic,
+    responses={**NOT_FOUND, 304: NOT_MODIFIED},
+)
+def get_generation(
+    study: str, generation: int, store: StoreDep, cache: GenerationCacheDep, if_none_match: IfNoneMatch = None
+) -> Response:
     """A finished generation's ranked pool: every member's parameters, objectives, score, place and whether it
-    survived."""
-    _require(store, study)
-    record = store.generation(study, generation) if generation >= 0 else None
-    if record is None:
+    survived. A finished generation never changes: served from memory, with an ETag (If-None-Match → 304)."""
+    if not 0 <= generation < _finished(store, study):
         raise HTTPException(404, f"study {study!r} has no finished generation {generation}")
-    return views.generation_public(store, study, record)
+    etag = cache.etag(study, generation)
+    if if_none_match == etag:
+        return Response(status_code=status.HTTP_304_NOT_MODIFIED, headers={"ETag": etag})
+
+    def build() -> bytes:
+        record = store.generation(study, generation)
+        if record is None:  # counted done but not readable: never cache a miss
+            raise HTTPException(404, f"study {study!r} has no finished generation {generation}")
+        return views.generation_public(store, study, record).model_dump_json().encode()
+
+    return _json(cache.body(study, generation, build), etag)
 
 
 @router.get("/{study}/failures", response_model=list[FailurePublic], responses=NOT_FOUND)

@@ -1,0 +1,126 @@
+"""Do readers slow the study? Latency of the read routes under many pollers, and the study's throughput with
+and without them.
+
+    python bench/poll.py [--pollers 50] [--interval-s 1] [--population 50] [--generations 6] [--workers 2]
+
+One embedded stack (Valkey, API with its controller, rq workers). The same population-50 setup-3 study runs
+twice: alone, then with `--pollers` concurrent clients, each doing what a dashboard does — `GET /studies/{id}`,
+then the latest finished generation `GET /studies/{id}/generations/{g}` (with If-None-Match, as a browser's cache
+sends it) — then waiting `--interval-s` (0: back to back). The clients run in this process, on the same cores as
+the service, as a lab's browsers would. Targets (issue 13): p99 ≤ 50 ms on both routes, throughput within 10 % of
+the unpolled run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import random
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import httpx
+import numpy as np
+
+from mogaslam.embedded import Stack
+
+
+def spec(population: int, generations: int, name: str) -> dict:
+    return {
+        "name": name,
+        "setup": 3,
+        "ranking": "dr",
+        "population": population,
+        "generations": generations,
+        "seed": 11,
+        "runner": {"name": "simulator", "simulator": {"world": "roboticslab", "odometry": "kobuki"}},
+    }
+
+
+def run_study(stack: Stack, body: dict) -> tuple[str, float]:
+    """Submit, wait (polling twice a second), and return (id, evaluations per second by the server's clock)."""
+    auth = {"Authorization": f"Bearer {stack.api_token}"}
+    study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
+    return study, wait(stack, study)
+
+
+def wait(stack: Stack, study: str) -> float:
+    while (status := httpx.get(f"{stack.api_url}/studies/{study}", timeout=60).json())["status"] == "running":
+        time.sleep(0.5)
+    return status["evaluations"]["done"] / (status["finished_at"] - status["created_at"])
+
+
+class Pollers:
+    """`count` dashboard-like clients on one event loop in a thread, recording each request's latency."""
+
+    def __init__(self, url: str, study: str, count: int, interval_s: float) -> None:
+        self.url, self.study, self.count, self.interval_s = url, study, count, interval_s
+        self.latency_ms: dict[str, list[float]] = {"study": [], "generation": []}
+        self.not_modified = 0
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=lambda: asyncio.run(self._all()), daemon=True)
+
+    async def _all(self) -> None:
+        limits = httpx.Limits(max_connections=self.count, max_keepalive_connections=self.count)
+        async with httpx.AsyncClient(base_url=self.url, timeout=60, limits=limits) as client:
+            await asyncio.gather(*(self._one(client, random.Random(i)) for i in range(self.count)))
+
+    async def _one(self, client: httpx.AsyncClient, rng: random.Random) -> None:
+        etags: dict[int, str] = {}
+        await asyncio.sleep(rng.uniform(0, self.interval_s))  # spread the clients over the interval
+        while not self.stop.is_set():
+            started = time.perf_counter()
+            status = (await client.get(f"/studies/{self.study}")).json()
+            self.latency_ms["study"].append(1000 * (time.perf_counter() - started))
+            done = status["generations_done"]
+            if done:
+                g = done - 1
+                headers = {"If-None-Match": etags[g]} if g in etags else {}
+                started = time.perf_counter()
+                response = await client.get(f"/studies/{self.study}/generations/{g}", headers=headers)
+                self.latency_ms["generation"].append(1000 * (time.perf_counter() - started))
+                self.not_modified += response.status_code == 304
+                if "etag" in response.headers:
+                    etags[g] = response.headers["etag"]
+            await asyncio.sleep(self.interval_s)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--pollers", type=int, default=50)
+    parser.add_argument("--interval-s", type=float, default=1.0)
+    parser.add_argument("--population", type=int, default=50)
+    parser.add_argument("--generations", type=int, default=6)
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    home = Path(tempfile.mkdtemp(prefix="bench-poll-"))
+    with Stack(home=home, api_port=0, workers=args.workers, redis_url=None) as stack:
+        run_study(stack, spec(args.workers, 1, "warm-up"))
+        _, alone = run_study(stack, spec(args.population, args.generations, "unpolled"))
+        print(f"unpolled: {alone:.2f} evaluations/s", flush=True)
+        auth = {"Authorization": f"Bearer {stack.api_token}"}
+        body = spec(args.population, args.generations, "polled")
+        study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
+        pollers = Pollers(stack.api_url, study, args.pollers, args.interval_s)
+        pollers.thread.start()
+        polled = wait(stack, study)
+        pollers.stop.set()
+        pollers.thread.join(timeout=120)
+    print(
+        f"polled by {args.pollers} clients every {args.interval_s:g} s: {polled:.2f} evaluations/s "
+        f"({polled / alone:.1%} of unpolled)"
+    )
+    for route, samples in pollers.latency_ms.items():
+        ms = np.array(samples)
+        p50, p95, p99 = np.percentile(ms, [50, 95, 99])
+        print(
+            f"  {route:10s} {ms.size:6d} requests  p50 {p50:6.1f} ms  p95 {p95:6.1f} ms  p99 {p99:6.1f} ms  "
+            f"max {ms.max():6.1f} ms"
+        )
+    print(f"  {pollers.not_modified} of the generation reads were 304 Not Modified")
+
+
+if __name__ == "__main__":
+    main()
