@@ -211,6 +211,19 @@ class StudyStore:
     def inflight(self, study: str) -> dict[str, str]:
         return {k.decode(): v.decode() for k, v in self.redis.hgetall(keys.study_inflight(study)).items()}
 
+    def status_snapshot(self, study: str) -> tuple[dict[str, str], tuple[int, int, int]] | None:
+        """The meta and (successful, failed, in flight) counts in one round trip; None if there is no such study."""
+        with self.redis.pipeline(transaction=False) as pipe:
+            pipe.hgetall(keys.study_meta(study))
+            pipe.hlen(keys.study_evaluations(study))
+            pipe.hlen(keys.study_inflight(study))
+            raw, total, inflight = pipe.execute()
+        if not raw:
+            return None
+        meta = {k.decode(): v.decode() for k, v in raw.items()}
+        failed = int(meta.get("failed") or 0)
+        return meta, (total - failed, failed, inflight)
+
     def counts(self, study: str, meta: dict[str, str] | None = None) -> tuple[int, int, int]:
         """(successful evaluations, failed attempts, jobs in flight), in one round trip (given the meta)."""
         meta = self.meta(study) if meta is None else meta

@@ -35,11 +35,14 @@ def study_links(study: str) -> dict[str, str]:
     return {"self": base, "generations": f"{base}/generations", "cancel": f"{base}/cancel"}
 
 
-def study_public(store: StudyStore, study: str) -> StudyPublic:
-    meta = store.meta(study)
+def study_public(store: StudyStore, study: str) -> StudyPublic | None:
+    """The study's status, or None if there is no such study (read in one round trip: dashboards poll it)."""
+    snapshot = store.status_snapshot(study)
+    if snapshot is None:
+        return None
+    meta, (done, failed, running) = snapshot
     spec = parse_spec(meta["spec"].encode())
     generation, generation_progress = progress(store, study, meta)
-    done, failed, running = store.counts(study, meta)
     expected = spec.expected_evaluations()
     started = float(meta["started_at"])
     finished_at = float(meta["finished_at"]) if "finished_at" in meta else None

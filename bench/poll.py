@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import os
 import random
 import tempfile
 import threading
@@ -25,6 +26,12 @@ import httpx
 import numpy as np
 
 from mogaslam.embedded import Stack
+
+
+def cpu_s(pid: int) -> float:
+    """User + system CPU seconds of a process so far."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def spec(population: int, generations: int, name: str) -> dict:
@@ -104,10 +111,13 @@ def main() -> None:
         body = spec(args.population, args.generations, "polled")
         study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
         pollers = Pollers(stack.api_url, study, args.pollers, args.interval_s)
+        api_pid = stack.pids()["API"][0]
+        api_cpu_s = cpu_s(api_pid)
         pollers.thread.start()
         polled = wait(stack, study)
         pollers.stop.set()
         pollers.thread.join(timeout=120)
+        api_cpu_s = cpu_s(api_pid) - api_cpu_s
     print(
         f"polled by {args.pollers} clients every {args.interval_s:g} s: {polled:.2f} evaluations/s "
         f"({polled / alone:.1%} of unpolled)"
@@ -120,6 +130,8 @@ def main() -> None:
             f"max {ms.max():6.1f} ms"
         )
     print(f"  {pollers.not_modified} of the generation reads were 304 Not Modified")
+    requests = sum(len(v) for v in pollers.latency_ms.values())
+    print(f"  the API process's CPU: {1000 * api_cpu_s / requests:.2f} ms per request ({api_cpu_s:.0f} s in all)")
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@ Setups 1, 2 and 3, each ranked by DC, DR and SF: population 50, 60/60/350 genera
 the generations, at least one), simulated TurtleBot2 with Gazebo's odometry in the RoboticsLab, submitted at
 once as a lab would, sharing `--workers` rq workers. Prints a progress line every 30 s, then per study its
 evaluations, wall time and rate, the programme's wall time and evaluations per second, and the CPU each part of
-the stack used (workers, API with its controller, Valkey; from /proc, children included). With `--scale` < 1 it
+the stack used (workers, API, controller, Valkey; from /proc, children included). With `--scale` < 1 it
 also extrapolates the full programme's wall time from the measured rate, and says so.
 """
 
@@ -96,7 +96,8 @@ def report(statuses: list[dict], wall_s: float, cpu: dict[str, float], scale: fl
     )
     total = sum(cpu.values())
     split = ", ".join(f"{role} {seconds:,.0f} s ({seconds / total:.1%})" for role, seconds in cpu.items())
-    print(f"CPU: {split}; API + Valkey = {(cpu['API'] + cpu['Valkey']) / cpu['workers']:.1%} of the workers' CPU")
+    service = cpu["API"] + cpu["controller"] + cpu["Valkey"]
+    print(f"CPU: {split}; API + controller + Valkey = {service / cpu['workers']:.1%} of the workers' CPU")
     if scale < 1:
         full = sum(StudyCreate.model_validate(s).expected_evaluations() for s in programme(1.0, world))
         print(

@@ -17,6 +17,7 @@ ADDERS = (
     commands_world.add_world,
     commands_service.add_worker,
     commands_service.add_up,
+    commands_service.add_controller,
     commands_service.add_submit,
     commands_service.add_status,
     commands_service.add_results,

@@ -131,6 +131,44 @@ def add_worker(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_worker)
 
 
+def _controller(args: argparse.Namespace) -> int:
+    import redis
+
+    from api.controller import Controller
+    from api.settings import Settings
+
+    settings = Settings()
+    connection = redis.Redis.from_url(settings.redis_url)
+    controller = Controller(connection, settings)
+    controller.start()
+    print(f"mogaslam controller: advancing the studies in {_redacted(settings.redis_url)}", flush=True)
+    try:
+        _wait_for_signal()
+    finally:
+        controller.stop()
+        controller.release_leases()
+    return 0
+
+
+def _redacted(url: str) -> str:
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(url)
+    return url.replace(f":{parts.password}@", ":***@") if parts.password else url
+
+
+def add_controller(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "controller",
+        help="advance studies without serving HTTP (beside API processes run with MOGASLAM_CONTROLLER=false)",
+        description="The study controller on its own: collects outcomes, ranks, enqueues the next generation. "
+        "`mogaslam up` runs one beside its API, so that ranking a generation never holds up an HTTP reply (one "
+        "Python process, one GIL). Several may run: leases share the studies. Settings from the environment "
+        "(REDIS_URL, MOGASLAM_CONTROLLER_INTERVAL_S, ...).",
+    )
+    p.set_defaults(handler=_controller)
+
+
 def _wait_for_signal() -> None:
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):

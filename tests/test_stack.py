@@ -27,7 +27,7 @@ def test_the_stack_restarts_whatever_dies(tmp_path):
         supervisor = threading.Thread(target=stack.supervise, args=(stop, reports.append, 0.2), daemon=True)
         supervisor.start()
         try:
-            for name in ("worker-0", "api"):
+            for name in ("worker-0", "api", "controller"):
                 child = next(c for c in stack._children if c.name == name)
                 old_pid = child.process.pid
                 child.process.send_signal(signal.SIGKILL)
@@ -39,6 +39,12 @@ def test_the_stack_restarts_whatever_dies(tmp_path):
             stack._valkey.terminate()  # SIGKILL Valkey too
             wait_until(lambda: any(r.startswith("Valkey exited") for r in reports), 30, "Valkey to be noticed")
             wait_until(lambda: _workers(stack.api_url) == 1, 90, "the stack healthy again on the same Valkey")
+            # the restarted controller (its own process) still advances studies
+            auth = {"Authorization": f"Bearer {stack.api_token}"}
+            body = {"name": "after the restarts", "setup": 2, "population": 2, "generations": 2}
+            study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
+            status = lambda: httpx.get(f"{stack.api_url}/studies/{study}", timeout=10).json()["status"]  # noqa: E731
+            wait_until(lambda: status() == "finished", 120, "a study to finish")
         finally:
             stop.set()
             supervisor.join(10)

@@ -66,10 +66,13 @@ def list_studies(store: StoreDep) -> list[StudySummary]:
 
 
 @router.get("/{study}", response_model=StudyPublic, responses=NOT_FOUND)
-def get_study(study: str, store: StoreDep) -> StudyPublic:
+def get_study(study: str, store: StoreDep) -> Response:
     """One study's status: its spec, generation, evaluations done/failed/running/expected, throughput and ETA."""
-    _require(store, study)
-    return views.study_public(store, study)
+    public = views.study_public(store, study)
+    if public is None:
+        raise HTTPException(404, f"no study {study!r}")
+    # already a StudyPublic: serialised once, not validated again on the way out (dashboards poll this)
+    return Response(public.model_dump_json(), media_type="application/json")
 
 
 @router.post(
@@ -84,7 +87,10 @@ def cancel_study(study: str, store: StoreDep) -> StudyPublic:
     if store.meta(study)["status"] != "running":
         raise HTTPException(409, f"study {study!r} is {store.meta(study)['status']}")
     store.request_cancel(study)
-    return views.study_public(store, study)
+    public = views.study_public(store, study)
+    if public is None:  # deleted meanwhile
+        raise HTTPException(404, f"no study {study!r}")
+    return public
 
 
 @router.delete(
