@@ -82,6 +82,7 @@ class Controller:
         self._specs: dict[str, StudyCreate] = {}
         self._scanned_at: dict[str, float] = {}
         self._workers: tuple[float, dict[str, int]] = (0.0, {})
+        self._lease_fresh_until: dict[str, float] = {}  # study → until when our lease needs no refresh
         self._idle: dict[str, tuple[float, float]] = {}  # study → (when to step it next, the backoff after that)
         self.clock = time.monotonic
 
@@ -158,15 +159,23 @@ class Controller:
         return counts
 
     def hold_lease(self, study: str) -> bool:
+        """Take or keep the study's lease. A lease refreshed less than a third of its TTL ago is still ours
+        (only its expiry could hand it on), so most ticks spend no round trip on it; the commit's WATCH guards
+        correctness either way, the lease only keeps two controllers from doing the same work."""
+        if time.monotonic() < self._lease_fresh_until.get(study, -math.inf):  # real time, as Valkey's TTL runs
+            return True
         key, ttl_ms = keys.study_lease(study), int(self.settings.lease_ttl_s * 1000)
-        if self.redis.set(key, self.token, nx=True, px=ttl_ms):
-            return True
-        if self.redis.get(key) == self.token.encode():
-            self.redis.pexpire(key, ttl_ms)
-            return True
-        return False
+        held = bool(self.redis.set(key, self.token, nx=True, px=ttl_ms))
+        if not held and self.redis.get(key) == self.token.encode():
+            held = bool(self.redis.pexpire(key, ttl_ms))
+        if held:
+            self._lease_fresh_until[study] = time.monotonic() + self.settings.lease_ttl_s / 3
+        else:
+            self._lease_fresh_until.pop(study, None)
+        return held
 
     def release_leases(self) -> None:
+        self._lease_fresh_until.clear()
         for study in self.store.ids():
             key = keys.study_lease(study)
             if self.redis.get(key) == self.token.encode():
@@ -179,15 +188,19 @@ class Controller:
         with self.redis.pipeline() as pipe:
             pipe.watch(keys.study_state(study), keys.study_inflight(study), keys.study_meta(study))
             spec = self._spec(study, pipe)
-            state = StudyState.model_validate_json(pipe.get(keys.study_state(study)))
             inflight = {
                 k.decode(): EvaluationRequest.model_validate_json(v)
                 for k, v in pipe.hgetall(keys.study_inflight(study)).items()
             }
             if pipe.hget(keys.study_meta(study), "cancel_requested"):
-                self._cancel(study, pipe, state, inflight)
+                self._cancel(study, pipe, self._state(study, pipe), inflight)
                 return
             collected = self.collect(study, spec.runner.name, inflight)
+            serving = (workers or {}).get(keys.queue_name(spec.runner.name), 1)
+            if not collected.records and not collected.missing and len(inflight) >= self._budget(serving, active):
+                return  # its jobs run, its share of the queue is full, nothing arrived: nothing to decide, so
+                # the state (tens of KB of JSON) is neither read nor written
+            state = self._state(study, pipe)
             new_state = tell(state, [r.evaluation for r in collected.records.values()])
             accepted = self._accepted(new_state, collected)
             baseline = {k: r for k, r in collected.records.items() if r.evaluation.candidate == BASELINE_CANDIDATE}
@@ -199,10 +212,12 @@ class Controller:
             asked = [] if waiting else ask(new_state)
             wanted = {job_id(study, r): r for r in [*filter(None, [pending_baseline]), *asked]}
             stale = [j for j in remaining if j not in wanted]  # asked for no more (e.g. a past generation)
-            serving = (workers or {}).get(keys.queue_name(spec.runner.name), 1)
             budget = self._budget(serving, active) - (len(remaining) - len(stale))
             fresh = {j: r for j, r in wanted.items() if j not in remaining}
             fresh = dict(list(fresh.items())[: max(budget, 0)])
+            finished = new_state.finished and pending_baseline is None
+            if new_state is state and not (collected.records or collected.missing or fresh or stale or finished):
+                return  # waiting for the generation's last jobs: nothing to write
             change = Commit(
                 state=new_state,
                 records=accepted,
@@ -212,7 +227,7 @@ class Controller:
                 candidates=[c for cid, c in new_state.candidates.items() if cid not in state.candidates],
                 inflight_added={j: r.model_dump_json() for j, r in fresh.items()},
                 inflight_removed=[*collected.done_jobs, *stale],
-                status="finished" if new_state.finished and pending_baseline is None else None,
+                status="finished" if finished else None,
             )
             self.store.commit(study, pipe, change)
             try:
@@ -231,6 +246,10 @@ class Controller:
         reconcile = {j: remaining[j] for j in collected.missing if j in wanted}
         self.enqueue(study, spec, {**fresh, **reconcile}, maybe_enqueued=set(reconcile))
         self.discard([*collected.done_jobs, *stale], collected.leftovers)
+
+    @staticmethod
+    def _state(study: str, pipe: redis.client.Pipeline) -> StudyState:
+        return StudyState.model_validate_json(pipe.get(keys.study_state(study)))
 
     def _spec(self, study: str, connection: redis.Redis | redis.client.Pipeline) -> StudyCreate:
         """A study's spec never changes: parse it once per process."""

@@ -16,7 +16,7 @@ import redis
 from pydantic import BaseModel, ConfigDict
 
 from api.schemas import StudyCreate, StudyStatus
-from ga import Candidate, Evaluation, GenerationRecord, StudyState, ask, compact, start
+from ga import Candidate, Evaluation, GenerationRecord, StudyState, compact, outstanding, start
 from worker import keys
 from worker.protocol import EvaluationOutcome
 
@@ -64,7 +64,7 @@ def progress_fields(state: StudyState) -> dict[str, int]:
     needing = [c for c in state.pool if not any(e.ok and e.generation < g for e in state.evaluations_for(c, g))]
     return {
         "progress_generation": g,
-        "progress_evaluated": len(needing) - len(ask(state)),
+        "progress_evaluated": len(needing) - outstanding(state),
         "progress_total": len(needing),
     }
 

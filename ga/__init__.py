@@ -8,7 +8,7 @@ while not state.finished:
 
 from ga.constraints import Constraint, total_violation
 from ga.dominance import dominance_count, dominance_counts, dominance_rank, nondominated
-from ga.engine import ask, compact, run_to_end, start, tell
+from ga.engine import ask, compact, outstanding, run_to_end, start, tell
 from ga.ranking import NSGA2, RANKERS, DominanceCount, DominanceRank, Ranker, Ranking, SwitchingFitness, make_ranker
 from ga.seeds import evaluation_seed
 from ga.space import GMAPPING, PRESETS, RTABMAP, Gene, ParameterSpace, Params
@@ -59,6 +59,7 @@ __all__ = [
     "make_ranker",
     "mutate_one_gene",
     "nondominated",
+    "outstanding",
     "run_to_end",
     "start",
     "tell",

@@ -41,23 +41,34 @@ def start(config: MogaConfig) -> StudyState:
 
 def ask(state: StudyState) -> list[EvaluationRequest]:
     """The evaluations still needed before the current generation can be ranked, in pool order."""
+    return [
+        EvaluationRequest(
+            candidate=cid,
+            generation=state.generation,
+            attempt=attempt,
+            seed=evaluation_seed(state.config.seed, state.generation, cid),
+            params=state.candidates[cid].params,
+        )
+        for cid, attempt in _outstanding(state)
+    ]
+
+
+def outstanding(state: StudyState) -> int:
+    """How many evaluations `ask` would return, without building them (a controller asks this at every step)."""
+    return len(_outstanding(state))
+
+
+def _outstanding(state: StudyState) -> list[tuple[int, int]]:
+    """(candidate, next attempt) of the pool members with neither a success nor every attempt used up."""
     if state.finished:
         return []
-    requests = []
+    pending = []
     for cid in state.pool:
         evaluations = state.evaluations_for(cid, state.generation)
         if any(e.ok for e in evaluations) or len(evaluations) >= state.config.max_attempts:
             continue
-        requests.append(
-            EvaluationRequest(
-                candidate=cid,
-                generation=state.generation,
-                attempt=len(evaluations),
-                seed=evaluation_seed(state.config.seed, state.generation, cid),
-                params=state.candidates[cid].params,
-            )
-        )
-    return requests
+        pending.append((cid, len(evaluations)))
+    return pending
 
 
 def tell(state: StudyState, results: Iterable[Evaluation]) -> StudyState:
@@ -76,7 +87,7 @@ def tell(state: StudyState, results: Iterable[Evaluation]) -> StudyState:
     for cid, new in accepted.items():
         evaluations[cid] = [*evaluations.get(cid, []), *new]
     state = state.model_copy(update={"evaluations": evaluations})
-    return _advance(state) if not ask(state) else state
+    return _advance(state) if not _outstanding(state) else state
 
 
 def run_to_end(state: StudyState, evaluate) -> StudyState:

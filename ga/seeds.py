@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 
+@lru_cache(maxsize=1 << 16)
 def evaluation_seed(study_seed: int, generation: int, candidate_id: int) -> int:
-    """The run seed of candidate `candidate_id` evaluated in `generation`: a pure function of the three."""
+    """The run seed of candidate `candidate_id` evaluated in `generation`: a pure function of the three (so
+    remembered: a controller asks for the same seeds at every step of a generation, and a SeedSequence costs
+    ~20 µs)."""
     state = np.random.SeedSequence([study_seed, generation, candidate_id]).generate_state(1, dtype=np.uint32)
     return int(state[0] >> 1)  # 31 bits: fits every consumer's signed int
 

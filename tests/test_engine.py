@@ -12,6 +12,7 @@ from ga import (
     ask,
     dominance_rank,
     hypervolume,
+    outstanding,
     run_to_end,
     start,
     tell,
@@ -174,3 +175,15 @@ def test_a_compact_state_steps_exactly_like_the_full_one():
             assert small.population == full.population and small.pool == full.pool
             assert small.history == [] and set(small.candidates) <= set(full.candidates)
         assert small.finished
+
+
+def test_outstanding_counts_what_ask_would_return_in_every_state():
+    for policy in EvaluationPolicy:
+        state = start(config(policy=policy, max_attempts=2, generations=3))
+        while not state.finished:
+            requests = ask(state)
+            assert outstanding(state) == len(requests) > 0
+            half = [synthetic(r) if r.candidate % 2 else Evaluation.failure(r, "lost") for r in requests]
+            state = tell(state, half)  # failures retried once, then ranked last
+            assert outstanding(state) == len(ask(state))
+        assert outstanding(state) == 0 == len(ask(state))
