@@ -224,16 +224,6 @@ class StudyStore:
         failed = int(meta.get("failed") or 0)
         return meta, (total - failed, failed, inflight)
 
-    def counts(self, study: str, meta: dict[str, str] | None = None) -> tuple[int, int, int]:
-        """(successful evaluations, failed attempts, jobs in flight), in one round trip (given the meta)."""
-        meta = self.meta(study) if meta is None else meta
-        failed = int(meta.get("failed") or 0)
-        with self.redis.pipeline(transaction=False) as pipe:
-            pipe.hlen(keys.study_evaluations(study))
-            pipe.hlen(keys.study_inflight(study))
-            total, inflight = pipe.execute()
-        return total - failed, failed, inflight
-
     def request_cancel(self, study: str) -> None:
         self.redis.hset(keys.study_meta(study), "cancel_requested", "1")
 
