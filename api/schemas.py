@@ -94,8 +94,9 @@ class StudyCreate(BaseModel):
     min_coverage_m2: json_float(ge=0.0, le=1e6) | None = Field(default=None, examples=[20.0])  # type: ignore[valid-type]
     """Degenerate maps never win: a candidate whose map knows less than this many m² is infeasible and ranks
     after every feasible one, in every ranking method (constraint domination). None: no constraint."""
-    min_coverage_fraction: json_float(gt=0.0, le=1.0) | None = Field(default=None, examples=[0.5])  # type: ignore[valid-type]
-    """The same bound as a share of the default parameters' run (the baseline): 0.5 makes a map that knows less
+    min_coverage_fraction: json_float(gt=0.0, le=1.0) | None = None  # type: ignore[valid-type]
+    # no `examples`: with min_coverage_m2's, an example body composed of every field's example would break "not both"
+    """The same bound as a share of the default parameters' run (the baseline), e.g. 0.5: a map that knows less
     than half the area the defaults' map knows infeasible. Generation 0 starts once the baseline is in; if the
     baseline fails after every retry the study runs unconstrained and its report says so. Not with
     min_coverage_m2."""

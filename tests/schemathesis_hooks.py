@@ -39,8 +39,7 @@ def spec_is_consistent(body: dict[str, Any]) -> bool:
         return False
     if body.get("min_coverage_m2") is not None and body.get("min_coverage_fraction") is not None:
         return False  # one coverage bound at most
-    world = body.get("runner", {}).get("simulator", {}).get("world")
-    if isinstance(world, dict):
+    if _inline_world(body):
         return False  # an inline world's own rules (textures defined, start inside, bounded features) are
         # many; tests/test_inline_world.py covers them, the fuzzer sends world names
     runner = body.get("runner", {}).get("name", "simulator")
@@ -55,11 +54,19 @@ def filter_case(context: schemathesis.HookContext, case: schemathesis.Case) -> b
     """Drop positive (schema-valid) POST /studies cases that break a cross-field rule, in every phase (the
     coverage phase applies filter_case, not filter_body). Negative cases are left alone: they must be refused."""
     meta = case.meta
-    if (case.method.upper(), case.path) != ("POST", "/studies") or meta is None:
+    route = (case.method.upper(), case.path)
+    if route not in {("POST", "/studies"), ("POST", "/studies/{study}/validate")}:
         return True
-    if not meta.generation.mode.is_positive or not isinstance(case.body, dict):
+    positive = meta is None or meta.generation.mode.is_positive  # the examples phase sends schema-valid bodies only
+    if not positive or not isinstance(case.body, dict):
         return True
     try:
+        if route == ("POST", "/studies/{study}/validate"):
+            return not _inline_world(case.body)
         return spec_is_consistent(case.body)
     except (KeyError, TypeError, AttributeError, ValueError):  # not the schema's shape after all: let it be judged
         return True
+
+
+def _inline_world(body: dict[str, Any]) -> bool:
+    return isinstance((body.get("runner") or {}).get("simulator", {}).get("world"), dict)
