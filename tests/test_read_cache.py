@@ -25,6 +25,8 @@ def test_finished_generations_are_etagged_and_a_match_is_a_304(processes, clean_
         assert response.status_code == (304 if stale == listed.headers["etag"] else 200)
     same = httpx.get(f"{url}/studies/{study}/generations", headers={"If-None-Match": listed.headers["etag"]})
     assert same.status_code == 304 and same.content == b""
+    for header in (f'"x", W/{listed.headers["etag"]}', "*"):  # a list with a weak twin, and any tag at all
+        assert httpx.get(f"{url}/studies/{study}/generations", headers={"If-None-Match": header}).status_code == 304
 
     for g in range(3):
         served = httpx.get(f"{url}/studies/{study}/generations/{g}")

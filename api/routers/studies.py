@@ -114,6 +114,14 @@ def _finished(store: StoreDep, study: str) -> int:
     return done
 
 
+def _matches(if_none_match: str | None, etag: str) -> bool:
+    """RFC 9110 If-None-Match: `*`, or a list of tags (weak ones compare equal to their strong twin)."""
+    if if_none_match is None:
+        return False
+    tags = [t.strip().removeprefix("W/") for t in if_none_match.split(",")]
+    return "*" in tags or etag in tags
+
+
 def _json(body: bytes, etag: str) -> Response:
     return Response(body, media_type="application/json", headers={"ETag": etag, "Cache-Control": "no-cache"})
 
@@ -130,7 +138,7 @@ def list_generations(
     changes only when a generation finishes."""
     done = _finished(store, study)
     etag = cache.list_etag(study, done)
-    if if_none_match == etag:
+    if _matches(if_none_match, etag):
         return Response(status_code=status.HTTP_304_NOT_MODIFIED, headers={"ETag": etag})
     summaries = cache.summaries(study, done, lambda numbers: views.generation_summaries(store, study, numbers))
     body = b"[" + b",".join(s.model_dump_json().encode() for s in summaries) + b"]"  # type: ignore[attr-defined]
@@ -150,7 +158,7 @@ def get_generation(
     if not 0 <= generation < _finished(store, study):
         raise HTTPException(404, f"study {study!r} has no finished generation {generation}")
     etag = cache.etag(study, generation)
-    if if_none_match == etag:
+    if _matches(if_none_match, etag):
         return Response(status_code=status.HTTP_304_NOT_MODIFIED, headers={"ETag": etag})
 
     def build() -> bytes:
