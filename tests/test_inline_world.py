@@ -42,6 +42,13 @@ def with_change(path: str, value) -> dict:
     return world
 
 
+def test_the_schemas_example_world_is_a_valid_one():
+    from worker.inline_world import EXAMPLE
+
+    assert InlineWorld.model_json_schema()["examples"] == [EXAMPLE]
+    assert InlineWorld.model_validate(EXAMPLE).name == "my-lab"
+
+
 def test_the_derived_office_travels_inline_and_loads_as_its_file_does(tmp_path):
     text = resources.files("slam_runner.worlds").joinpath("tb3_office.yaml").read_text()
     data = {k: v for k, v in yaml.safe_load(text).items() if k != "source_map"}

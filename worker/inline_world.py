@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import yaml
-from pydantic import BeforeValidator, Field, StringConstraints, ValidationError, model_validator
+from pydantic import BeforeValidator, ConfigDict, Field, StringConstraints, ValidationError, model_validator
 
 from slam_runner.world import Texture, WallLine, World, WorldObject, WorldSpec
 
@@ -37,12 +37,23 @@ the derived office has ~40,000."""
 MAX_INLINE_TILES = 50_000
 """Tiles over every tiled face: the feature bank places each one."""
 
+EXAMPLE = {
+    "name": "my-lab",
+    "interior_m": [4.0, 3.0],
+    "start": [1.0, 1.5, 0.0],
+    "textures": {"brick": {"features_per_m2": 30.0}, "wood": {"features_per_m2": 60.0}},
+    "objects": [{"kind": "box", "at": [3.0, 1.0], "size_m": [0.6, 0.4], "height_m": 1.0, "texture": "wood"}],
+}
+"""A 4 × 3 m room with one cupboard, as /docs shows it."""
+
 TextureName = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_\-]{1,64}$")]
 
 
 class InlineWorld(WorldSpec):
     """A simulator world given in the spec itself (the world YAML's schema as JSON: walls as `interior_m` or
     `wall_lines`, `objects`, `textures`, `start`), bounded; `source_map` is not allowed (a path)."""
+
+    model_config = ConfigDict(**WorldSpec.model_config, json_schema_extra={"examples": [EXAMPLE]})
 
     description: str = Field(default="", max_length=2_000)
     """Words for people."""
