@@ -196,8 +196,8 @@ class Controller:
                 self._cancel(study, pipe, self._state(study, pipe), inflight)
                 return
             collected = self.collect(study, spec.runner.name, inflight)
-            serving = (workers or {}).get(keys.queue_name(spec.runner.name), 1)
-            if not collected.records and not collected.missing and len(inflight) >= self._budget(serving, active):
+            share = self._budget((workers or {}).get(keys.queue_name(spec.runner.name), 1), active)
+            if not collected.records and not collected.missing and len(inflight) >= share:
                 return  # its jobs run, its share of the queue is full, nothing arrived: nothing to decide, so
                 # the state (tens of KB of JSON) is neither read nor written
             state = self._state(study, pipe)
@@ -212,7 +212,7 @@ class Controller:
             asked = [] if waiting else ask(new_state)
             wanted = {job_id(study, r): r for r in [*filter(None, [pending_baseline]), *asked]}
             stale = [j for j in remaining if j not in wanted]  # asked for no more (e.g. a past generation)
-            budget = self._budget(serving, active) - (len(remaining) - len(stale))
+            budget = share - (len(remaining) - len(stale))
             fresh = {j: r for j, r in wanted.items() if j not in remaining}
             fresh = dict(list(fresh.items())[: max(budget, 0)])
             finished = new_state.finished and pending_baseline is None

@@ -13,15 +13,9 @@ from test_service import spec, submit
 
 from slam_runner import simulate
 from slam_runner.world import load_world
-from worker.inline_world import MAX_INLINE_FEATURES, InlineWorld, materialise, world_key
+from worker.inline_world import EXAMPLE, MAX_INLINE_FEATURES, InlineWorld, materialise, world_key
 
-SMALL_ROOM = {
-    "name": "my-lab",
-    "interior_m": [4.0, 3.0],
-    "start": [1.0, 1.5, 0.0],
-    "textures": {"brick": {"features_per_m2": 30.0}, "wood": {"features_per_m2": 60.0}},
-    "objects": [{"kind": "box", "at": [3.0, 1.0], "size_m": [0.6, 0.4], "height_m": 1.0, "texture": "wood"}],
-}
+SMALL_ROOM = EXAMPLE  # a 4 × 3 m room with one cupboard
 
 
 def inline(world: dict, **overrides) -> dict:
@@ -43,8 +37,6 @@ def with_change(path: str, value) -> dict:
 
 
 def test_the_schemas_example_world_is_a_valid_one():
-    from worker.inline_world import EXAMPLE
-
     assert InlineWorld.model_json_schema()["examples"] == [EXAMPLE]
     assert InlineWorld.model_validate(EXAMPLE).name == "my-lab"
 
