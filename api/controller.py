@@ -1,11 +1,13 @@
 """The study controller: for each running study, ask the engine, enqueue rq jobs, collect, tell, advance.
 
-It runs in a thread of every API process. Per study and tick it holds a lease (so one process does the work)
-and commits against the state it read (WATCH, so a second process can never advance a generation twice).
-Enqueueing happens after the commit that records the job as in flight; on any later tick a job recorded in
-flight but missing from rq is enqueued again under its deterministic id, which reconciles a crash between
-the two. A job whose beat lapses (worker SIGKILLed, machine gone) is recorded as a failed attempt at once,
-and the engine asks for the next attempt, which any live worker takes.
+It runs in its own process (`mogaslam controller`) or in a thread of an API process. Per study and tick it holds
+a lease (so one process does the work) and commits against the state it read (WATCH, so a second process can
+never advance a generation twice). A job carries a batch of candidates when evaluations are quick
+(api.batching); each candidate is recorded in flight with its job. Enqueueing happens after the commit that
+records the job as in flight; on any later tick a job recorded in flight but missing from rq is enqueued again
+under its deterministic id, which reconciles a crash between the two. A job whose beat lapses (worker
+SIGKILLed, machine gone) has its unfinished candidates recorded as failed attempts at once, and the engine asks
+for their next attempts, which any live worker takes.
 """
 
 from __future__ import annotations
@@ -24,15 +26,16 @@ from rq.exceptions import InvalidJobOperation
 from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
-from api import validation
+from api import batching, validation
 from api.baseline import BASELINE_CANDIDATE, baseline_request, bound_by_baseline
+from api.batching import EvaluationTimes
 from api.schemas import StudyCreate
 from api.settings import Settings
-from api.store import Commit, EvaluationRecord, StudyStore
+from api.store import Commit, EvaluationRecord, InFlight, StudyStore
 from ga import Evaluation, EvaluationRequest, StudyState, ask, tell
 from worker import keys
 from worker.jobs import BEAT_TTL_S
-from worker.protocol import EVALUATE, EvaluationJob, EvaluationOutcome, job_id
+from worker.protocol import EVALUATE, BatchMember, EvaluationBatch, EvaluationOutcome, job_id
 
 log = logging.getLogger("mogaslam.controller")
 
@@ -51,6 +54,8 @@ LOST_AFTER_S = BEAT_TTL_S + LOST_GRACE_S
 """A job is declared lost this long after its beat lapsed, or after it left the queue without starting
 (its worker died between dequeue and start; rq's own intermediate-queue cleanup takes over a minute)."""
 ERROR_TAIL_CHARS = 500
+JOB_TIMEOUT_MARGIN_S = 10
+"""rq's timeout for a whole job: its members' limits (each one's own, see EvaluationBatch) and this."""
 
 
 @dataclass
@@ -60,8 +65,7 @@ class Collected:
     done_jobs: list[str] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)
     leftovers: list[Job] = field(default_factory=list)
-    """rq jobs that ended without posting an outcome (failed, lost): deleted once recorded."""
-    running: int = 0
+    """rq jobs that ended early (failed, lost): deleted once their members are recorded."""
 
 
 def _reason(text: str | None, fallback: str) -> str:
@@ -82,6 +86,7 @@ class Controller:
         self._specs: dict[str, StudyCreate] = {}
         self._scanned_at: dict[str, float] = {}
         self._workers: tuple[float, dict[str, int]] = (0.0, {})
+        self._times: dict[str, EvaluationTimes] = {}  # study → its evaluations' measured durations (batch sizes)
         self._lease_fresh_until: dict[str, float] = {}  # study → until when our lease needs no refresh
         self._idle: dict[str, tuple[float, float]] = {}  # study → (when to step it next, the backoff after that)
         self.clock = time.monotonic
@@ -189,14 +194,19 @@ class Controller:
             pipe.watch(keys.study_state(study), keys.study_inflight(study), keys.study_meta(study))
             spec = self._spec(study, pipe)
             inflight = {
-                k.decode(): EvaluationRequest.model_validate_json(v)
-                for k, v in pipe.hgetall(keys.study_inflight(study)).items()
+                k.decode(): InFlight.model_validate_json(v) for k, v in pipe.hgetall(keys.study_inflight(study)).items()
             }
             if pipe.hget(keys.study_meta(study), "cancel_requested"):
                 self._cancel(study, pipe, self._state(study, pipe), inflight)
                 return
             collected = self.collect(study, spec.runner.name, inflight)
-            share = self._budget((workers or {}).get(keys.queue_name(spec.runner.name), 1), active)
+            times = self._times.setdefault(study, EvaluationTimes())
+            for record in collected.records.values():
+                if record.evaluation.ok:
+                    times.add(record.outcome.duration_s)
+            serving = (workers or {}).get(keys.queue_name(spec.runner.name), 1)
+            largest = batching.size_by_time(times.median_s())
+            share = self._budget(serving, active) * largest
             if not collected.records and not collected.missing and len(inflight) >= share:
                 return  # its jobs run, its share of the queue is full, nothing arrived: nothing to decide, so
                 # the state (tens of KB of JSON) is neither read nor written
@@ -208,13 +218,13 @@ class Controller:
             tries += baseline.values()
             pending_baseline = baseline_request(spec, [r.evaluation.ok for r in tries])
             new_state, waiting = bound_by_baseline(spec, new_state, tries, pending_baseline)
-            remaining = {j: r for j, r in inflight.items() if j not in collected.done_jobs}
+            remaining = {j: e for j, e in inflight.items() if j not in collected.done_jobs}
             asked = [] if waiting else ask(new_state)
             wanted = {job_id(study, r): r for r in [*filter(None, [pending_baseline]), *asked]}
             stale = [j for j in remaining if j not in wanted]  # asked for no more (e.g. a past generation)
             budget = share - (len(remaining) - len(stale))
-            fresh = {j: r for j, r in wanted.items() if j not in remaining}
-            fresh = dict(list(fresh.items())[: max(budget, 0)])
+            unassigned = {j: r for j, r in wanted.items() if j not in remaining}
+            fresh = self._within(budget, unassigned, batching.plan(unassigned, largest, serving))
             finished = new_state.finished and pending_baseline is None
             if new_state is state and not (collected.records or collected.missing or fresh or stale or finished):
                 return  # waiting for the generation's last jobs: nothing to write
@@ -225,7 +235,7 @@ class Controller:
                 maps={k: v for k, v in collected.maps.items() if k in accepted or k in baseline},
                 generations=list(new_state.history),
                 candidates=[c for cid, c in new_state.candidates.items() if cid not in state.candidates],
-                inflight_added={j: r.model_dump_json() for j, r in fresh.items()},
+                inflight_added={j: e.model_dump_json() for j, e in fresh.items()},
                 inflight_removed=[*collected.done_jobs, *stale],
                 status="finished" if finished else None,
             )
@@ -244,8 +254,19 @@ class Controller:
                 record.hypervolume,
             )
         reconcile = {j: remaining[j] for j in collected.missing if j in wanted}
-        self.enqueue(study, spec, {**fresh, **reconcile}, maybe_enqueued=set(reconcile))
+        self.enqueue(study, spec, {**fresh, **reconcile}, maybe_enqueued={e.job_of(j) for j, e in reconcile.items()})
         self.discard([*collected.done_jobs, *stale], collected.leftovers)
+
+    @staticmethod
+    def _within(budget: int, requests: dict[str, EvaluationRequest], batch_of: dict[str, str]) -> dict[str, InFlight]:
+        """Whole batches, in the plan's order, while their members fit the study's share of the queue."""
+        fresh: dict[str, InFlight] = {}
+        for batch, members in batching.batches(batch_of).items():
+            if len(fresh) + len(members) > budget:
+                break
+            for member in members:
+                fresh[member] = InFlight(request=requests[member], job=batch, last=member == members[-1])
+        return fresh
 
     @staticmethod
     def _state(study: str, pipe: redis.client.Pipeline) -> StudyState:
@@ -263,69 +284,84 @@ class Controller:
         few enough that studies sharing a queue interleave (fair shares)."""
         return max(4, math.ceil(6 * max(workers, 1) / active))
 
-    def collect(self, scope: str, runner: str, inflight: dict[str, EvaluationRequest]) -> Collected:
-        """Outcomes posted by finished jobs (one MGET); every SCAN_INTERVAL_S, rq's view of the rest: failed,
-        lost, or never enqueued."""
+    def collect(self, scope: str, runner: str, inflight: dict[str, InFlight]) -> Collected:
+        """Outcomes of the batches whose last member has posted (one MGET for the last members, one for the
+        rest); every SCAN_INTERVAL_S, rq's view of the other batches: failed, lost, or never enqueued. A batch
+        that ended early keeps the outcomes its members posted; the others fail with its reason (or, never
+        enqueued, are enqueued again)."""
         collected = Collected()
         if not inflight:
             return collected
-        ids = list(inflight)
+        members: dict[str, list[str]] = {}  # rq job id → its members in flight
+        for member, entry in inflight.items():
+            members.setdefault(entry.job_of(member), []).append(member)
+        lasts = [next((m for m in ms if inflight[m].last), ms[-1]) for ms in members.values()]
+        posted = self.redis.mget([keys.job_outcome(m) for m in lasts])
+        done = [j for j, raw in zip(members, posted, strict=True) if raw is not None]
+        pending = [j for j, raw in zip(members, posted, strict=True) if raw is None]
         now = time.time()
-        outcomes = self.redis.mget([keys.job_outcome(j) for j in ids])
-        pending = []
-        for jid, raw in zip(ids, outcomes, strict=True):
-            if raw is not None:
-                self._record(collected, jid, inflight[jid], EvaluationOutcome.model_validate_json(raw), now)
-            else:
-                pending.append(jid)
-        if not pending or time.monotonic() - self._scanned_at.get(scope, 0.0) < SCAN_INTERVAL_S:
-            collected.running = len(pending)
-            return collected
-        self._scanned_at[scope] = time.monotonic()
-        jobs = Job.fetch_many(pending, connection=self.redis, serializer=JSONSerializer)
+        settle = [(m, "its job ended without posting this candidate's outcome") for j in done for m in members[j]]
+        if pending and time.monotonic() - self._scanned_at.get(scope, 0.0) >= SCAN_INTERVAL_S:
+            self._scanned_at[scope] = time.monotonic()
+            settle += self._scan(collected, runner, {j: members[j] for j in pending}, now)
+        self._settle(collected, settle, inflight, now)
+        for jid in collected.done_jobs:
+            self._limbo_since.pop(inflight[jid].job_of(jid), None)
+        return collected
+
+    def _scan(self, collected: Collected, runner: str, pending: dict[str, list[str]], now: float) -> list:
+        """(member, reason for its failure if it posted nothing; None: enqueue it again) for every member of the
+        pending batches that ended; batches still queued or running are left."""
+        jobs = Job.fetch_many(list(pending), connection=self.redis, serializer=JSONSerializer)
         beats = self.redis.mget([keys.job_beat(j) for j in pending])
         queue = Queue(keys.queue_name(runner), connection=self.redis)
         waiting: set[str] | None = None  # the queue's job ids, read only if a job claims to be queued
-        for jid, job, beat in zip(pending, jobs, beats, strict=True):
-            request = inflight[jid]
+        settle: list[tuple[str, str | None]] = []
+        for (jid, members), job, beat in zip(pending.items(), jobs, beats, strict=True):
+            reason: str | None
             if job is None:  # finished and posted since the MGET, or never enqueued (a crash after the commit)
-                raw = self.redis.get(keys.job_outcome(jid))
-                if raw is not None:
-                    self._record(collected, jid, request, EvaluationOutcome.model_validate_json(raw), now)
-                else:
-                    collected.missing.append(jid)
-                continue
-            status = job.get_status(refresh=False)
-            worker = job.worker_name or ""
-            if status in (JobStatus.FAILED, JobStatus.STOPPED, JobStatus.CANCELED):
-                result = job.latest_result()
-                reason = _reason(result.exc_string if result else None, f"job {status.value}")
-                self._record(collected, jid, request, EvaluationOutcome(error=reason, worker=worker), now)
-                collected.leftovers.append(job)
-            elif status == JobStatus.STARTED:
-                started = job.started_at.timestamp() if job.started_at else now
-                raw = self.redis.get(keys.job_outcome(jid)) if beat is None else None
-                if raw is not None:  # it finished between the outcome MGET and now
-                    self._record(collected, jid, request, EvaluationOutcome.model_validate_json(raw), now)
-                elif beat is None and now - started > LOST_AFTER_S:
+                reason = None
+            else:
+                status = job.get_status(refresh=False)
+                worker = job.worker_name or ""
+                if status in (JobStatus.FAILED, JobStatus.STOPPED, JobStatus.CANCELED):
+                    result = job.latest_result()
+                    reason = _reason(result.exc_string if result else None, f"job {status.value}")
+                elif status == JobStatus.STARTED:
+                    started = job.started_at.timestamp() if job.started_at else now
+                    if beat is not None or now - started <= LOST_AFTER_S:
+                        continue  # running (or just finished: its outcomes are collected next step)
                     reason = f"worker lost: no beat from {worker or 'its worker'} for over {BEAT_TTL_S} s"
-                    self._record(collected, jid, request, EvaluationOutcome(error=reason, worker=worker), now)
-                    collected.leftovers.append(job)
-                else:
-                    collected.running += 1
-            elif status == JobStatus.QUEUED:
-                waiting = set(queue.get_job_ids()) if waiting is None else waiting
-                if jid in waiting:
-                    continue
-                since = self._limbo_since.setdefault(jid, now)  # dequeued, never started: is its worker alive?
-                if now - since > LOST_AFTER_S:
+                elif status == JobStatus.QUEUED:
+                    waiting = set(queue.get_job_ids()) if waiting is None else waiting
+                    if jid in waiting:
+                        continue
+                    since = self._limbo_since.setdefault(jid, now)  # dequeued, never started: is its worker alive?
+                    if now - since <= LOST_AFTER_S:
+                        continue
                     reason = f"worker lost: the job left the queue and never started within {LOST_AFTER_S:.0f} s"
-                    self._record(collected, jid, request, EvaluationOutcome(error=reason), now)
                     self.redis.lrem(f"{queue.key}:intermediate", 0, jid)
-                    collected.leftovers.append(job)
-        for jid in collected.done_jobs:
-            self._limbo_since.pop(jid, None)
-        return collected
+                else:
+                    continue
+                collected.leftovers.append(job)
+            settle += [(m, reason) for m in members]
+        return settle
+
+    def _settle(
+        self, collected: Collected, settle: list[tuple[str, str | None]], inflight: dict[str, InFlight], now: float
+    ) -> None:
+        """Record each member's posted outcome, or its batch's reason; a member with neither is missing."""
+        if not settle:
+            return
+        outcomes = self.redis.mget([keys.job_outcome(m) for m, _ in settle])
+        for (member, reason), raw in zip(settle, outcomes, strict=True):
+            request = inflight[member].request
+            if raw is not None:
+                self._record(collected, member, request, EvaluationOutcome.model_validate_json(raw), now)
+            elif reason is not None:
+                self._record(collected, member, request, EvaluationOutcome(error=reason), now)
+            else:
+                collected.missing.append(member)
 
     @staticmethod
     def _record(
@@ -356,28 +392,34 @@ class Controller:
             k: r.model_copy(update={"evaluation": recorded[k]}) for k, r in collected.records.items() if k in recorded
         }
 
-    def enqueue(
-        self, study: str, spec: StudyCreate, requests: dict[str, EvaluationRequest], maybe_enqueued: set[str]
-    ) -> None:
-        """Enqueue in one pipeline; ids in `maybe_enqueued` (reconciled after a crash) are skipped if rq has them."""
-        if not requests:
+    def enqueue(self, study: str, spec: StudyCreate, entries: dict[str, InFlight], maybe_enqueued: set[str]) -> None:
+        """One rq job per batch, in one pipeline; jobs in `maybe_enqueued` (reconciled after a crash) are skipped if
+        rq has them."""
+        if not entries:
             return
         queue = Queue(keys.queue_name(spec.runner.name), connection=self.redis, serializer=JSONSerializer)
+        members = batching.batches({m: e.job_of(m) for m, e in entries.items()})
         data = [
             Queue.prepare_data(
                 EVALUATE,
                 args=(
-                    EvaluationJob(
-                        study=study, job_id=jid, request=r, setup=spec.setup, runner=spec.runner, repeats=spec.repeats
+                    EvaluationBatch(
+                        study=study,
+                        job_id=jid,
+                        members=[BatchMember(job_id=m, request=entries[m].request) for m in ms],
+                        setup=spec.setup,
+                        runner=spec.runner,
+                        repeats=spec.repeats,
+                        member_timeout_s=math.ceil(spec.evaluation_timeout_s * spec.repeats),
                     ).model_dump(mode="json"),
                 ),
                 job_id=jid,
-                timeout=math.ceil(spec.evaluation_timeout_s * spec.repeats),  # the timeout is per run
+                timeout=math.ceil(spec.evaluation_timeout_s * spec.repeats * len(ms)) + JOB_TIMEOUT_MARGIN_S,
                 result_ttl=0,
                 failure_ttl=self.settings.result_ttl_s,
-                description=f"{spec.name}: {r.key}",
+                description=f"{spec.name}: {entries[ms[0]].request.key}" + (f" +{len(ms) - 1}" if len(ms) > 1 else ""),
             )
-            for jid, r in requests.items()
+            for jid, ms in members.items()
             if jid not in maybe_enqueued or not Job.exists(jid, connection=self.redis)
         ]
         if data:
@@ -386,26 +428,26 @@ class Controller:
                 pipe.execute()
 
     def discard(self, job_ids: list[str], leftovers: list[Job]) -> None:
-        """Drop what recorded jobs left behind: posted outcomes, beats, and rq jobs that failed or were lost
-        (rq deletes a successful job itself: result_ttl 0)."""
+        """Drop what recorded members left behind: posted outcomes, and the beats and rq jobs of batches that
+        failed or were lost (a batch that finished deleted its beat, and rq the job: result_ttl 0)."""
         if not job_ids:
             return
         with self.redis.pipeline() as pipe:
-            pipe.delete(*[keys.job_outcome(j) for j in job_ids], *[keys.job_beat(j) for j in job_ids])
+            pipe.delete(*[keys.job_outcome(j) for j in job_ids], *[keys.job_beat(job.id) for job in leftovers])
             for job in leftovers:
                 with contextlib.suppress(InvalidJobOperation):  # rq deleted it meanwhile: nothing left to drop
                     job.delete(pipeline=pipe)
             pipe.execute()
 
     def _cancel(
-        self, study: str, pipe: redis.client.Pipeline, state: StudyState, inflight: dict[str, EvaluationRequest]
+        self, study: str, pipe: redis.client.Pipeline, state: StudyState, inflight: dict[str, InFlight]
     ) -> None:
         self.store.commit(study, pipe, Commit(state=state, inflight_removed=list(inflight), status="cancelled"))
         try:
             pipe.execute()
         except redis.WatchError:
             return
-        for jid in inflight:
+        for jid in {e.job_of(m) for m, e in inflight.items()}:
             try:
                 job = Job.fetch(jid, connection=self.redis, serializer=JSONSerializer)
                 if job.get_status(refresh=False) == JobStatus.QUEUED:

@@ -13,10 +13,10 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import redis
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, model_validator
 
 from api.schemas import StudyCreate, StudyStatus
-from ga import Candidate, Evaluation, GenerationRecord, StudyState, compact, outstanding, start
+from ga import Candidate, Evaluation, EvaluationRequest, GenerationRecord, StudyState, compact, outstanding, start
 from worker import keys
 from worker.protocol import EvaluationOutcome
 
@@ -29,6 +29,29 @@ class EvaluationRecord(BaseModel):
     evaluation: Evaluation
     outcome: EvaluationOutcome
     recorded_at: float
+
+
+class InFlight(BaseModel):
+    """An evaluation enqueued and not yet recorded: its request and the rq job (a batch) that carries it."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    request: EvaluationRequest
+    job: str | None = None
+    """The rq job's id; None: the member's own id (a job of one)."""
+    last: bool = True
+    """Whether it is its batch's last member: once its outcome is in, the whole batch's is."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _bare_request(cls, data: object) -> object:
+        """A bare request (stored by an earlier version, or by a validation) is a job of one."""
+        if isinstance(data, dict) and "request" not in data:
+            return {"request": data}
+        return data
+
+    def job_of(self, member: str) -> str:
+        return self.job or member
 
 
 @dataclass

@@ -13,7 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from api.baseline import BASELINE_CANDIDATE
 from api.schemas import StudyCreate
-from api.store import VALIDATIONS_RUNNING, EvaluationRecord, StudyStore
+from api.store import VALIDATIONS_RUNNING, EvaluationRecord, InFlight, StudyStore
 from ga import EvaluationRequest, evaluation_seed
 from ga.numbers import JsonInt, json_int
 from worker import keys
@@ -227,11 +227,10 @@ def drive(controller, connection: redis.Redis) -> None:
         requests = store.requests(study, vid)
         results = {k.decode() for k in connection.hkeys(_results(study, vid))}
         inflight = {
-            k.decode(): EvaluationRequest.model_validate_json(v)
-            for k, v in connection.hgetall(_inflight(study, vid)).items()
+            k.decode(): InFlight.model_validate_json(v) for k, v in connection.hgetall(_inflight(study, vid)).items()
         }
         collected = controller.collect(f"validation:{vid}", meta.spec.runner.name, inflight)
-        by_request = {r.key: j for j, r in inflight.items()}
+        by_request = {e.request.key: j for j, e in inflight.items()}
         recorded = {by_request[k]: r for k, r in collected.records.items() if k in by_request}
         fresh = {j: r for j, (_, r) in requests.items() if j not in results and j not in inflight}
         with connection.pipeline() as pipe:
@@ -245,5 +244,6 @@ def drive(controller, connection: redis.Redis) -> None:
                 pipe.srem(RUNNING, member)
             pipe.execute()
         reconcile = {j: inflight[j] for j in collected.missing}
-        controller.enqueue(study, run_spec, {**fresh, **reconcile}, maybe_enqueued=set(reconcile))
+        entries = {**{j: InFlight(request=r) for j, r in fresh.items()}, **reconcile}
+        controller.enqueue(study, run_spec, entries, maybe_enqueued=set(reconcile))
         controller.discard(list(recorded), collected.leftovers)

@@ -19,13 +19,13 @@ import time
 from pathlib import Path
 
 import httpx
+from proc_cpu import cpu_by_role, service_share
 
 from api.schemas import StudyCreate
 from mogaslam.embedded import Stack
 
 THESIS_GENERATIONS = {1: 60, 2: 60, 3: 350}
 RANKINGS = ("dc", "dr", "sf")
-TICKS_S = os.sysconf("SC_CLK_TCK")
 
 
 def programme(scale: float, world: str) -> list[dict]:
@@ -42,19 +42,6 @@ def programme(scale: float, world: str) -> list[dict]:
         for setup in (1, 2, 3)
         for ranking in RANKINGS
     ]
-
-
-def cpu_s(pid: int) -> float:
-    """User + system CPU of a process and of its children it has waited for, seconds (0 if it is gone)."""
-    try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except OSError:
-        return 0.0
-    return sum(int(v) for v in fields[11:15]) / TICKS_S  # utime, stime, cutime, cstime
-
-
-def cpu_by_role(roles: dict[str, list[int]]) -> dict[str, float]:
-    return {role: sum(cpu_s(pid) for pid in pids) for role, pids in roles.items()}
 
 
 def run(stack: Stack, specs: list[dict]) -> tuple[list[dict], float, dict[str, float]]:
@@ -96,8 +83,7 @@ def report(statuses: list[dict], wall_s: float, cpu: dict[str, float], scale: fl
     )
     total = sum(cpu.values())
     split = ", ".join(f"{role} {seconds:,.0f} s ({seconds / total:.1%})" for role, seconds in cpu.items())
-    service = cpu["API"] + cpu["controller"] + cpu["Valkey"]
-    print(f"CPU: {split}; API + controller + Valkey = {service / cpu['workers']:.1%} of the workers' CPU")
+    print(f"CPU: {split}; API + controller + Valkey = {service_share(cpu):.1%} of the workers' CPU")
     if scale < 1:
         full = sum(StudyCreate.model_validate(s).expected_evaluations() for s in programme(1.0, world))
         print(

@@ -24,18 +24,15 @@ from rq.serializers import JSONSerializer
 from ga import RTABMAP, EvaluationRequest
 from mogaslam.embedded import start_valkey
 from worker import keys
-from worker.protocol import EVALUATE, EvaluationJob, RunnerChoice
+from worker.protocol import EVALUATE, EvaluationBatch, EvaluationJob, RunnerChoice
 
 
 def jobs(n: int) -> list[dict]:
     out = []
     for i in range(n):
         request = EvaluationRequest(candidate=i, generation=0, attempt=0, seed=i, params=RTABMAP.defaults())
-        out.append(
-            EvaluationJob(
-                study="bench", job_id=f"bench-{i}", request=request, setup=1, runner=RunnerChoice()
-            ).model_dump(mode="json")
-        )
+        job = EvaluationJob(study="bench", job_id=f"bench-{i}", request=request, setup=1, runner=RunnerChoice())
+        out.append(EvaluationBatch.of([job]).model_dump(mode="json"))
     return out
 
 

@@ -1,11 +1,17 @@
 """End-to-end evaluations per second through the service against the same study in an in-process loop.
 
-    python bench/service.py [--workers 2] [--population 20] [--generations 10]
+    python bench/service.py [--workers 1 2] [--population 50] [--generations 6]
 
 Both sides run the same setup-3 study (every pool member evaluated every generation, the simulator on the
 RoboticsLab with Kobuki odometry) with the same number of processes: the baseline is the ga engine driving a
-multiprocessing pool, generation by generation; the service is the embedded stack (Valkey, API controller,
-rq workers) from submit to finish. Target: the service reaches ≥ 95 % of the baseline's rate.
+multiprocessing pool, generation by generation; the service is the embedded stack (Valkey, API, controller,
+rq workers) from submit to finish. Targets: the service reaches ≥ 95 % of the baseline's rate, and two
+workers ≥ 1.9× one.
+
+This machine's speed drifts by tens of per cent within minutes, so each process count runs in-process,
+service, service, in-process (ABBA) and each side's figures are the sum of its two runs. Each side also
+reports its utilisation — the evaluations' own run time over processes × wall time — which compares what the
+two lose beside the runs (queueing, barriers, the controller) even when the machine's speed changed between them.
 """
 
 from __future__ import annotations
@@ -14,18 +20,44 @@ import argparse
 import multiprocessing
 import tempfile
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import httpx
+import redis
+from proc_cpu import cpu_by_role, service_share
 
 from api.schemas import StudyCreate
+from api.store import EvaluationRecord
 from ga import Evaluation, EvaluationRequest, ask, start, tell
 from mogaslam.embedded import Stack
+from worker import keys
 from worker.protocol import EvaluationJob
 from worker.runners import SimulatorRunner
 
+IN_PROCESS, SERVICE = "in-process pool", "service (rq + API)"
+
 _runner: SimulatorRunner | None = None
 _spec: StudyCreate | None = None
+
+
+@dataclass
+class Run:
+    evaluations: int = 0
+    seconds: float = 0.0
+    busy_s: float = 0.0
+    """The evaluations' own run time, summed (what the runner took, measured where it ran)."""
+    cpu_s: dict[str, float] = field(default_factory=dict)
+
+    def __add__(self, other: Run) -> Run:
+        cpu = {role: self.cpu_s.get(role, 0.0) + s for role, s in other.cpu_s.items()}
+        return Run(self.evaluations + other.evaluations, self.seconds + other.seconds, self.busy_s + other.busy_s, cpu)
+
+    def rate(self) -> float:
+        return self.evaluations / self.seconds
+
+    def utilisation(self, processes: int) -> float:
+        return self.busy_s / (self.seconds * processes)
 
 
 def _init(spec_json: str) -> None:
@@ -36,40 +68,57 @@ def _init(spec_json: str) -> None:
     _runner, _spec = SimulatorRunner(), StudyCreate.model_validate_json(spec_json)
 
 
-def _evaluate(request: EvaluationRequest) -> Evaluation:
+def _evaluate(request: EvaluationRequest) -> tuple[Evaluation, float]:
     assert _runner is not None and _spec is not None
     job = EvaluationJob(study="bench", job_id="bench", request=request, setup=_spec.setup, runner=_spec.runner)
-    return Evaluation.success(request, _runner.run(job).objectives)
+    started = time.perf_counter()
+    objectives = _runner.run(job).objectives
+    return Evaluation.success(request, objectives), time.perf_counter() - started
 
 
-def in_process(spec: StudyCreate, workers: int) -> tuple[int, float]:
+def in_process(spec: StudyCreate, workers: int) -> Run:
     with multiprocessing.get_context("fork").Pool(workers, _init, (spec.model_dump_json(),)) as pool:
-        pool.map(_evaluate, ask(start(spec.moga_config()))[:workers])  # warm every process once
-        state, count, started = start(spec.moga_config()), 0, time.perf_counter()
+        pool.map(_evaluate, ask(start(spec.moga_config()))[: max(workers, 2)])  # warm every process once
+        state, run, started = start(spec.moga_config()), Run(), time.perf_counter()
         while not state.finished:
-            requests = ask(state)
-            count += len(requests)
-            state = tell(state, pool.map(_evaluate, requests, chunksize=1))
-        return count, time.perf_counter() - started
+            results = pool.map(_evaluate, ask(state), chunksize=1)
+            run.evaluations += len(results)
+            run.busy_s += sum(seconds for _, seconds in results)
+            state = tell(state, [evaluation for evaluation, _ in results])
+        run.seconds = time.perf_counter() - started
+        return run
 
 
-def through_service(spec: StudyCreate, workers: int) -> tuple[int, float]:
+def through_service(spec: StudyCreate, workers: int) -> Run:
     home = Path(tempfile.mkdtemp(prefix="bench-service-"))
     with Stack(home=home, api_port=8765, workers=workers, redis_url=None) as stack:
-        warm = spec.model_copy(update={"generations": 1, "population": workers, "name": "warm-up"})
+        warm = spec.model_copy(update={"generations": 1, "population": max(workers, 2), "name": "warm-up"})
+        roles = stack.pids()
         for body in (warm, spec):
+            cpu_before = cpu_by_role(roles)
             auth = {"Authorization": f"Bearer {stack.api_token}"}
             study = httpx.post(f"{stack.api_url}/studies", json=body.model_dump(mode="json"), headers=auth).json()["id"]
             while (status := httpx.get(f"{stack.api_url}/studies/{study}").json())["status"] == "running":
                 time.sleep(0.5)  # the timing below is the server's own, so polling adds nothing to it
-        return status["evaluations"]["done"], status["finished_at"] - status["created_at"]
+        cpu = {role: seconds - cpu_before[role] for role, seconds in cpu_by_role(roles).items()}
+        records = redis.Redis.from_url(stack.redis_url).hvals(keys.study_evaluations(study))
+        busy_s = sum(EvaluationRecord.model_validate_json(r).outcome.duration_s for r in records)
+        return Run(status["evaluations"]["done"], status["finished_at"] - status["created_at"], busy_s, cpu)
+
+
+def _row(name: str, run: Run, processes: int) -> str:
+    per_run_ms = run.busy_s / run.evaluations * 1e3
+    return (
+        f"{name:30}{run.evaluations:>12}{run.seconds:>10.1f}{run.rate():>10.2f}{per_run_ms:>12.0f}"
+        f"{run.utilisation(processes):>13.1%}"
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--population", type=int, default=20)
-    parser.add_argument("--generations", type=int, default=10)
+    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="process counts to compare")
+    parser.add_argument("--population", type=int, default=50)
+    parser.add_argument("--generations", type=int, default=6)
     args = parser.parse_args()
     spec = StudyCreate.model_validate(
         {
@@ -82,18 +131,28 @@ def main() -> None:
             "runner": {"name": "simulator", "simulator": {"world": "roboticslab", "odometry": "kobuki"}},
         }
     )
-    base_n, base_s = in_process(spec, args.workers)
-    svc_n, svc_s = through_service(spec, args.workers)
-    base_rate, svc_rate = base_n / base_s, svc_n / svc_s
-    print(f"setup 3, population {args.population}, {args.generations} generations, {args.workers} processes")
-    print(f"{'':22}{'evaluations':>12}{'seconds':>10}{'eval/s':>10}")
-    print(f"{'in-process pool':22}{base_n:>12}{base_s:>10.2f}{base_rate:>10.2f}")
-    print(f"{'service (rq + API)':22}{svc_n:>12}{svc_s:>10.2f}{svc_rate:>10.2f}")
-    print(f"service / in-process: {svc_rate / base_rate:.1%}")
-    print(
-        f"service overhead per evaluation: {(svc_s / svc_n - base_s / base_n) * 1e3 * args.workers:.1f} ms "
-        f"(per process)"
-    )
+    print(f"setup 3, population {args.population}, {args.generations} generations; each side twice (ABBA)")
+    print(f"{'':30}{'evaluations':>12}{'seconds':>10}{'eval/s':>10}{'ms per run':>12}{'utilisation':>13}")
+    runs: dict[tuple[str, int], Run] = {}
+    for workers in args.workers:
+        for side in (IN_PROCESS, SERVICE, SERVICE, IN_PROCESS):
+            run = in_process(spec, workers) if side == IN_PROCESS else through_service(spec, workers)
+            runs[side, workers] = runs.get((side, workers), Run()) + run
+            print(_row(f"{side}, {workers} proc", run, workers), flush=True)
+        cpu = runs[SERVICE, workers].cpu_s
+        split = ", ".join(f"{role} {s:.1f} s" for role, s in cpu.items())
+        print(f"  service CPU: {split}; API + controller + Valkey = {service_share(cpu):.1%} of the workers'")
+    print()
+    for workers in args.workers:
+        service, pool = runs[SERVICE, workers], runs[IN_PROCESS, workers]
+        print(
+            f"{workers} process(es): service / in-process {service.rate() / pool.rate():.1%} of the rate, "
+            f"{service.utilisation(workers) / pool.utilisation(workers):.1%} of the utilisation"
+        )
+    if len(args.workers) > 1:
+        low, high = min(args.workers), max(args.workers)
+        for side in (IN_PROCESS, SERVICE):
+            print(f"{side}: {high} processes / {low}: {runs[side, high].rate() / runs[side, low].rate():.2f}x")
 
 
 if __name__ == "__main__":

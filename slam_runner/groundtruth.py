@@ -13,6 +13,8 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict
@@ -78,7 +80,8 @@ def _world_raster(world: World, like: OccupancyMap) -> tuple[np.ndarray, np.ndar
     ox, oy, _ = like.origin_m
 
     def cells(polygon: list[tuple[float, float]]) -> np.ndarray:
-        points = np.array([between(start, np.array([x, y, 0.0]))[:2] for x, y in polygon])
+        corners = np.column_stack([np.asarray(polygon, float), np.zeros(len(polygon))])  # (corner, x/y/yaw)
+        points = between(start, corners)[:, :2]
         return np.round((points - (ox, oy)) / like.resolution_m * 8).astype(np.int32)
 
     obstacles = np.zeros(like.grid.shape, dtype=np.uint8)
@@ -104,10 +107,19 @@ def _reachable_floor(obstacles: np.ndarray, like: OccupancyMap) -> np.ndarray:
 
 
 def _within(mask: np.ndarray, target: np.ndarray, cells: float) -> np.ndarray:
-    """Cells of `mask` within `cells` of a `target` cell."""
+    """Cells of `mask` within `cells` (Euclidean, centre to centre) of a `target` cell: a dilation by the disk of
+    that radius, which is exactly the distance transform's `<= cells` and a tenth of its cost."""
     if not target.any():
         return np.zeros_like(mask)
-    return mask & (ndimage.distance_transform_edt(~target) <= cells)
+    return mask & cv2.dilate(target.view(np.uint8), _disk(cells)).view(bool)
+
+
+@lru_cache(maxsize=16)
+def _disk(radius_cells: float) -> np.ndarray:
+    """The cell offsets within `radius_cells` of the centre, as a dilation kernel."""
+    reach = int(np.floor(radius_cells))
+    dy, dx = np.mgrid[-reach : reach + 1, -reach : reach + 1]
+    return (dx**2 + dy**2 <= radius_cells**2).astype(np.uint8)
 
 
 def map_errors(estimated: OccupancyMap, reference: OccupancyMap, world: World) -> dict[str, float | int]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import base64
 import io
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
@@ -68,8 +69,16 @@ class Recording(BaseModel):
         )
 
     def to_frames(self) -> list[Frame]:
+        """The frames, decoded once per recording (every candidate of setup 1 replays the same ones); their
+        arrays are read-only, so no back-end can change what the next replay sees."""
+        return self._frames
+
+    @cached_property
+    def _frames(self) -> list[Frame]:
         with np.load(io.BytesIO(base64.b64decode(self.data))) as z:
             a = {k: z[k] for k in z.files}
+        for array in a.values():
+            array.flags.writeable = False
         bounds = np.concatenate([[0], np.cumsum(a["counts"])])
         frames = []
         for i in range(self.frames):

@@ -14,8 +14,10 @@ import redis
 from conftest import AUTH, finish, post, wait_until
 
 from api.schemas import StudyCreate
+from api.store import InFlight
 from ga import Evaluation, run_to_end, start
-from worker.protocol import EvaluationJob
+from worker import keys
+from worker.protocol import EvaluationJob, job_id
 from worker.runners import SimulatorRunner
 
 
@@ -148,6 +150,55 @@ def test_a_worker_killed_mid_job_loses_nothing(processes, clean_redis, worker_cl
     assert time.monotonic() - started < 60  # recovery well inside the documented bound
     # and the result is the one the engine computes without any crash
     expected = reference(body)
+    assert [m["candidate"] for m in records[-1]["members"] if m["survived"]] == expected.population
+
+
+def _kill_mid_batch(connection: redis.Redis, worker: object, study: str, timeout_s: float = 120) -> tuple[list, list]:
+    """SIGKILL the worker while it runs a batch some of whose members have posted their outcomes and some not:
+    (the posted members' requests, the others')."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        names = {
+            k.removeprefix(b"rq:worker:")
+            for k in connection.smembers("rq:workers")
+            if int(connection.hget(k, "pid") or 0) == worker.pid
+        }
+        inflight = [InFlight.model_validate_json(v) for v in connection.hvals(f"mogaslam:study:{study}:inflight")]
+        for batch in {e.job for e in inflight if e.job and "-b" in e.job}:
+            if connection.hget(f"rq:job:{batch}", "worker_name") not in names:
+                continue
+            members = [e.request for e in inflight if e.job == batch]
+            posted = [r for r in members if connection.exists(keys.job_outcome(job_id(study, r)))]
+            if 0 < len(posted) < len(members) and connection.exists(keys.job_beat(batch)):
+                os.kill(worker.pid, signal.SIGKILL)
+                return posted, [r for r in members if r not in posted]
+        time.sleep(0.002)
+    raise TimeoutError("the worker never ran a batch")
+
+
+def test_a_worker_killed_mid_batch_keeps_what_its_members_posted(processes, clean_redis):
+    _, url = processes.api()
+    victim, _survivor = processes.workers(2, url)
+    body = spec(setup=3, population=12, generations=4, seed=6, retries=2)
+    study = submit(url, body)
+    posted, unposted = _kill_mid_batch(clean_redis, victim, study)
+    status = finish(url, study, timeout_s=180)
+    assert status["status"] == "finished"
+    assert status["evaluations"]["done"] == status["evaluations"]["expected"] == 12 + 2 * 12 * 3
+    for request in posted:  # finished before the kill: recorded once, from its first attempt
+        tries = sorted(
+            (e for e in _evaluations(url, study, request.candidate) if e["generation"] == request.generation),
+            key=lambda e: e["attempt"],
+        )
+        assert [(e["attempt"], e["error"]) for e in tries] == [(0, None)]
+    for request in unposted:  # lost with its worker, then retried (alone) by the survivor
+        tries = sorted(
+            (e for e in _evaluations(url, study, request.candidate) if e["generation"] == request.generation),
+            key=lambda e: e["attempt"],
+        )
+        assert "worker lost" in tries[0]["error"] and tries[-1]["error"] is None and tries[-1]["attempt"] > 0
+    expected = reference(body)
+    records = [httpx.get(f"{url}/studies/{study}/generations/{g}").json() for g in range(4)]
     assert [m["candidate"] for m in records[-1]["members"] if m["survived"]] == expected.population
 
 

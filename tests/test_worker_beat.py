@@ -12,7 +12,7 @@ from rq.serializers import JSONSerializer
 
 from ga import EvaluationRequest
 from worker import jobs, keys
-from worker.protocol import EVALUATE, EvaluationJob, RunnerChoice, job_id
+from worker.protocol import EVALUATE, EvaluationBatch, EvaluationJob, RunnerChoice, job_id
 from worker.rqworker import make_worker
 from worker.runners import SimulatorRunner
 
@@ -54,7 +54,7 @@ def test_the_outcome_is_posted_before_the_beat_is_deleted(clean_redis):
     job = EvaluationJob(study="s1", job_id=job_id("s1", request), request=request, setup=2, runner=RunnerChoice())
     jobs.configure({"simulator": SimulatorRunner()})
     queue = Queue(keys.queue_name("simulator"), connection=clean_redis, serializer=JSONSerializer)
-    queue.enqueue(EVALUATE, job.model_dump(mode="json"), job_id=job.job_id, result_ttl=0)
+    queue.enqueue(EVALUATE, EvaluationBatch.of([job]).model_dump(mode="json"), job_id=job.job_id, result_ttl=0)
     worker = make_worker(clean_redis, ["simulator"], "simple")
 
     commands = _commands_during(clean_redis, lambda: worker.work(burst=True))

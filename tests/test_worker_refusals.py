@@ -16,7 +16,7 @@ from rq.serializers import JSONSerializer
 
 from ga import EvaluationRequest
 from worker import jobs, keys
-from worker.protocol import EVALUATE, EvaluationJob, RunnerChoice, job_id
+from worker.protocol import EVALUATE, EvaluationBatch, EvaluationJob, RunnerChoice, job_id
 from worker.rqworker import make_worker
 from worker.runners import SimulatorRunner
 
@@ -31,7 +31,7 @@ def record_call(*args, **kwargs) -> None:
 def _valid(study: str = "attack") -> dict:
     request = EvaluationRequest(candidate=0, generation=0, attempt=0, seed=1, params={"Vis/MinInliers": 15})
     job = EvaluationJob(study=study, job_id=job_id(study, request), request=request, setup=2, runner=RunnerChoice())
-    return job.model_dump(mode="json")
+    return EvaluationBatch.of([job]).model_dump(mode="json")
 
 
 @pytest.fixture
@@ -55,8 +55,8 @@ def _refused(clean_redis, job_id_: str) -> str:
     ("enqueue", "reason"),
     [
         (lambda q: q.enqueue("os.system", "touch /tmp/mogaslam-pwned"), "function 'os.system' is not"),
-        (lambda q: q.enqueue(EVALUATE, {"bogus": 1}), "the payload is not an EvaluationJob"),
-        (lambda q: q.enqueue(EVALUATE, _valid(), "extra"), "one EvaluationJob object"),
+        (lambda q: q.enqueue(EVALUATE, {"bogus": 1}), "the payload is not an EvaluationBatch"),
+        (lambda q: q.enqueue(EVALUATE, _valid(), "extra"), "one EvaluationBatch object"),
         (lambda q: q.enqueue(EVALUATE, _valid(), on_failure=Callback(f"{__name__}.record_call")), "callbacks"),
         (lambda q: q.enqueue(EVALUATE, _valid(), on_success=Callback(f"{__name__}.record_call")), "callbacks"),
         (lambda q: q.enqueue(EVALUATE, _valid(), on_stopped=Callback(f"{__name__}.record_call")), "callbacks"),

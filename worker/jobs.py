@@ -1,4 +1,4 @@
-"""The rq job function: evaluate one candidate with the named runner, beating while it runs.
+"""The rq job function: evaluate a batch of candidates with the named runner, beating while it runs.
 
 A job may run more than once (a worker lost mid-run is retried elsewhere, and the lost one may still finish);
 the controller keeps the first result per (generation, candidate, attempt), so a duplicate is harmless.
@@ -6,6 +6,7 @@ the controller keeps the first result per (generation, candidate, attempt), so a
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import threading
@@ -14,15 +15,19 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 from rq import get_current_job
+from rq.timeouts import JobTimeoutException, UnixSignalDeathPenalty
 
 from worker import keys
-from worker.protocol import EvaluationJob, EvaluationOutcome
+from worker.protocol import EvaluationBatch, EvaluationJob, EvaluationOutcome
 from worker.repeats import run_repeated
 from worker.runners import BUILTIN_RUNNERS, Runner
 
 BEAT_INTERVAL_S = 2.0
 BEAT_TTL_S = 6
 """A job whose beat is missing for this long is declared lost by the controller (worker SIGKILLed, partitioned)."""
+
+ERROR_CHARS = 500
+"""A failed member's reason is cut to its last this many characters (what the controller keeps of a traceback)."""
 
 _runners: dict[str, Runner] = {}
 
@@ -72,28 +77,64 @@ def beating(job_id: str) -> Iterator[None]:
 
 
 def evaluate(payload: dict) -> dict:
-    """rq entry point: EvaluationJob JSON in, EvaluationOutcome JSON out. Exceptions fail the job.
+    """rq entry point: an EvaluationBatch's JSON in; each member's EvaluationOutcome posted as it finishes.
 
-    The outcome is also posted to the job's outcome key and the controller woken, in one round trip, so the
-    controller collects every finished job with one MGET instead of one rq result fetch each.
+    A member's outcome goes to its own key (one round trip, no rq result fetch), so the controller collects a
+    batch with one MGET and a worker lost mid-batch loses only the members it had not finished. A member that
+    raises is posted as failed with its reason and the batch goes on; the controller is woken once, after the last
+    member (it collects a batch when its last member is in). Only a timeout or a runner this worker lacks fails
+    the whole job.
     """
-    job = EvaluationJob.model_validate(payload)
-    runner = offered().get(job.runner.name)
+    batch = EvaluationBatch.model_validate(payload)
+    runner = offered().get(batch.runner.name)
     if runner is None:
-        raise LookupError(f"this worker does not offer runner {job.runner.name!r} (it offers {sorted(offered())})")
-    started = time.perf_counter()
+        raise LookupError(f"this worker does not offer runner {batch.runner.name!r} (it offers {sorted(offered())})")
     current = get_current_job()
     worker = (current.worker_name if current is not None else None) or f"{socket.gethostname()}:{os.getpid()}"
-    with beating(job.job_id):
-        outcome = run_repeated(runner, job) if job.repeats > 1 else runner.run(job)
-        outcome = outcome.model_copy(update={"worker": worker, "duration_s": time.perf_counter() - started})
-        if current is not None:  # posted while the beat still runs: see beating()
-            with current.connection.pipeline() as pipe:
-                pipe.set(keys.job_outcome(job.job_id), outcome.model_dump_json(), ex=keys.OUTCOME_TTL_S)
-                pipe.lpush(keys.WAKE, 1)
-                pipe.ltrim(keys.WAKE, 0, 63)
-                pipe.execute()
-    return outcome.model_dump()
+    jobs = batch.jobs()
+    with beating(batch.job_id):
+        for index, job in enumerate(jobs):
+            outcome = _evaluate_one(runner, job, batch.member_timeout_s).model_copy(update={"worker": worker})
+            if current is not None:  # posted while the beat still runs: see beating()
+                _post(current.connection, job.job_id, outcome, wake=index == len(jobs) - 1)
+    return {"evaluated": len(jobs)}
+
+
+def _evaluate_one(runner: Runner, job: EvaluationJob, timeout_s: int | None) -> EvaluationOutcome:
+    """One member's run, timed and within its time limit; an exception becomes the member's failure (what a
+    traceback's last line says). A timeout of the whole rq job is not caught: it ends the batch."""
+    started = time.perf_counter()
+    try:
+        with _time_limit(timeout_s):
+            outcome = run_repeated(runner, job) if job.repeats > 1 else runner.run(job)
+    except MemberTimeout:
+        outcome = EvaluationOutcome(error=f"timed out after {timeout_s} s (the study's evaluation_timeout_s)")
+    except JobTimeoutException:
+        raise
+    except Exception as exc:
+        outcome = EvaluationOutcome(error=f"{type(exc).__name__}: {exc}"[-ERROR_CHARS:])
+    return outcome.model_copy(update={"duration_s": time.perf_counter() - started})
+
+
+class MemberTimeout(Exception):
+    """One member overran its time limit (raised by SIGALRM, as rq's own job timeout is)."""
+
+
+def _time_limit(seconds: int | None) -> contextlib.AbstractContextManager:
+    """SIGALRM after `seconds`, where signals can be had (the worker's main thread, or its work horse's); it
+    replaces rq's alarm for the whole job, which every member's own then bounds."""
+    if seconds is None or threading.current_thread() is not threading.main_thread():
+        return contextlib.nullcontext()
+    return UnixSignalDeathPenalty(seconds, MemberTimeout)
+
+
+def _post(connection, member_id: str, outcome: EvaluationOutcome, wake: bool) -> None:
+    with connection.pipeline() as pipe:
+        pipe.set(keys.job_outcome(member_id), outcome.model_dump_json(), ex=keys.OUTCOME_TTL_S)
+        if wake:
+            pipe.lpush(keys.WAKE, 1)
+            pipe.ltrim(keys.WAKE, 0, 63)
+        pipe.execute()
 
 
 __all__ = ["EvaluationOutcome", "configure", "evaluate", "offered"]

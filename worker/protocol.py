@@ -70,6 +70,56 @@ class EvaluationJob(BaseModel):
     """Runs of the candidate this job makes and averages (worker.repeats)."""
 
 
+MAX_BATCH = 16
+"""Candidates one rq job evaluates at most (api.batching sizes a batch from measured evaluation times)."""
+
+
+class BatchMember(BaseModel):
+    """One candidate of a batch, under the id its outcome is posted as (worker.keys.job_outcome)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    job_id: str
+    request: EvaluationRequest
+
+
+class EvaluationBatch(BaseModel):
+    """One rq job: candidates of one study a worker evaluates one after another, posting each one's outcome as it
+    finishes. Batching spreads rq's per-job cost and the controller's per-job step over several quick
+    evaluations; each candidate keeps its own outcome, retry and failure record (api.batching)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    study: str
+    job_id: str
+    """The rq job's id: batch_job_id of its members' ids."""
+    members: list[BatchMember] = Field(min_length=1, max_length=MAX_BATCH)
+    setup: Literal[1, 2, 3]
+    runner: RunnerChoice
+    repeats: JsonInt = Field(default=1, ge=1, le=10)
+    member_timeout_s: JsonInt | None = Field(default=None, ge=1)
+    """Each member's time limit (the study's evaluation timeout × repeats): a member that overruns fails alone
+    and the batch goes on. None: only rq's timeout for the whole job."""
+
+    def jobs(self) -> list[EvaluationJob]:
+        """Each member as the one-candidate job a runner evaluates."""
+        shared = {"study": self.study, "setup": self.setup, "runner": self.runner, "repeats": self.repeats}
+        return [EvaluationJob(job_id=m.job_id, request=m.request, **shared) for m in self.members]
+
+    @classmethod
+    def of(cls, jobs: list[EvaluationJob]) -> EvaluationBatch:
+        """A batch of one study's jobs (they share study, setup, runner and repeats)."""
+        first = jobs[0]
+        return cls(
+            study=first.study,
+            job_id=batch_job_id([j.job_id for j in jobs]),
+            members=[BatchMember(job_id=j.job_id, request=j.request) for j in jobs],
+            setup=first.setup,
+            runner=first.runner,
+            repeats=first.repeats,
+        )
+
+
 class EvaluationOutcome(BaseModel):
     """What a job returns: objectives and the run's figures, or the reason it failed."""
 
@@ -88,3 +138,10 @@ class EvaluationOutcome(BaseModel):
 def job_id(study: str, request: EvaluationRequest) -> str:
     """Deterministic per (study, generation, candidate, attempt): a duplicate enqueue is the same job."""
     return f"{study}-g{request.generation}-c{request.candidate}-a{request.attempt}"
+
+
+def batch_job_id(member_ids: list[str]) -> str:
+    """A batch's rq id: its first member's id and its size (rq allows letters, digits, `_` and `-` only). A
+    member is in flight in one batch only and its id is never asked for again once recorded, so the id is unique
+    and the same when a crashed controller enqueues the batch again."""
+    return member_ids[0] if len(member_ids) == 1 else f"{member_ids[0]}-b{len(member_ids)}"

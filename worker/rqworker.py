@@ -4,7 +4,7 @@ Two classes, chosen by measurement (bench/queue_overhead.py): `simple` runs jobs
 ms per job), `fork` runs each in a forked work horse (isolation, ~20 ms per job). Both refuse, before rq runs or
 imports anything for it, a job that is not exactly the protocol: another function (rq would import and run any
 dotted path a job names), success/failure/stopped callbacks (rq would import and call those too), dependencies,
-or a payload that is not one EvaluationJob. A refused job is marked failed with the reason; the worker goes on.
+or a payload that is not one EvaluationBatch. A refused job is marked failed with the reason; the worker goes on.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
 from worker import keys
-from worker.protocol import EVALUATE, EvaluationJob
+from worker.protocol import EVALUATE, EvaluationBatch
 
 log = logging.getLogger(__name__)
 
@@ -49,11 +49,11 @@ def refusal(job: Job) -> str | None:
     if function != EVALUATE:
         return f"function {function!r} is not {EVALUATE!r}"
     if kwargs or len(args) != 1 or not isinstance(args[0], dict):
-        return "the payload must be one EvaluationJob object"
+        return "the payload must be one EvaluationBatch object"
     try:
-        EvaluationJob.model_validate(args[0])
+        EvaluationBatch.model_validate(args[0])
     except ValidationError as exc:
-        return f"the payload is not an EvaluationJob ({exc.error_count()} problem(s))"
+        return f"the payload is not an EvaluationBatch ({exc.error_count()} problem(s))"
     return None
 
 
