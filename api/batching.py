@@ -20,8 +20,6 @@ from collections import deque
 from ga import EvaluationRequest
 from worker.protocol import MAX_BATCH, batch_job_id
 
-TARGET_JOB_S = 1.0
-"""A batch's evaluation time to aim for: rq's per-job cost (~5 ms) and one controller step become ~1 % of it."""
 DURATIONS_KEPT = 32
 
 
@@ -40,11 +38,13 @@ class EvaluationTimes:
         return statistics.median(self._seconds) if self._seconds else None
 
 
-def size_by_time(median_s: float | None) -> int:
-    """Candidates per job from the median evaluation time: 1 until something is measured."""
+def size_by_time(median_s: float | None, target_s: float) -> int:
+    """Candidates per job from the median evaluation time and the time a job should carry (Settings'
+    batch_target_s, 1 s: rq's per-job cost, ~5 ms, and one controller step become ~1 % of it): 1 until
+    something is measured."""
     if median_s is None:
         return 1
-    return max(1, min(MAX_BATCH, math.floor(TARGET_JOB_S / median_s)))
+    return max(1, min(MAX_BATCH, math.floor(target_s / median_s)))
 
 
 def plan(requests: dict[str, EvaluationRequest], largest: int, workers: int) -> dict[str, str]:

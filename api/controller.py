@@ -32,14 +32,13 @@ from api.batching import EvaluationTimes
 from api.schemas import StudyCreate
 from api.settings import Settings
 from api.store import Commit, EvaluationRecord, InFlight, StudyStore
-from ga import Evaluation, EvaluationRequest, StudyState, ask, tell
+from ga import Evaluation, EvaluationRequest, StudyState, ask, compact, tell
 from worker import keys
 from worker.jobs import BEAT_TTL_S
 from worker.protocol import EVALUATE, BatchMember, EvaluationBatch, EvaluationOutcome, job_id
 
 log = logging.getLogger("mogaslam.controller")
 
-BATCH_WINDOW_S = 0.08
 MEASURES = ("coverage_m2",)
 """What a study's constraints may bound, passed to the engine with each evaluation (it keeps those it needs)."""
 SCAN_INTERVAL_S = 1.0
@@ -86,6 +85,7 @@ class Controller:
         self._specs: dict[str, StudyCreate] = {}
         self._scanned_at: dict[str, float] = {}
         self._workers: tuple[float, dict[str, int]] = (0.0, {})
+        self._states: dict[str, tuple[bytes, StudyState]] = {}  # study → (version, state) of our last commit
         self._times: dict[str, EvaluationTimes] = {}  # study → its evaluations' measured durations (batch sizes)
         self._lease_fresh_until: dict[str, float] = {}  # study → until when our lease needs no refresh
         self._idle: dict[str, tuple[float, float]] = {}  # study → (when to step it next, the backoff after that)
@@ -114,11 +114,11 @@ class Controller:
             self._wait()
 
     def _wait(self) -> None:
-        """Until a job posts an outcome (it pushes to the wake list) or the interval passes; after a wake-up,
-        a short batching pause lets outcomes finishing together share one step."""
+        """Until a job posts its last outcome (it pushes to the wake list) or the interval passes. No pause to
+        gather more: a job already brings a batch of outcomes, and a pause would idle every worker at each
+        generation's barrier."""
         try:
             if self.redis.blpop([keys.WAKE], timeout=self.settings.controller_interval_s):
-                self._stop.wait(BATCH_WINDOW_S)
                 self.redis.delete(keys.WAKE)
         except redis.ConnectionError:
             self._stop.wait(self.settings.controller_interval_s)
@@ -128,6 +128,7 @@ class Controller:
     def tick(self) -> None:
         validation.drive(self, self.redis)
         running = self.store.running()
+        self._states = {study: self._states[study] for study in running if study in self._states}
         if not running:
             return
         self._round += 1
@@ -205,7 +206,7 @@ class Controller:
                 if record.evaluation.ok:
                     times.add(record.outcome.duration_s)
             serving = (workers or {}).get(keys.queue_name(spec.runner.name), 1)
-            largest = batching.size_by_time(times.median_s())
+            largest = batching.size_by_time(times.median_s(), self.settings.batch_target_s)
             share = self._budget(serving, active) * largest
             if not collected.records and not collected.missing and len(inflight) >= share:
                 return  # its jobs run, its share of the queue is full, nothing arrived: nothing to decide, so
@@ -239,11 +240,15 @@ class Controller:
                 inflight_removed=[*collected.done_jobs, *stale],
                 status="finished" if finished else None,
             )
-            self.store.commit(study, pipe, change)
+            version = self.store.commit(study, pipe, change)
             try:
                 pipe.execute()
             except redis.WatchError:
                 return  # another process moved the study first; its commit stands
+            if finished:
+                self._states.pop(study, None)
+            else:
+                self._states[study] = (version.encode(), compact(new_state))
         for record in change.generations:
             best = record.fittest
             log.info(
@@ -268,8 +273,12 @@ class Controller:
                 fresh[member] = InFlight(request=requests[member], job=batch, last=member == members[-1])
         return fresh
 
-    @staticmethod
-    def _state(study: str, pipe: redis.client.Pipeline) -> StudyState:
+    def _state(self, study: str, pipe: redis.client.Pipeline) -> StudyState:
+        """The study's state: what this process committed last if nobody has committed since (the version in
+        the meta says so; the WATCH guards the rest), else read and parsed (tens of KB of JSON)."""
+        version, state = self._states.get(study, (None, None))
+        if state is not None and pipe.hget(keys.study_meta(study), "state_version") == version:
+            return state
         return StudyState.model_validate_json(pipe.get(keys.study_state(study)))
 
     def _spec(self, study: str, connection: redis.Redis | redis.client.Pipeline) -> StudyCreate:

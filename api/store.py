@@ -252,11 +252,13 @@ class StudyStore:
 
     # --- the controller's atomic step ----------------------------------------------------------------------
 
-    def commit(self, study: str, pipe: redis.client.Pipeline, change: Commit) -> None:
-        """Queue `change` on a pipeline that WATCHes the study's state; the caller EXECs it."""
+    def commit(self, study: str, pipe: redis.client.Pipeline, change: Commit) -> str:
+        """Queue `change` on a pipeline that WATCHes the study's state; the caller EXECs it. Returns the new
+        state's version (written to the meta beside it), by which a controller knows its copy is current."""
+        version = uuid.uuid4().hex
         pipe.multi()
         pipe.set(keys.study_state(study), compact(change.state).model_dump_json())
-        pipe.hset(keys.study_meta(study), mapping=progress_fields(change.state))
+        pipe.hset(keys.study_meta(study), mapping={**progress_fields(change.state), "state_version": version})
         if change.records:
             pipe.hset(
                 keys.study_evaluations(study), mapping={k: r.model_dump_json() for k, r in change.records.items()}
@@ -283,3 +285,4 @@ class StudyStore:
             pipe.hset(keys.study_inflight(study), mapping=change.inflight_added)
         if change.status is not None:
             pipe.hset(keys.study_meta(study), mapping={"status": change.status, "finished_at": time.time()})
+        return version

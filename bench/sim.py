@@ -3,7 +3,8 @@
     python bench/sim.py [--runs 20] [--world roboticslab] [--building tb3_office] [--building-runs 5]
 
 Numba kernels are compiled (or loaded from cache) and the world and recording built before timing, as a
-worker pays those once per process. Targets: closed loop median ≤ 0.3 s, replay median ≤ 0.1 s. Then a
+worker pays those once per process. Targets (RoboticsLab, Gazebo odometry): replay median ≤ 0.03 s, closed
+loop no slower than before (0.16 s on the commit before the replay work, measured the same way). Then a
 building (a world derived from a real map, explored until no frontier is left, Kobuki odometry): its median
 wall time beside the room's, with the simulated time, nodes, coverage and agreement with its source map.
 """

@@ -75,7 +75,21 @@ def absolute_trajectory_error(estimated: np.ndarray, truth: np.ndarray) -> tuple
 
 
 def _world_raster(world: World, like: OccupancyMap) -> tuple[np.ndarray, np.ndarray]:
-    """(obstacles at the scan plane, interior) rasterised on `like`'s canvas, in the map frame (start = 0)."""
+    """(obstacles at the scan plane, interior) rasterised on `like`'s canvas, in the map frame (start = 0);
+    the same for every run of the world on the same canvas, so drawn once (read-only)."""
+    return _raster_on(world, like.grid.shape, tuple(like.origin_m), like.resolution_m)
+
+
+@lru_cache(maxsize=32)
+def _raster_on(
+    world: World, shape: tuple[int, int], origin_m: tuple[float, float, float], resolution_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    obstacles, interior = _draw_world(world, OccupancyMap(np.empty(shape, np.int8), resolution_m, origin_m))
+    obstacles.flags.writeable = interior.flags.writeable = False
+    return obstacles, interior
+
+
+def _draw_world(world: World, like: OccupancyMap) -> tuple[np.ndarray, np.ndarray]:
     start = np.array(world.start_pose)
     ox, oy, _ = like.origin_m
 

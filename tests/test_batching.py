@@ -16,10 +16,11 @@ def _requests(n: int, attempt: int = 0, first: int = 0) -> dict[str, EvaluationR
 
 
 def test_a_batch_is_sized_from_the_median_evaluation_time():
-    assert batching.size_by_time(None) == 1  # nothing measured yet (a fresh controller): one per job
-    assert batching.size_by_time(0.24) == 4
-    assert batching.size_by_time(0.001) == MAX_BATCH
-    assert batching.size_by_time(5.0) == 1  # a real RTAB-Map run or a robot: one per job, as before
+    assert batching.size_by_time(None, 1.0) == 1  # nothing measured yet (a fresh controller): one per job
+    assert batching.size_by_time(0.24, 1.0) == 4
+    assert batching.size_by_time(0.001, 1.0) == MAX_BATCH
+    assert batching.size_by_time(5.0, 1.0) == 1  # a real RTAB-Map run or a robot: one per job, as before
+    assert batching.size_by_time(0.24, 0.0) == 1  # batching switched off
     times = batching.EvaluationTimes()
     for seconds in (0.2, 0.3, 9.0, 0.25, 0.0):  # a zero (nothing ran) is not a measurement
         times.add(seconds)

@@ -177,14 +177,14 @@ def _kill_mid_batch(connection: redis.Redis, worker: object, study: str, timeout
 
 
 def test_a_worker_killed_mid_batch_keeps_what_its_members_posted(processes, clean_redis):
-    _, url = processes.api()
+    _, url = processes.api(MOGASLAM_BATCH_TARGET_S="60")  # batches however slow the shared machine runs
     victim, _survivor = processes.workers(2, url)
     body = spec(setup=3, population=12, generations=4, seed=6, retries=2)
     study = submit(url, body)
     posted, unposted = _kill_mid_batch(clean_redis, victim, study)
     status = finish(url, study, timeout_s=180)
     assert status["status"] == "finished"
-    assert status["evaluations"]["done"] == status["evaluations"]["expected"] == 12 + 2 * 12 * 3
+    assert status["evaluations"]["done"] == status["evaluations"]["expected"] == 2 * 12 * 4
     for request in posted:  # finished before the kill: recorded once, from its first attempt
         tries = sorted(
             (e for e in _evaluations(url, study, request.candidate) if e["generation"] == request.generation),
