@@ -12,6 +12,7 @@ never reused and every route checks that the study exists first.
 
 from __future__ import annotations
 
+import threading
 from collections import OrderedDict
 from collections.abc import Callable
 from importlib.metadata import PackageNotFoundError, version
@@ -39,6 +40,8 @@ class GenerationCache:
         self._bodies: OrderedDict[tuple[str, int], bytes] = OrderedDict()
         self._size = 0
         self._summaries: OrderedDict[tuple[str, int], object] = OrderedDict()
+        self._lock = threading.Lock()  # routes run in a thread pool
+        self._building: dict[tuple[str, int], threading.Lock] = {}
 
     @staticmethod
     def etag(study: str, generation: int) -> str:
@@ -50,26 +53,55 @@ class GenerationCache:
         return f'"{study}-n{done}-{RELEASE}"'
 
     def body(self, study: str, generation: int, build: Callable[[], bytes]) -> bytes:
+        """The generation's body, built once: when a generation finishes, every dashboard asks for it at once, and
+        the first request builds it while the others wait for that body (instead of each reading and
+        serialising the same records from Valkey)."""
         key = (study, generation)
-        if key in self._bodies:
-            self._bodies.move_to_end(key)
-            return self._bodies[key]
-        body = build()
-        if len(body) <= self.max_bytes:
-            self._bodies[key] = body
-            self._size += len(body)
+        held = self._held(key)
+        if held is not None:
+            return held
+        with self._lock:
+            gate = self._building.setdefault(key, threading.Lock())
+        with gate:
+            held = self._held(key)
+            if held is not None:
+                return held
+            try:
+                body = build()
+                self._keep(key, body)
+            finally:
+                with self._lock:
+                    self._building.pop(key, None)
+        return body
+
+    def _held(self, key: tuple[str, int]) -> bytes | None:
+        with self._lock:
+            body = self._bodies.get(key)
+            if body is not None:
+                self._bodies.move_to_end(key)
+            return body
+
+    def _keep(self, key: tuple[str, int], body: bytes) -> None:
+        if len(body) > self.max_bytes:
+            return
+        with self._lock:
+            if key not in self._bodies:
+                self._bodies[key] = body
+                self._size += len(body)
             while self._size > self.max_bytes:
                 _, dropped = self._bodies.popitem(last=False)
                 self._size -= len(dropped)
-        return body
 
     def summaries(self, study: str, done: int, build: Callable[[list[int]], list[object]]) -> list[object]:
         """The summaries of generations 0..done-1, building only those not yet held."""
-        missing = [g for g in range(done) if (study, g) not in self._summaries]
-        for g, summary in zip(missing, build(missing) if missing else [], strict=True):
-            self._summaries[(study, g)] = summary
-        for g in range(done):
-            self._summaries.move_to_end((study, g))
-        while len(self._summaries) > 100_000:  # a summary is ~300 B: 30 MB at most
-            self._summaries.popitem(last=False)
-        return [self._summaries[(study, g)] for g in range(done)]
+        with self._lock:
+            missing = [g for g in range(done) if (study, g) not in self._summaries]
+        built = build(missing) if missing else []
+        with self._lock:
+            for g, summary in zip(missing, built, strict=True):
+                self._summaries[(study, g)] = summary
+            for g in range(done):
+                self._summaries.move_to_end((study, g))
+            while len(self._summaries) > 100_000:  # a summary is ~300 B: 30 MB at most
+                self._summaries.popitem(last=False)
+            return [self._summaries[(study, g)] for g in range(done)]

@@ -28,6 +28,10 @@ def _worker(args: argparse.Namespace) -> int:
     from worker.worlds import WorldDirectory
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    if not 0 <= args.nice <= 19:
+        print(f"mogaslam worker: --nice {args.nice}: expected 0 to 19", file=sys.stderr)
+        return 2
+    os.nice(args.nice)
     url = args.url or os.environ.get("REDIS_URL") or "redis://127.0.0.1:6379/0"
     if args.confirm and not sys.stdin.isatty():
         print("mogaslam worker: --confirm needs a terminal to ask at", file=sys.stderr)
@@ -125,6 +129,14 @@ def add_worker(sub: argparse._SubParsersAction) -> None:
         choices=("simple", "fork"),
         default="simple",
         help="simple: jobs run in the worker process (measured fastest); fork: a work horse per job",
+    )
+    p.add_argument(
+        "--nice",
+        type=int,
+        default=0,
+        metavar="N",
+        help="lower this worker's CPU priority by N (0–19) so an API and controller on the same machine answer "
+        "first (`mogaslam up` uses 5)",
     )
     p.add_argument("--name", help="worker name (default: rq's)")
     p.add_argument("--burst", action="store_true", help="exit when the queues are empty")

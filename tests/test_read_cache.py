@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import threading
+
 import httpx
 from conftest import AUTH, finish, wait_until
 from test_service import spec, submit
 
+from api.read_cache import GenerationCache
 from worker import keys
 
 
@@ -58,3 +61,36 @@ def test_a_study_stored_without_progress_fields_still_reads(processes, clean_red
     after = httpx.get(f"{url}/studies/{study}").json()
     assert (after["generation"], after["generation_progress"]) == (before["generation"], before["generation_progress"])
     assert httpx.get(f"{url}/studies").json()[0]["generation"] == before["generation"]
+
+
+def test_a_generation_asked_for_by_many_at_once_is_built_once():
+    """When a generation finishes every dashboard asks for it at the same moment: one request builds the body,
+    the others wait for it (no timing: the first build is held open until all the others have asked)."""
+    cache = GenerationCache()
+    building, release, calls = threading.Event(), threading.Event(), []
+
+    def build() -> bytes:
+        calls.append(1)
+        if len(calls) == 1:
+            building.set()
+            assert release.wait(30)
+        return b'{"generation": 3}'
+
+    first = threading.Thread(target=lambda: cache.body("s", 3, build))
+    first.start()
+    assert building.wait(30)
+    bodies: list[bytes] = []
+    ready = threading.Barrier(20 + 1)
+
+    def ask() -> None:
+        ready.wait(30)
+        bodies.append(cache.body("s", 3, build))
+
+    others = [threading.Thread(target=ask) for _ in range(20)]
+    for thread in others:
+        thread.start()
+    ready.wait(30)  # every other request is under way while the first build is still open
+    release.set()
+    for thread in [first, *others]:
+        thread.join(30)
+    assert len(calls) == 1 and bodies == [b'{"generation": 3}'] * 20
