@@ -309,7 +309,7 @@ class Controller:
         done = [j for j, raw in zip(members, posted, strict=True) if raw is not None]
         pending = [j for j, raw in zip(members, posted, strict=True) if raw is None]
         now = time.time()
-        settle = [(m, "its job ended without posting this candidate's outcome") for j in done for m in members[j]]
+        settle = [(m, "its job ended without posting this candidate's outcome", "") for j in done for m in members[j]]
         if pending and time.monotonic() - self._scanned_at.get(scope, 0.0) >= SCAN_INTERVAL_S:
             self._scanned_at[scope] = time.monotonic()
             settle += self._scan(collected, runner, {j: members[j] for j in pending}, now)
@@ -319,15 +319,16 @@ class Controller:
         return collected
 
     def _scan(self, collected: Collected, runner: str, pending: dict[str, list[str]], now: float) -> list:
-        """(member, reason for its failure if it posted nothing; None: enqueue it again) for every member of the
-        pending batches that ended; batches still queued or running are left."""
+        """(member, reason for its failure if it posted nothing — None: enqueue it again —, the worker that had it)
+        for every member of the pending batches that ended; batches still queued or running are left."""
         jobs = Job.fetch_many(list(pending), connection=self.redis, serializer=JSONSerializer)
         beats = self.redis.mget([keys.job_beat(j) for j in pending])
         queue = Queue(keys.queue_name(runner), connection=self.redis)
         waiting: set[str] | None = None  # the queue's job ids, read only if a job claims to be queued
-        settle: list[tuple[str, str | None]] = []
+        settle: list[tuple[str, str | None, str]] = []
         for (jid, members), job, beat in zip(pending.items(), jobs, beats, strict=True):
             reason: str | None
+            worker = ""
             if job is None:  # finished and posted since the MGET, or never enqueued (a crash after the commit)
                 reason = None
             else:
@@ -353,22 +354,22 @@ class Controller:
                 else:
                     continue
                 collected.leftovers.append(job)
-            settle += [(m, reason) for m in members]
+            settle += [(m, reason, worker) for m in members]
         return settle
 
     def _settle(
-        self, collected: Collected, settle: list[tuple[str, str | None]], inflight: dict[str, InFlight], now: float
+        self, collected: Collected, settle: list[tuple[str, str | None, str]], inflight: dict[str, InFlight], now: float
     ) -> None:
         """Record each member's posted outcome, or its batch's reason; a member with neither is missing."""
         if not settle:
             return
-        outcomes = self.redis.mget([keys.job_outcome(m) for m, _ in settle])
-        for (member, reason), raw in zip(settle, outcomes, strict=True):
+        outcomes = self.redis.mget([keys.job_outcome(m) for m, _, _ in settle])
+        for (member, reason, worker), raw in zip(settle, outcomes, strict=True):
             request = inflight[member].request
             if raw is not None:
                 self._record(collected, member, request, EvaluationOutcome.model_validate_json(raw), now)
             elif reason is not None:
-                self._record(collected, member, request, EvaluationOutcome(error=reason), now)
+                self._record(collected, member, request, EvaluationOutcome(error=reason, worker=worker), now)
             else:
                 collected.missing.append(member)
 
