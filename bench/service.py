@@ -9,7 +9,7 @@ rq workers) from submit to finish. Targets: the service reaches ≥ 95 % of the 
 workers ≥ 1.9× one.
 
 This machine's speed drifts by tens of per cent within minutes, so each process count runs in-process,
-service, service, in-process (ABBA) and each side's figures are the sum of its two runs. Each side also
+service, service, in-process (ABBA, `--rounds` times) and each side's figures are the sum of its runs. Each side also
 reports its utilisation — the evaluations' own run time over processes × wall time — which compares what the
 two lose beside the runs (queueing, barriers, the controller) even when the machine's speed changed between them.
 """
@@ -119,6 +119,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="process counts to compare")
     parser.add_argument("--population", type=int, default=50)
     parser.add_argument("--generations", type=int, default=6)
+    parser.add_argument("--rounds", type=int, default=1, help="ABBA rounds per process count (more: less drift)")
     args = parser.parse_args()
     spec = StudyCreate.model_validate(
         {
@@ -131,11 +132,14 @@ def main() -> None:
             "runner": {"name": "simulator", "simulator": {"world": "roboticslab", "odometry": "kobuki"}},
         }
     )
-    print(f"setup 3, population {args.population}, {args.generations} generations; each side twice (ABBA)")
+    print(
+        f"setup 3, population {args.population}, {args.generations} generations; "
+        f"each side {2 * args.rounds} times (ABBA × {args.rounds})"
+    )
     print(f"{'':30}{'evaluations':>12}{'seconds':>10}{'eval/s':>10}{'ms per run':>12}{'utilisation':>13}")
     runs: dict[tuple[str, int], Run] = {}
     for workers in args.workers:
-        for side in (IN_PROCESS, SERVICE, SERVICE, IN_PROCESS):
+        for side in (IN_PROCESS, SERVICE, SERVICE, IN_PROCESS) * args.rounds:
             run = in_process(spec, workers) if side == IN_PROCESS else through_service(spec, workers)
             runs[side, workers] = runs.get((side, workers), Run()) + run
             print(_row(f"{side}, {workers} proc", run, workers), flush=True)

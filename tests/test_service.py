@@ -110,15 +110,17 @@ def _children(pid: int) -> list[int]:
     return found
 
 
+def _rq_names(connection: redis.Redis, pid: int) -> set[bytes]:
+    """The rq names the worker process `pid` has registered (a new one after each restart of its worker)."""
+    workers = connection.smembers("rq:workers")
+    return {k.removeprefix(b"rq:worker:") for k in workers if int(connection.hget(k, "pid") or 0) == pid}
+
+
 def _kill_mid_job(connection: redis.Redis, worker: object, timeout_s: float = 60) -> None:
     """SIGKILL the worker and its work horse while one of its jobs is running (the job's beat key exists)."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        names = {
-            k.removeprefix(b"rq:worker:")
-            for k in connection.smembers("rq:workers")
-            if int(connection.hget(k, "pid") or 0) == worker.pid
-        }
+        names = _rq_names(connection, worker.pid)
         for beat in connection.scan_iter("mogaslam:beat:*"):
             job = beat.decode().removeprefix("mogaslam:beat:")
             if connection.hget(f"rq:job:{job}", "worker_name") in names:
@@ -158,11 +160,7 @@ def _kill_mid_batch(connection: redis.Redis, worker: object, study: str, timeout
     (the posted members' requests, the others')."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        names = {
-            k.removeprefix(b"rq:worker:")
-            for k in connection.smembers("rq:workers")
-            if int(connection.hget(k, "pid") or 0) == worker.pid
-        }
+        names = _rq_names(connection, worker.pid)
         inflight = [InFlight.model_validate_json(v) for v in connection.hvals(f"mogaslam:study:{study}:inflight")]
         for batch in {e.job for e in inflight if e.job and "-b" in e.job}:
             if connection.hget(f"rq:job:{batch}", "worker_name") not in names:
