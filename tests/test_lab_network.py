@@ -117,10 +117,15 @@ def test_a_partitioned_host_and_a_host_that_never_returns_lose_nothing(tmp_path,
 
             time.sleep(max(0.0, PARTITION_S - (time.monotonic() - cut_at)))  # the partition lasts its 30 s
             host_b.link(up=True)
-            # B is back (a new rq worker on the same process), C is counted out once its beats have lapsed
-            wait_until(lambda: _health(url)["workers"] == 2, 90, "host B back and host C counted out")
-            names = {w["name"] for w in httpx.get(f"{url}/workers").json()}
-            assert any(n.startswith("host-b") for n in names) and not any(n.startswith("host-c") for n in names)
+
+            # B is back (a new rq worker on the same process), C is counted out once its beats have lapsed; the
+            # count alone passes through 2 on the way (the local worker and C's last beat, before B is back)
+            def b_back_c_out() -> bool:
+                names = {w["name"] for w in httpx.get(f"{url}/workers").json()}
+                return any(n.startswith("host-b") for n in names) and not any(n.startswith("host-c") for n in names)
+
+            wait_until(b_back_c_out, 90, "host B back and host C counted out")
+            assert _health(url)["workers"] == 2
             again = httpx.post(f"{url}/studies", json=spec(population=4, generations=3, seed=4), headers=auth)
             final = wait_until(
                 lambda: (s := httpx.get(f"{url}/studies/{again.json()['id']}").json())["status"] != "running" and s,
