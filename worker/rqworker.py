@@ -73,11 +73,29 @@ class _AllowList:
         return None
 
 
-class EvaluationWorker(_AllowList, SimpleWorker):
+PUBSUB_POLL_S = 1.0
+
+
+class _QuickListener:
+    """rq's command listener (a pub/sub thread) wakes every PUBSUB_POLL_S instead of every 60 s: redis-py's
+    `stop()` now waits for that thread, so a burst worker's exit, and every restart after Valkey comes back, took
+    up to a minute (measured: 60 s for the first burst worker of a process)."""
+
+    def subscribe(self) -> None:
+        self.pubsub = self.connection.pubsub()  # type: ignore[attr-defined]
+        self.pubsub.subscribe(**{self.pubsub_channel_name: self.handle_payload})  # type: ignore[attr-defined]
+        self.pubsub_thread = self.pubsub.run_in_thread(
+            sleep_time=PUBSUB_POLL_S,
+            daemon=True,
+            exception_handler=self._pubsub_exception_handler,  # type: ignore[attr-defined]
+        )
+
+
+class EvaluationWorker(_QuickListener, _AllowList, SimpleWorker):
     """No fork: the job runs in the worker process."""
 
 
-class ForkingEvaluationWorker(_AllowList, Worker):
+class ForkingEvaluationWorker(_QuickListener, _AllowList, Worker):
     """A forked work horse per job."""
 
 
