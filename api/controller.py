@@ -34,7 +34,7 @@ from api.settings import Settings
 from api.store import Commit, EvaluationRecord, InFlight, StudyStore
 from ga import Evaluation, EvaluationRequest, StudyState, ask, compact, tell
 from worker import keys
-from worker.jobs import BEAT_TTL_S
+from worker.jobs import BEAT_TTL_S, ERROR_CHARS
 from worker.protocol import EVALUATE, BatchMember, EvaluationBatch, EvaluationOutcome, job_id
 
 log = logging.getLogger("mogaslam.controller")
@@ -52,7 +52,6 @@ LOST_GRACE_S = 2.0
 LOST_AFTER_S = BEAT_TTL_S + LOST_GRACE_S
 """A job is declared lost this long after its beat lapsed, or after it left the queue without starting
 (its worker died between dequeue and start; rq's own intermediate-queue cleanup takes over a minute)."""
-ERROR_TAIL_CHARS = 500
 JOB_TIMEOUT_MARGIN_S = 10
 """rq's timeout for a whole job: its members' limits (each one's own, see EvaluationBatch) and this."""
 
@@ -69,7 +68,7 @@ class Collected:
 
 def _reason(text: str | None, fallback: str) -> str:
     lines = [line for line in (text or "").strip().splitlines() if line.strip()]
-    return (lines[-1] if lines else fallback)[-ERROR_TAIL_CHARS:]
+    return (lines[-1] if lines else fallback)[-ERROR_CHARS:]
 
 
 class Controller:

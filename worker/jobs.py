@@ -27,7 +27,8 @@ BEAT_TTL_S = 6
 """A job whose beat is missing for this long is declared lost by the controller (worker SIGKILLed, partitioned)."""
 
 ERROR_CHARS = 500
-"""A failed member's reason is cut to its last this many characters (what the controller keeps of a traceback)."""
+"""A failure's reason is cut to its last this many characters (a member's here, a job's traceback in the
+controller)."""
 
 _runners: dict[str, Runner] = {}
 
