@@ -6,7 +6,8 @@ Numba kernels are compiled (or loaded from cache) and the world and recording bu
 worker pays those once per process. Targets (RoboticsLab, Gazebo odometry): replay median ≤ 0.03 s, closed
 loop no slower than before (0.16 s on the commit before the replay work, measured the same way). Then a
 building (a world derived from a real map, explored until no frontier is left, Kobuki odometry): its median
-wall time beside the room's, with the simulated time, nodes, coverage and agreement with its source map.
+wall time beside the room's, with the simulated time, nodes, coverage, ATE and agreement with its source map
+(as saved and aligned on the run's path).
 """
 
 from __future__ import annotations
@@ -26,19 +27,31 @@ def building(world: str, runs: int, room_median_s: float) -> None:
     results = [simulate({}, world=world, mode="noisy", odometry="kobuki", seed=seed) for seed in range(runs)]
     print(f"\n{world} (building), kobuki odometry, noisy, {runs} runs, one core")
     print(
-        f"{'seed':>4}{'wall':>9}{'simulated':>11}{'nodes':>7}{'coverage':>10}{'precision':>11}{'recall':>8}{'stop':>18}"
+        f"{'seed':>4}{'wall':>9}{'simulated':>11}{'nodes':>7}{'coverage':>10}{'ATE':>8}"
+        f"{'saved P/R':>13}{'aligned P/R':>14}{'stop':>18}"
     )
     for seed, r in enumerate(results):
         gt, source = r.ground_truth, r.ground_truth.source_map
-        agree = f"{source.occupied_precision:>11.3f}{source.occupied_recall:>8.3f}" if source else f"{'-':>11}{'-':>8}"
         print(
             f"{seed:>4}{r.duration_s:>8.1f}s{gt.exploration_time_s:>10.0f}s{r.stats['nodes']:>7}{gt.coverage:>10.3f}"
-            f"{agree}{r.stats['stop_reason']:>18}"
+            f"{gt.ate_m * 100:>6.1f}cm{_pair(source):>13}{_pair(source.aligned if source else None):>14}"
+            f"{r.stats['stop_reason']:>18}"
         )
+    good = [s for s in (r.ground_truth.source_map for r in results) if s and s.aligned]
+    if good:
+        both = sum(min(s.aligned.occupied_precision, s.aligned.occupied_recall) >= 0.8 for s in good)
+        precision = statistics.median(s.aligned.occupied_precision for s in good)
+        recall = statistics.median(s.aligned.occupied_recall for s in good)
+        print(f"aligned: median precision {precision:.2f}, recall {recall:.2f}; both >= 0.8 in {both} of {len(good)}")
     median = statistics.median(r.duration_s for r in results)
     per_node = statistics.median(r.duration_s / max(r.stats["nodes"], 1) for r in results)
     ratio = median / room_median_s
     print(f"median {median:.1f} s wall ({per_node * 1000:.0f} ms per node); building / room: {ratio:.0f}x")
+
+
+def _pair(agreement) -> str:
+    """'precision/recall' of a source-map agreement, '-' for a world without a source map."""
+    return f"{agreement.occupied_precision:.2f}/{agreement.occupied_recall:.2f}" if agreement else "-"
 
 
 def timed(runs: int, **kwargs) -> list[float]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 
@@ -117,11 +118,14 @@ def _run(args: argparse.Namespace) -> int:
     print(f"  run         {result.stats['nodes']} nodes, {gt.coverage:.1%} of the reachable floor seen free")
     if gt.source_map is not None:
         agreement = gt.source_map
-        print(
-            f"  source map  occupied precision {agreement.occupied_precision:.3f}  recall "
-            f"{agreement.occupied_recall:.3f} (within {agreement.tolerance_m * 100:.0f} cm)  free IoU "
-            f"{agreement.free_iou:.3f}; side by side in {out}/source_vs_run.png"
-        )
+        print(f"  source map  (within {agreement.tolerance_m * 100:.0f} cm; side by side in {out}/source_vs_run.png)")
+        print(f"    as saved  {_agreement_line(agreement)}")
+        if agreement.aligned is not None:
+            x, y, yaw = agreement.alignment
+            print(
+                f"    aligned   {_agreement_line(agreement.aligned)}  (the path's best fit: "
+                f"{math.hypot(x, y) * 100:.1f} cm, {math.degrees(yaw):.2f}°)"
+            )
     if args.backend == "rtabmap":
         print(
             f"  RTAB-Map    {result.stats['backend']}: {result.stats.get('words_per_frame', 0):.0f} words/frame, "
@@ -129,6 +133,13 @@ def _run(args: argparse.Namespace) -> int:
         )
     print(f"  wrote {out}/map.pgm, map.yaml, map.png, metrics.json")
     return 0
+
+
+def _agreement_line(agreement) -> str:
+    return (
+        f"occupied precision {agreement.occupied_precision:.3f}  recall {agreement.occupied_recall:.3f}  "
+        f"free IoU {agreement.free_iou:.3f}"
+    )
 
 
 def _checked_params(params: dict[str, float | int]) -> dict[str, float | int]:
@@ -152,7 +163,7 @@ def _checked_params(params: dict[str, float | int]) -> dict[str, float | int]:
 
 
 def _write_source_picture(result, out) -> None:
-    """For a world derived from a real map: the source map and the run's map side by side."""
+    """For a world derived from a real map: the source map and the run's map (aligned on its path) side by side."""
     import numpy as np
 
     from slam_runner.groundtruth import on_source_cells
@@ -165,10 +176,12 @@ def _write_source_picture(result, out) -> None:
     source = world.source_map
     if agreement is None or source is None:
         return
-    resampled = on_source_cells(result.occupancy(), source, np.array(world.start_pose))
+    aligned = agreement.aligned or agreement
+    resampled = on_source_cells(result.occupancy(), source, np.array(world.start_pose), np.array(agreement.alignment))
     caption = (
-        f"occupied precision {agreement.occupied_precision:.3f}, recall {agreement.occupied_recall:.3f} "
-        f"(within {agreement.tolerance_m * 100:.0f} cm), free IoU {agreement.free_iou:.3f}"
+        f"run aligned on its path: occupied precision {aligned.occupied_precision:.3f}, recall "
+        f"{aligned.occupied_recall:.3f} (within {agreement.tolerance_m * 100:.0f} cm), free IoU "
+        f"{aligned.free_iou:.3f}; as saved {agreement.occupied_precision:.3f} / {agreement.occupied_recall:.3f}"
     )
     picture = agreement_picture(source, OccupancyMap(resampled, source.resolution_m, source.origin_m), caption)
     (out / "source_vs_run.png").write_bytes(picture)

@@ -42,13 +42,28 @@ class Explorer:
     blacklist: list[np.ndarray] = field(default_factory=list)
 
     def plan(self, live: OccupancyMap, robot_xy: np.ndarray) -> Plan | None:
-        """The next exploration goal and a path to it, or None when no reachable frontier is left."""
+        """The next exploration goal and a path to it, or None when no reachable frontier is left.
+
+        Planned from the robot's cell; when that fails and the cell is not free space (the estimate sits on an
+        unknown or occupied cell, or off the map: a real back-end's map can lag the robot, a correction can move
+        it), planned again from the nearest free cell — frontiers unreachable only from the robot's cell are
+        not blacklisted."""
+        res, (ox, oy, _) = live.resolution_m, live.origin_m
+        robot = np.floor((robot_xy - (ox, oy)) / res).astype(int)[::-1]  # (row, col)
+        rows, cols = live.grid.shape
+        inside = bool(0 <= robot[0] < rows and 0 <= robot[1] < cols)
+        if inside:
+            kept = len(self.blacklist)
+            plan = self._plan_from(live, robot)
+            if plan is not None or live.free[tuple(robot)]:
+                return plan
+            del self.blacklist[kept:]
+        nearest = self._nearest_free(live.free, robot)
+        return None if nearest is None else self._plan_from(live, nearest)
+
+    def _plan_from(self, live: OccupancyMap, start: np.ndarray) -> Plan | None:
         occupied, free = live.occupied, live.free
         res, (ox, oy, _) = live.resolution_m, live.origin_m
-        start = np.floor((robot_xy - (ox, oy)) / res).astype(int)[::-1]  # (row, col)
-        rows, cols = occupied.shape
-        if not (0 <= start[0] < rows and 0 <= start[1] < cols):
-            return None
         region = self._reachable(free, start)
         if region is None:
             return None
@@ -73,6 +88,15 @@ class Explorer:
             path_cells = np.array(mcp.traceback(tuple(target)), dtype=float)
             return Plan(goal=goal_xy, path=(path_cells[:, ::-1] + 0.5) * res + (ox, oy))
         return None
+
+    @staticmethod
+    def _nearest_free(free: np.ndarray, cell: np.ndarray) -> np.ndarray | None:
+        """The free cell nearest `cell` (which may lie outside the grid), nearest row then column of equals."""
+        cells = np.argwhere(free)
+        if cells.size == 0:
+            return None
+        distance = np.hypot(*(cells - cell).T)
+        return cells[int(np.argmin(distance))]
 
     def reject(self, plan: Plan) -> None:
         """explore_lite's blacklist: the goal was aborted or made no progress."""

@@ -8,7 +8,10 @@
 - Ghost walls: occupied cells more than 10 cm from any real obstacle at the scan plane.
 - Coverage: the fraction of the room's truly free floor (at the scan plane) that the map shows free.
 - For a world derived from a real map (`source_map`): agreement with that map, the map a real robot made of
-  the building: occupied precision and recall within 10 cm, and free-space IoU, on the source map's cells.
+  the building: occupied precision and recall within 10 cm, and free-space IoU, on the source map's cells;
+  once as saved (the map frame is the first node: its pose error turns the whole map about the start) and once
+  aligned by the transform that best fits the run's path onto the true path (ATE's alignment, so the map's
+  shape is judged, not where its first node's error put it; the map itself is never fitted).
 """
 
 from __future__ import annotations
@@ -29,8 +32,8 @@ GHOST_DISTANCE_M = 0.10
 SOURCE_TOLERANCE_M = 0.10
 
 
-class SourceAgreement(BaseModel):
-    """How well the run rebuilt the real map its world was derived from (on the source map's cells)."""
+class MapAgreement(BaseModel):
+    """How well a run's map, placed on the source map's cells, matches that map."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -39,7 +42,17 @@ class SourceAgreement(BaseModel):
     occupied_recall: float
     """Source occupied cells within `tolerance_m` of a run-map occupied cell."""
     free_iou: float
+
+
+class SourceAgreement(MapAgreement):
+    """How well the run rebuilt the real map its world was derived from (on the source map's cells): the map as
+    saved (start-anchored) in the inherited fields, and `aligned` after ATE's path alignment."""
+
     tolerance_m: float = SOURCE_TOLERANCE_M
+    aligned: MapAgreement | None = None
+    """The same figures with the run's map moved by `alignment`."""
+    alignment: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """(x m, y m, yaw rad): the least-squares SE(2) transform of the run's path onto the true path (map frame)."""
 
 
 class GroundTruth(BaseModel):
@@ -62,16 +75,25 @@ class GroundTruth(BaseModel):
     """Set for a world derived from a real map whose file is at hand."""
 
 
+def path_alignment(estimated: np.ndarray, truth: np.ndarray) -> np.ndarray:
+    """(x, y, yaw): the least-squares rotation + translation taking the estimated positions onto the true ones."""
+    if len(estimated) == 0:
+        return np.zeros(3)
+    mean_est, mean_true = estimated[:, :2].mean(axis=0), truth[:, :2].mean(axis=0)
+    a, b = estimated[:, :2] - mean_est, truth[:, :2] - mean_true
+    yaw = float(np.arctan2((a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum(), (a * b).sum()))
+    c, s = np.cos(yaw), np.sin(yaw)
+    shift = mean_true - np.array([c * mean_est[0] - s * mean_est[1], s * mean_est[0] + c * mean_est[1]])
+    return np.array([shift[0], shift[1], yaw])
+
+
 def absolute_trajectory_error(estimated: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
     """(RMSE as is, RMSE after the least-squares rotation + translation of the estimate onto the truth)."""
     if len(estimated) == 0:
         return 0.0, 0.0
     raw = float(np.sqrt(((estimated[:, :2] - truth[:, :2]) ** 2).sum(axis=1).mean()))
-    a, b = estimated[:, :2] - estimated[:, :2].mean(axis=0), truth[:, :2] - truth[:, :2].mean(axis=0)
-    yaw = np.arctan2((a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum(), (a * b).sum())
-    c, s = np.cos(yaw), np.sin(yaw)
-    rotated = np.column_stack([c * a[:, 0] - s * a[:, 1], s * a[:, 0] + c * a[:, 1]])
-    return raw, float(np.sqrt(((rotated - b) ** 2).sum(axis=1).mean()))
+    aligned = compose(path_alignment(estimated, truth), np.column_stack([estimated[:, :2], np.zeros(len(estimated))]))
+    return raw, float(np.sqrt(((aligned[:, :2] - truth[:, :2]) ** 2).sum(axis=1).mean()))
 
 
 def _world_raster(world: World, like: OccupancyMap) -> tuple[np.ndarray, np.ndarray]:
@@ -162,15 +184,20 @@ def final_error(estimated: np.ndarray, truth: np.ndarray) -> float:
     return float(np.hypot(*(estimated[-1, :2] - truth[-1, :2])))
 
 
-def on_source_cells(estimated: OccupancyMap, source: OccupancyMap, start: np.ndarray) -> np.ndarray:
+def on_source_cells(
+    estimated: OccupancyMap, source: OccupancyMap, start: np.ndarray, alignment: np.ndarray | None = None
+) -> np.ndarray:
     """The run's map (map frame: the start is the origin) resampled onto the source map's cells (world frame),
-    nearest cell; unknown where it has none."""
+    nearest cell; unknown where it has none. `alignment` (x, y, yaw) moves the run's map first (see
+    `path_alignment`)."""
     rows, cols = source.grid.shape
     col, row = np.meshgrid(np.arange(cols), np.arange(rows))
     ox, oy, yaw = source.origin_m
     local = np.column_stack([(col.ravel() + 0.5) * source.resolution_m, (row.ravel() + 0.5) * source.resolution_m])
     world = compose(np.array([ox, oy, yaw]), np.column_stack([local, np.zeros(len(local))]))
     in_map = between(start, world)
+    if alignment is not None:
+        in_map = between(np.asarray(alignment, float), in_map)
     ex, ey, _ = estimated.origin_m
     ec = np.floor((in_map[:, 0] - ex) / estimated.resolution_m).astype(np.int64)
     er = np.floor((in_map[:, 1] - ey) / estimated.resolution_m).astype(np.int64)
@@ -180,21 +207,38 @@ def on_source_cells(estimated: OccupancyMap, source: OccupancyMap, start: np.nda
     return values.reshape(rows, cols)
 
 
-def agreement(estimated: OccupancyMap, source: OccupancyMap, start: np.ndarray) -> SourceAgreement:
+def _map_agreement(
+    estimated: OccupancyMap, source: OccupancyMap, start: np.ndarray, alignment: np.ndarray | None = None
+) -> MapAgreement:
     """Occupied precision/recall (within SOURCE_TOLERANCE_M) and free IoU of the run's map against the source."""
-    resampled = OccupancyMap(on_source_cells(estimated, source, start), source.resolution_m, source.origin_m)
+    grid = on_source_cells(estimated, source, start, alignment)
+    resampled = OccupancyMap(grid, source.resolution_m, source.origin_m)
     cells = SOURCE_TOLERANCE_M / source.resolution_m
     occ, src_occ = resampled.occupied, source.occupied
     free, src_free = resampled.free, source.free
-    return SourceAgreement(
+    return MapAgreement(
         occupied_precision=float(_within(occ, src_occ, cells).sum() / max(int(occ.sum()), 1)),
         occupied_recall=float(_within(src_occ, occ, cells).sum() / max(int(src_occ.sum()), 1)),
         free_iou=float((free & src_free).sum() / max(int((free | src_free).sum()), 1)),
     )
 
 
-def source_agreement(estimated: OccupancyMap, world: World) -> SourceAgreement | None:
+def agreement(
+    estimated: OccupancyMap, source: OccupancyMap, start: np.ndarray, alignment: np.ndarray | None = None
+) -> SourceAgreement:
+    """The run's map against the source, as saved and (when the path alignment is given) aligned."""
+    anchored = _map_agreement(estimated, source, start)
+    if alignment is None:
+        return SourceAgreement(**anchored.model_dump())
+    aligned = _map_agreement(estimated, source, start, alignment)
+    return SourceAgreement(**anchored.model_dump(), aligned=aligned, alignment=tuple(float(v) for v in alignment))
+
+
+def source_agreement(
+    estimated: OccupancyMap, world: World, estimated_path: np.ndarray, true_path: np.ndarray
+) -> SourceAgreement | None:
     """The agreement with the world's source map, or None for a hand-written world or a missing map file."""
     if world.source_map is None:
         return None
-    return agreement(estimated, world.source_map, np.array(world.start_pose))
+    alignment = path_alignment(estimated_path, true_path)
+    return agreement(estimated, world.source_map, np.array(world.start_pose), alignment)

@@ -198,7 +198,7 @@ def _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap,
         closures_rejected=len(attempts) - len(accepted),
         closures_wrong=sum(a.wrong for a in accepted),
         exploration_time_s=sim_time,
-        source_map=source_agreement(estimated_map, loaded),
+        source_map=source_agreement(estimated_map, loaded, estimated, truth),
     )
     stats.update(
         frames=backend.stats.frames,

@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from slam_runner import simulate
-from slam_runner.groundtruth import agreement
+from slam_runner.groundtruth import agreement, path_alignment
 from slam_runner.mapio import MapFileError, encode_pgm, read_map_yaml
 from slam_runner.occupancy import OCCUPIED, UNKNOWN, OccupancyMap
 from slam_runner.world import WorldError, load_world
@@ -103,6 +103,25 @@ def test_agreement_of_a_map_with_itself_is_perfect_and_shifted_is_not():
     assert moved.occupied_precision < 0.6 and moved.occupied_recall < 0.6
 
 
+def test_a_map_turned_about_its_start_agrees_once_aligned_on_its_path():
+    """The run's map frame is its first node: a first-node yaw error turns the whole map about the start. The
+    aligned figures undo exactly the turn that fits the run's path onto the true path, so a map that is right
+    but turned a quarter about the start (np.rot90: exact on cells) agrees perfectly once aligned, not as saved."""
+    source = OccupancyMap(_hand_made(), RESOLUTION_M, ORIGIN)
+    cols = source.grid.shape[1]
+    # the estimate frame is the truth frame turned by +90°: a true point (x, y) reads (y, -x) in it
+    turned = OccupancyMap(np.rot90(source.grid), RESOLUTION_M, (ORIGIN[1], -(ORIGIN[0] + cols * RESOLUTION_M), 0.0))
+    true_path = np.array([[0.0, 0.0, 0.0], [1.0, 0.5, 0.3], [2.0, -0.5, 1.0], [-1.0, 2.0, 2.0]])
+    estimated_path = np.column_stack([true_path[:, 1], -true_path[:, 0], true_path[:, 2] - np.pi / 2])
+    alignment = path_alignment(estimated_path, true_path)
+    assert np.allclose(alignment, [0.0, 0.0, np.pi / 2])
+    result = agreement(turned, source, np.zeros(3), alignment)
+    assert result.occupied_precision < 0.5 and result.occupied_recall < 0.5  # as saved: a quarter turn off
+    aligned = result.aligned
+    assert aligned is not None and (aligned.occupied_precision, aligned.occupied_recall) == (1.0, 1.0)
+    assert aligned.free_iou == 1.0
+
+
 @pytest.mark.parametrize("name", ["tb3_office_raw", "tb3_office_edited", "tb3_world"])
 def test_every_real_map_derives_a_world_that_loads_and_explores(tmp_path, name):
     """40 simulated seconds each. The GIMP-edited office draws its furniture and walls mid-grey, which
@@ -121,10 +140,17 @@ def test_every_real_map_derives_a_world_that_loads_and_explores(tmp_path, name):
         assert source.occupied_precision > 0.5
 
 
-def test_tb3_world_is_rebuilt_to_target_and_the_office_is_a_built_in_world():
+def test_tb3_world_is_rebuilt_to_target_and_the_office_is_a_built_in_world(tmp_path):
+    """The issue's target, on one seed (the README has eight: 7 of 8 reach it aligned; seed 0 closes on an
+    identical pillar): precision and recall >= 0.8 with the defaults and Kobuki odometry."""
     derived = REAL_MAPS / "tb3_world.yaml"
     world, _ = world_from_map(read_map_yaml(derived), "tb3_world")
     assert world["time_cap_s"] == 300.0
+    out = tmp_path / "tb3_world.yaml"
+    derive_world_file(derived, out)
+    result = simulate({}, world=str(out), mode="noisy", odometry="kobuki", seed=1)
+    aligned = result.ground_truth.source_map.aligned
+    assert aligned.occupied_precision >= 0.8 and aligned.occupied_recall >= 0.8
     office = load_world("tb3_office")
     assert office.source_map_path is not None and office.source_map_path.is_file()
     assert office.spec.time_cap_s is not None and office.spec.time_cap_s > 600  # a building takes longer
@@ -162,7 +188,8 @@ def test_the_cli_derives_runs_and_fails_in_one_line(tmp_path):
         text=True,
     )
     assert run.returncode == 0, run.stderr
-    assert "source map  occupied precision" in run.stdout and "nodes" in run.stdout
+    assert "as saved  occupied precision" in run.stdout and "aligned   occupied precision" in run.stdout
+    assert "nodes" in run.stdout
     assert (tmp_path / "run" / "source_vs_run.png").read_bytes()[:4] == b"\x89PNG"
     for bad, message in [
         ([str(tmp_path / "missing.yaml"), "--out", str(world)], "cannot read"),

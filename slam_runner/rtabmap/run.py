@@ -288,7 +288,7 @@ def _result(
         closures_rejected=int(stats.get("rejected_hypotheses", 0)),
         closures_wrong=sum(_is_wrong(link, frames) for link in closures),
         exploration_time_s=sim_time,
-        source_map=source_agreement(estimated_map, loaded),
+        source_map=source_agreement(estimated_map, loaded, estimated, truth),
     )
     grids = [frames[i].local_grid for i in ids if frames[i].local_grid is not None]
     stats.update(
