@@ -18,6 +18,9 @@ PROXIES = ("n_c", "n_e", "eta")
 TRUTHS = {"ate_m": ("ATE", +1), "occupied_precision": ("occupied precision", -1)}
 """truth metric → (label, the sign of ρ a proxy has when lower proxy means a truer map)."""
 TRUTH_COLUMNS = ("ate_m", "occupied_precision", "occupied_recall", "free_iou", "closures_accepted", "closures_wrong")
+SOURCE_COLUMNS = {"occupied_precision_vs_source": "occupied_precision", "occupied_recall_vs_source": "occupied_recall"}
+"""On a world derived from a user's map: report key → the field of the run's agreement with that map (aligned
+on the run's path, slam_runner.groundtruth.SourceAgreement), what a user tuning for their building reads first."""
 
 
 class ReportRow(BaseModel):
@@ -75,7 +78,10 @@ class Report(BaseModel):
 def _truth(record: EvaluationRecord | None) -> dict[str, float] | None:
     if record is None or not record.outcome.ground_truth:
         return None
-    return {k: float(record.outcome.ground_truth[k]) for k in TRUTH_COLUMNS if k in record.outcome.ground_truth}
+    truth = record.outcome.ground_truth
+    flat = {k: float(truth[k]) for k in TRUTH_COLUMNS if k in truth}
+    aligned = (truth.get("source_map") or {}).get("aligned") or {}
+    return flat | {key: float(aligned[field]) for key, field in SOURCE_COLUMNS.items() if field in aligned}
 
 
 def converged_generation(records: list[GenerationRecord]) -> int | None:
@@ -405,6 +411,11 @@ def render_markdown(report: Report) -> str:
             "closures_accepted": "loop closures",
             "closures_wrong": "wrong loop closures",
         }
+        if any(key in (roles[c].ground_truth or {}) for c in columns for key in SOURCE_COLUMNS):
+            labels |= {
+                "occupied_precision_vs_source": "your map: occupied precision (aligned)",
+                "occupied_recall_vs_source": "your map: occupied recall (aligned)",
+            }
         for key, label in labels.items():
             lines.append(
                 f"| {label} | " + " | ".join(_cell((roles[c].ground_truth or {}).get(key), key) for c in columns) + " |"

@@ -172,3 +172,42 @@ def test_a_fittest_that_changed_in_the_last_generation_is_not_called_converged()
     assert (
         "Converged in generation 2: from generation 2 to the last" in Report(**base, converged_generation=2).markdown()
     )
+
+
+def test_a_study_on_a_derived_world_reports_the_agreement_with_your_map(tmp_path):
+    """A user tuning for their building reads the agreement with their own map first: the report's table
+    carries it (aligned on the path) for a derived world's run, and leaves those rows out for a room."""
+    from pathlib import Path
+
+    from api.report import Report, ReportRow, _truth
+    from api.store import EvaluationRecord
+    from ga import Evaluation
+    from slam_runner import simulate
+    from slam_runner.world_from_map import derive_world_file
+    from worker.protocol import EvaluationOutcome
+
+    world = tmp_path / "tb3_world.yaml"
+    derive_world_file(Path(__file__).resolve().parents[2] / "shared" / "data" / "real-maps" / "tb3_world.yaml", world)
+
+    def truth_of(world_name: str):
+        """The report's truth of a run as the worker posts it (worker/runners.py), and the run."""
+        run = simulate({}, world=world_name, mode="noisy", odometry="kobuki", seed=1, time_cap_s=30)
+        outcome = EvaluationOutcome(objectives=run.objectives, ground_truth=run.ground_truth.model_dump())
+        evaluation = Evaluation(candidate=0, generation=0, attempt=0, seed=1, objectives=run.objectives)
+        return _truth(EvaluationRecord(evaluation=evaluation, outcome=outcome, recorded_at=0.0)), run
+
+    (derived, run), (room, _) = truth_of(str(world)), truth_of("roboticslab")
+    agreement = run.ground_truth.source_map.aligned
+    assert derived["occupied_precision_vs_source"] == agreement.occupied_precision
+    assert derived["occupied_recall_vs_source"] == agreement.occupied_recall
+    assert "occupied_precision_vs_source" not in room and room["ate_m"] > 0
+
+    def table(truth: dict[str, float] | None) -> str:
+        best = ReportRow(role="best", candidate=0, params={}, objectives=None, ground_truth=truth)
+        base = {"study": "s", "name": "n", "setup": 3, "ranking": "dr", "objectives": ["n_c"], "generation": 1}
+        base |= {"table": [best], "proxy_vs_truth": [], "verdicts": [], "evaluations_with_truth": 0}
+        return Report(**base, converged_generation=None).markdown()
+
+    precision = f"{derived['occupied_precision_vs_source']:.3f}"
+    assert f"| your map: occupied precision (aligned) | {precision} |" in table(derived)
+    assert "your map" not in table(room)
