@@ -21,6 +21,9 @@ FLAGS = [
     "--disable-sync",
 ]
 FIGURES_LOADED = "[...document.querySelectorAll('#plots img')].every(i => i.complete && i.naturalWidth > 0)"
+RENDER_TIMEOUT_S = 60
+"""A figure or map is drawn on request (matplotlib, cv2): on a loaded 2-core machine that takes more than httpx's
+default 5 s (seen in CI: a ReadTimeout while the browser asked for the same five figures)."""
 SCREENSHOTS = Path(os.environ.get("MOGASLAM_SCREENSHOTS", Path(__file__).resolve().parents[1] / "screenshots"))
 
 
@@ -152,7 +155,8 @@ def test_figures_enlarge_failures_are_listed_and_cancel_needs_the_token(processe
     assert page.locator("#failures tbody tr").count() == 5  # four pool members and the defaults, one attempt each
     assert "'not_here' is neither built in" in page.inner_text("#failures")
     for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):  # a study with no map still draws
-        assert httpx.get(f"{url}/studies/{broken}/plots/{name}.png").headers["content-type"] == "image/png", name
+        figure = httpx.get(f"{url}/studies/{broken}/plots/{name}.png", timeout=RENDER_TIMEOUT_S)
+        assert figure.headers["content-type"] == "image/png", name
     page.wait_for_function(FIGURES_LOADED, timeout=30_000)
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SCREENSHOTS / "dashboard-failures.png"), full_page=True)
@@ -211,7 +215,8 @@ def test_the_pareto_view_hovers_zooms_and_opens_maps_and_studies_compare_side_by
     study = studies["dr"]
     record = httpx.get(f"{url}/studies/{study}/generations/3").json()
     for m in record["members"]:  # setup 2: a parent's one map, made generations ago, is its map in generation 3
-        assert httpx.get(f"{url}/studies/{study}/candidates/{m['candidate']}/map.png?generation=3").status_code == 200
+        map_png = f"{url}/studies/{study}/candidates/{m['candidate']}/map.png?generation=3"
+        assert httpx.get(map_png, timeout=RENDER_TIMEOUT_S).status_code == 200
     page.goto(f"{url}/#/studies/{study}")
     page.wait_for_function("state.pareto && state.pareto.members.length > 0", timeout=30_000)
     assert page.evaluate("state.pareto.members.length") == len(record["members"])
