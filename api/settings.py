@@ -20,7 +20,7 @@ class Settings(BaseSettings):
     """Run the study controller inside this API process (several processes may; leases share the studies)."""
     controller_interval_s: float = Field(default=0.2, gt=0, le=60)
     lease_ttl_s: float = Field(default=10.0, gt=0.5, le=600)
-    batch_target_s: float = Field(default=1.0, ge=0, le=3600)
+    batch_target_s: float = Field(default=2.0, ge=0, le=3600)
     """MOGASLAM_BATCH_TARGET_S: the evaluation time one rq job aims to carry (api.batching): quick evaluations
     travel several to a job; 0 sends every candidate in a job of its own."""
     max_body_bytes: int = Field(default=1_000_000, ge=1_000, le=100_000_000)

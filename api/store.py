@@ -125,6 +125,7 @@ class StudyStore:
                 mapping={str(c.id): c.model_dump_json() for c in state.candidates.values()},
             )
             pipe.zadd(keys.STUDIES, {study: now})
+            keys.wake(pipe)  # generation 0 is enqueued now, not at the controller's next interval
             pipe.execute()
         return study
 
@@ -248,7 +249,10 @@ class StudyStore:
         return meta, (total - failed, failed, inflight)
 
     def request_cancel(self, study: str) -> None:
-        self.redis.hset(keys.study_meta(study), "cancel_requested", "1")
+        with self.redis.pipeline() as pipe:
+            pipe.hset(keys.study_meta(study), "cancel_requested", "1")
+            keys.wake(pipe)
+            pipe.execute()
 
     # --- the controller's atomic step ----------------------------------------------------------------------
 

@@ -17,6 +17,7 @@ two lose beside the runs (queueing, barriers, the controller) even when the mach
 from __future__ import annotations
 
 import argparse
+import itertools
 import multiprocessing
 import tempfile
 import time
@@ -48,10 +49,19 @@ class Run:
     busy_s: float = 0.0
     """The evaluations' own run time, summed (what the runner took, measured where it ran)."""
     cpu_s: dict[str, float] = field(default_factory=dict)
+    idle_s: dict[str, float] = field(default_factory=dict)
+    """The service's workers' time beside the runs, by where it fell (see idle_by_place)."""
 
     def __add__(self, other: Run) -> Run:
         cpu = {role: self.cpu_s.get(role, 0.0) + s for role, s in other.cpu_s.items()}
-        return Run(self.evaluations + other.evaluations, self.seconds + other.seconds, self.busy_s + other.busy_s, cpu)
+        idle = {place: self.idle_s.get(place, 0.0) + s for place, s in other.idle_s.items()}
+        return Run(
+            self.evaluations + other.evaluations,
+            self.seconds + other.seconds,
+            self.busy_s + other.busy_s,
+            cpu,
+            idle,
+        )
 
     def rate(self) -> float:
         return self.evaluations / self.seconds
@@ -101,9 +111,34 @@ def through_service(spec: StudyCreate, workers: int) -> Run:
             while (status := httpx.get(f"{stack.api_url}/studies/{study}").json())["status"] == "running":
                 time.sleep(0.5)  # the timing below is the server's own, so polling adds nothing to it
         cpu = {role: seconds - cpu_before[role] for role, seconds in cpu_by_role(roles).items()}
-        records = redis.Redis.from_url(stack.redis_url).hvals(keys.study_evaluations(study))
-        busy_s = sum(EvaluationRecord.model_validate_json(r).outcome.duration_s for r in records)
-        return Run(status["evaluations"]["done"], status["finished_at"] - status["created_at"], busy_s, cpu)
+        connection = redis.Redis.from_url(stack.redis_url)
+        raw = connection.hvals(keys.study_evaluations(study))
+        records = [EvaluationRecord.model_validate_json(r) for r in raw]
+        busy_s = sum(r.outcome.duration_s for r in records)
+        baseline = [EvaluationRecord.model_validate_json(r) for r in connection.hvals(keys.study_baseline(study))]
+        created, finished = status["created_at"], status["finished_at"]
+        idle = idle_by_place(records + baseline, created, finished)  # the defaults' run occupies a worker too
+        return Run(status["evaluations"]["done"], finished - created, busy_s, cpu, idle)
+
+
+def idle_by_place(records: list[EvaluationRecord], created_at: float, finished_at: float) -> dict[str, float]:
+    """Each worker's time from the study's start to its end that no run used, by where it fell: before its first
+    run, between two runs of one generation (rq's gap between jobs, posting an outcome), between generations (the
+    barrier: the last runs elsewhere, ranking, the commit, the next enqueue), after its last run. From each
+    outcome's start on its worker's clock and its duration (one machine here, so one clock)."""
+    idle = dict.fromkeys(("start", "within a generation", "between generations", "end"), 0.0)
+    timelines: dict[str, list[EvaluationRecord]] = {}
+    for record in records:
+        timelines.setdefault(record.outcome.worker, []).append(record)
+    for runs in timelines.values():
+        runs.sort(key=lambda r: r.outcome.started_at)
+        idle["start"] += runs[0].outcome.started_at - created_at
+        for before, after in itertools.pairwise(runs):
+            gap = after.outcome.started_at - (before.outcome.started_at + before.outcome.duration_s)
+            same = before.evaluation.generation == after.evaluation.generation
+            idle["within a generation" if same else "between generations"] += gap
+        idle["end"] += finished_at - (runs[-1].outcome.started_at + runs[-1].outcome.duration_s)
+    return idle
 
 
 def _row(name: str, run: Run, processes: int) -> str:
@@ -143,9 +178,12 @@ def main() -> None:
             run = in_process(spec, workers) if side == IN_PROCESS else through_service(spec, workers)
             runs[side, workers] = runs.get((side, workers), Run()) + run
             print(_row(f"{side}, {workers} proc", run, workers), flush=True)
-        cpu = runs[SERVICE, workers].cpu_s
-        split = ", ".join(f"{role} {s:.1f} s" for role, s in cpu.items())
-        print(f"  service CPU: {split}; API + controller + Valkey = {service_share(cpu):.1%} of the workers'")
+        service = runs[SERVICE, workers]
+        split = ", ".join(f"{role} {s:.1f} s" for role, s in service.cpu_s.items())
+        print(f"  service CPU: {split}; API + controller + Valkey = {service_share(service.cpu_s):.1%} of the workers'")
+        capacity_s = service.seconds * workers
+        places = ", ".join(f"{place} {s / capacity_s:.2%}" for place, s in service.idle_s.items())
+        print(f"  service workers' time beside the runs: {places}")
     print()
     for workers in args.workers:
         service, pool = runs[SERVICE, workers], runs[IN_PROCESS, workers]

@@ -32,11 +32,17 @@ def test_batches_shrink_to_single_candidates_as_the_generation_runs_out():
     batch_of = batching.plan(requests, largest=4, workers=2)
     groups = batching.batches(batch_of)
     sizes = [len(members) for members in groups.values()]
-    assert sizes == sorted(sizes, reverse=True) and sizes[0] == 4 and sizes[-4:] == [1, 1, 1, 1]
+    assert sizes == sorted(sizes, reverse=True) and sizes[0] == 4 and sizes[-2:] == [1, 1]  # one each to end on
     assert [m for members in groups.values() for m in members] == list(requests)  # each once, in order
     for batch, members in groups.items():
         assert batch == (members[0] if len(members) == 1 else f"{members[0]}-b{len(members)}")
     assert len(groups) < len(requests) / 2
+
+
+def test_a_generation_of_quick_runs_takes_few_jobs():
+    """Setup 3, population 50 on 2 workers, 0.09 s runs: rq's ~10 ms between jobs is paid 13 times, not 100."""
+    groups = batching.batches(batching.plan(_requests(100), batching.size_by_time(0.09, 1.0), workers=2))
+    assert [len(m) for m in groups.values()] == [11] * 8 + [6, 3, 1, 1, 1]
 
 
 def test_retries_run_alone_and_nothing_measured_means_one_per_job():

@@ -104,7 +104,7 @@ def evaluate(payload: dict) -> dict:
 def _evaluate_one(runner: Runner, job: EvaluationJob, timeout_s: int | None) -> EvaluationOutcome:
     """One member's run, timed and within its time limit; an exception becomes the member's failure (what a
     traceback's last line says). A timeout of the whole rq job is not caught: it ends the batch."""
-    started = time.perf_counter()
+    started_at, started = time.time(), time.perf_counter()
     try:
         with _time_limit(timeout_s):
             outcome = run_repeated(runner, job) if job.repeats > 1 else runner.run(job)
@@ -114,7 +114,7 @@ def _evaluate_one(runner: Runner, job: EvaluationJob, timeout_s: int | None) -> 
         raise
     except Exception as exc:
         outcome = EvaluationOutcome(error=f"{type(exc).__name__}: {exc}"[-ERROR_CHARS:])
-    return outcome.model_copy(update={"duration_s": time.perf_counter() - started})
+    return outcome.model_copy(update={"started_at": started_at, "duration_s": time.perf_counter() - started})
 
 
 class MemberTimeout(Exception):
@@ -133,8 +133,7 @@ def _post(connection, member_id: str, outcome: EvaluationOutcome, wake: bool) ->
     with connection.pipeline() as pipe:
         pipe.set(keys.job_outcome(member_id), outcome.model_dump_json(), ex=keys.OUTCOME_TTL_S)
         if wake:
-            pipe.lpush(keys.WAKE, 1)
-            pipe.ltrim(keys.WAKE, 0, 63)
+            keys.wake(pipe)
         pipe.execute()
 
 

@@ -1,10 +1,15 @@
 """Every Redis key and queue name mogaslam uses, in one place (rq's own keys aside).
 
 The controller owns the study keys; rq job hashes are transient (their TTLs expire), so nothing the study
-needs lives only there. A worker touches one key of ours: its job's liveness beat.
+needs lives only there. A worker touches its job's liveness beat, its members' outcomes and the wake list.
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from redis.client import Pipeline
 
 PREFIX = "mogaslam"
 
@@ -64,7 +69,17 @@ def study_lease(study: str) -> str:
 
 
 WAKE = f"{PREFIX}:wake"
-"""List: a job pushes a token after posting its outcome, so a controller wakes at once."""
+"""List: a job pushes a token after posting its outcome, and the API after creating or cancelling a study, so a
+controller wakes at once instead of at its next interval."""
+
+WAKE_TOKENS_KEPT = 64
+
+
+def wake(pipe: Pipeline) -> None:
+    """Queue a wake-up for the controllers on a pipeline (the list is trimmed: nobody may be listening)."""
+    pipe.lpush(WAKE, 1)
+    pipe.ltrim(WAKE, 0, WAKE_TOKENS_KEPT - 1)
+
 
 OUTCOME_TTL_S = 7 * 86_400
 

@@ -128,6 +128,9 @@ class EvaluationOutcome(BaseModel):
     objectives: dict[str, float] | None = None
     error: str | None = None
     worker: str = ""
+    started_at: float = 0.0
+    """When the run started, in seconds since the epoch on its worker's clock: with duration_s, a worker's
+    timeline (bench/service.py reads from it where the workers' time went beside the runs)."""
     duration_s: float = 0.0
     metrics: dict[str, Any] = Field(default_factory=dict)
     ground_truth: dict[str, Any] = Field(default_factory=dict)
