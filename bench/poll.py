@@ -7,7 +7,9 @@ One embedded stack (Valkey, API with its controller, rq workers). The same popul
 twice: alone, then with `--pollers` concurrent clients, each doing what a dashboard does — `GET /studies/{id}`,
 then the latest finished generation `GET /studies/{id}/generations/{g}` (with If-None-Match, as a browser's cache
 sends it) — then waiting `--interval-s` (0: back to back). The clients run in this process, on the same cores as
-the service, as a lab's browsers would. Targets (issue 13): p99 ≤ 50 ms on both routes, throughput within 10 % of
+the service, as a lab's browsers would, so what they and the API spend on the requests is taken from the study:
+both are printed, as a share of the machine's cores. The study runs unpolled, polled, polled, unpolled (ABBA: this
+machine's speed drifts within minutes). Targets (issue 13): p99 ≤ 50 ms on both routes, throughput within 10 % of
 the unpolled run.
 """
 
@@ -103,35 +105,51 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     home = Path(tempfile.mkdtemp(prefix="bench-poll-"))
+    rates: dict[str, list[float]] = {"unpolled": [], "polled": []}
+    api_cpu_s = clients_cpu_s = polled_s = 0.0
+    latency_ms: dict[str, list[float]] = {"study": [], "generation": []}
+    not_modified = 0
     with Stack(home=home, api_port=0, workers=args.workers, redis_url=None) as stack:
         run_study(stack, spec(args.workers, 1, "warm-up"))
-        _, alone = run_study(stack, spec(args.population, args.generations, "unpolled"))
-        print(f"unpolled: {alone:.2f} evaluations/s", flush=True)
-        auth = {"Authorization": f"Bearer {stack.api_token}"}
-        body = spec(args.population, args.generations, "polled")
-        study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
-        pollers = Pollers(stack.api_url, study, args.pollers, args.interval_s)
         api_pid = stack.pids()["API"][0]
-        api_cpu_s = cpu_s(api_pid)
-        pollers.thread.start()
-        polled = wait(stack, study)
-        pollers.stop.set()
-        pollers.thread.join(timeout=120)
-        api_cpu_s = cpu_s(api_pid) - api_cpu_s
-    print(
-        f"polled by {args.pollers} clients every {args.interval_s:g} s: {polled:.2f} evaluations/s "
-        f"({polled / alone:.1%} of unpolled)"
-    )
-    for route, samples in pollers.latency_ms.items():
+        for side in ("unpolled", "polled", "polled", "unpolled"):  # ABBA: the machine's speed drifts
+            if side == "unpolled":
+                rates[side].append(run_study(stack, spec(args.population, args.generations, side))[1])
+                print(f"{side}: {rates[side][-1]:.2f} evaluations/s", flush=True)
+                continue
+            auth = {"Authorization": f"Bearer {stack.api_token}"}
+            body = spec(args.population, args.generations, side)
+            study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
+            pollers = Pollers(stack.api_url, study, args.pollers, args.interval_s)
+            api_before, clients_before, started = cpu_s(api_pid), cpu_s(os.getpid()), time.perf_counter()
+            pollers.thread.start()
+            rates[side].append(wait(stack, study))
+            pollers.stop.set()
+            pollers.thread.join(timeout=120)
+            api_cpu_s += cpu_s(api_pid) - api_before
+            clients_cpu_s += cpu_s(os.getpid()) - clients_before  # the pollers (and this loop's twice-a-second wait)
+            polled_s += time.perf_counter() - started
+            for route, samples in pollers.latency_ms.items():
+                latency_ms[route] += samples
+            not_modified += pollers.not_modified
+            print(f"{side} by {args.pollers} clients every {args.interval_s:g} s: {rates[side][-1]:.2f} evaluations/s")
+    alone, polled = (sum(rates[side]) / len(rates[side]) for side in ("unpolled", "polled"))
+    print(f"polled / unpolled (means of two runs each): {polled / alone:.1%}")
+    for route, samples in latency_ms.items():
         ms = np.array(samples)
         p50, p95, p99 = np.percentile(ms, [50, 95, 99])
         print(
             f"  {route:10s} {ms.size:6d} requests  p50 {p50:6.1f} ms  p95 {p95:6.1f} ms  p99 {p99:6.1f} ms  "
             f"max {ms.max():6.1f} ms"
         )
-    print(f"  {pollers.not_modified} of the generation reads were 304 Not Modified")
-    requests = sum(len(v) for v in pollers.latency_ms.values())
-    print(f"  the API process's CPU: {1000 * api_cpu_s / requests:.2f} ms per request ({api_cpu_s:.0f} s in all)")
+    print(f"  {not_modified} of the generation reads were 304 Not Modified")
+    requests = sum(len(v) for v in latency_ms.values())
+    cores = os.cpu_count() or 1
+    print(
+        f"  CPU per request: the API {1000 * api_cpu_s / requests:.2f} ms, "
+        f"the clients {1000 * clients_cpu_s / requests:.2f} ms; "
+        f"together {(api_cpu_s + clients_cpu_s) / (polled_s * cores):.1%} of the machine's {cores} cores while polled"
+    )
 
 
 if __name__ == "__main__":
