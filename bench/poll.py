@@ -26,14 +26,9 @@ from pathlib import Path
 
 import httpx
 import numpy as np
+from proc_cpu import cpu_s
 
 from mogaslam.embedded import Stack
-
-
-def cpu_s(pid: int) -> float:
-    """User + system CPU seconds of a process so far."""
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def spec(population: int, generations: int, name: str) -> dict:
@@ -48,11 +43,14 @@ def spec(population: int, generations: int, name: str) -> dict:
     }
 
 
-def run_study(stack: Stack, body: dict) -> tuple[str, float]:
-    """Submit, wait (polling twice a second), and return (id, evaluations per second by the server's clock)."""
+def submit(stack: Stack, body: dict) -> str:
     auth = {"Authorization": f"Bearer {stack.api_token}"}
-    study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
-    return study, wait(stack, study)
+    return httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
+
+
+def run_study(stack: Stack, body: dict) -> float:
+    """Submit, wait (polling twice a second), and return evaluations per second by the server's clock."""
+    return wait(stack, submit(stack, body))
 
 
 def wait(stack: Stack, study: str) -> float:
@@ -114,12 +112,10 @@ def main() -> None:
         api_pid = stack.pids()["API"][0]
         for side in ("unpolled", "polled", "polled", "unpolled"):  # ABBA: the machine's speed drifts
             if side == "unpolled":
-                rates[side].append(run_study(stack, spec(args.population, args.generations, side))[1])
+                rates[side].append(run_study(stack, spec(args.population, args.generations, side)))
                 print(f"{side}: {rates[side][-1]:.2f} evaluations/s", flush=True)
                 continue
-            auth = {"Authorization": f"Bearer {stack.api_token}"}
-            body = spec(args.population, args.generations, side)
-            study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
+            study = submit(stack, spec(args.population, args.generations, side))
             pollers = Pollers(stack.api_url, study, args.pollers, args.interval_s)
             api_before, clients_before, started = cpu_s(api_pid), cpu_s(os.getpid()), time.perf_counter()
             pollers.thread.start()

@@ -53,14 +53,12 @@ class Run:
     """The service's workers' time beside the runs, by where it fell (see idle_by_place)."""
 
     def __add__(self, other: Run) -> Run:
-        cpu = {role: self.cpu_s.get(role, 0.0) + s for role, s in other.cpu_s.items()}
-        idle = {place: self.idle_s.get(place, 0.0) + s for place, s in other.idle_s.items()}
         return Run(
             self.evaluations + other.evaluations,
             self.seconds + other.seconds,
             self.busy_s + other.busy_s,
-            cpu,
-            idle,
+            _summed(self.cpu_s, other.cpu_s),
+            _summed(self.idle_s, other.idle_s),
         )
 
     def rate(self) -> float:
@@ -68,6 +66,10 @@ class Run:
 
     def utilisation(self, processes: int) -> float:
         return self.busy_s / (self.seconds * processes)
+
+
+def _summed(a: dict[str, float], b: dict[str, float]) -> dict[str, float]:
+    return {key: a.get(key, 0.0) + b.get(key, 0.0) for key in {**a, **b}}
 
 
 def _init(spec_json: str) -> None:
