@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import sys
 import time
+from datetime import UTC, datetime
 from pathlib import Path
 
 import httpx
@@ -60,6 +61,11 @@ def _cut_mid_job(connection: redis.Redis, host: RemoteHost, worker: str, attempt
             return job
         host.link(up=True)
     raise AssertionError(f"{worker} finished every job before its link could be cut")
+
+
+def _beat_since(worker: dict, moment: datetime) -> bool:
+    beat = worker["last_heartbeat"]
+    return beat is not None and datetime.fromisoformat(beat).replace(tzinfo=UTC) >= moment
 
 
 def _health(url: str) -> dict:
@@ -116,13 +122,17 @@ def test_a_partitioned_host_and_a_host_that_never_returns_lose_nothing(tmp_path,
             assert lost_b != lost_c
 
             time.sleep(max(0.0, PARTITION_S - (time.monotonic() - cut_at)))  # the partition lasts its 30 s
+            back_at = datetime.now(UTC)
             host_b.link(up=True)
 
-            # B is back (a new rq worker on the same process), C is counted out once its beats have lapsed; the
-            # count alone passes through 2 on the way (the local worker and C's last beat, before B is back)
+            # B is back (beating since its link came back: a new rq worker on the same process, or the old one if its
+            # connection outlived the cut), C is counted out once its beats have lapsed. Waiting for the count alone
+            # is not enough: it passes through 2 on the way (the local worker and a registration whose last beat,
+            # from before the cut, has not yet lapsed), and through 3 (B's old registration beside its new one)
             def b_back_c_out() -> bool:
-                names = {w["name"] for w in httpx.get(f"{url}/workers").json()}
-                return any(n.startswith("host-b") for n in names) and not any(n.startswith("host-c") for n in names)
+                live = httpx.get(f"{url}/workers").json()
+                b_beating = [w for w in live if w["name"].startswith("host-b") and _beat_since(w, back_at)]
+                return len(live) == 2 and len(b_beating) == 1 and not any(w["name"].startswith("host-c") for w in live)
 
             wait_until(b_back_c_out, 90, "host B back and host C counted out")
             assert _health(url)["workers"] == 2

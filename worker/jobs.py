@@ -14,6 +14,7 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+import redis
 from rq import get_current_job
 from rq.timeouts import JobTimeoutException, UnixSignalDeathPenalty
 
@@ -61,8 +62,10 @@ def beating(job_id: str) -> Iterator[None]:
     connection.set(key, "1", ex=BEAT_TTL_S)
 
     def beat() -> None:
+        """Beats on through a lost Redis: a blip shorter than BEAT_TTL_S costs a long run nothing."""
         while not stop.wait(BEAT_INTERVAL_S):
-            connection.set(key, "1", ex=BEAT_TTL_S)
+            with contextlib.suppress(redis.exceptions.RedisError):
+                connection.set(key, "1", ex=BEAT_TTL_S)
 
     thread = threading.Thread(target=beat, name=f"beat-{job_id}", daemon=True)
     thread.start()

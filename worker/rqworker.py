@@ -119,6 +119,8 @@ def make_worker(connection, runners: list[str], worker_class: str = "simple", na
     )
 
 
+UNREACHABLE = (redis.exceptions.ConnectionError, redis.exceptions.TimeoutError)
+"""How a lost Redis shows: refused or reset (ConnectionError), or a link that went silent (TimeoutError)."""
 RECONNECT_MAX_S = 10.0
 """A worker whose link comes back is serving again within this long (a PING every 10 s costs nothing)."""
 
@@ -133,15 +135,32 @@ def serve(
 ) -> None:
     """Run a worker until told to stop; when Redis goes away (rq's worker then quits), wait for it with backoff
     (1, 2, 4, 8, then every 10 s, each wait logged) and start a fresh worker. A job lost meanwhile is retried by the
-    controller once its beat lapses. `stop` (for tests) ends the waiting."""
+    controller once its beat lapses. `stop` (for tests) ends the waiting, and with it the serving."""
     stop = stop or threading.Event()
     for restart in itertools.count():
         worker = make_worker(connection, runners, worker_class, name=f"{name}-{restart}" if name and restart else name)
-        with contextlib.suppress(redis.exceptions.ConnectionError):  # rq's teardown could not reach Redis either
+        with contextlib.suppress(*UNREACHABLE):  # rq's teardown could not reach Redis either
             worker.work(burst=burst, with_scheduler=False, logging_level="WARNING")
-        if burst or worker._stop_requested or stop.is_set():
+        if burst or _asked_to_stop(worker) or stop.is_set():
             return
         _wait_for_redis(connection, stop)
+        _retire(worker)
+        if stop.is_set():
+            return
+
+
+def _asked_to_stop(worker: Worker) -> bool:
+    """Did work() return because someone asked (SIGINT, SIGTERM, rq's shutdown command), not because Redis went
+    away? An idle worker asked to stop leaves by an exception that sets no `_stop_requested`, only the date."""
+    return worker._stop_requested or worker._shutdown_requested_date is not None
+
+
+def _retire(worker: Worker) -> None:
+    """Finish the teardown rq could not do while Redis was unreachable: deregister the worker (else its
+    registration, beating until the cut, counts beside its successor in /workers and /healthz until the beat lapses)
+    and stop its pub/sub thread (else every reconnection leaves one behind, subscribed again by redis-py)."""
+    with contextlib.suppress(redis.exceptions.RedisError):
+        worker.teardown()
 
 
 def _wait_for_redis(connection: redis.Redis, stop: threading.Event) -> None:
