@@ -60,3 +60,31 @@ def test_each_member_posts_its_outcome_and_a_failing_one_fails_alone(clean_redis
     assert Job.fetch(batch.job_id, connection=clean_redis, serializer=JSONSerializer).get_status() == JobStatus.FINISHED
     assert clean_redis.llen(keys.WAKE) == 1  # the controller is woken once, by the last member
     assert clean_redis.get(keys.job_beat(batch.job_id)) is None
+
+
+class DeclaredLostAfterFirst(Runner):
+    """After candidate 0's run, the controller declares the batch lost (as after a partition) and deletes its rq
+    job, as it does before retrying the members elsewhere; the worker, unaware, runs on."""
+
+    name = "simulator"
+
+    def __init__(self, connection, batch_job_id: str) -> None:
+        self.connection, self.batch_job_id = connection, batch_job_id
+
+    def run(self, job: EvaluationJob) -> EvaluationOutcome:
+        if job.request.candidate == 1:
+            Job.fetch(self.batch_job_id, connection=self.connection, serializer=JSONSerializer).delete()
+        return EvaluationOutcome(objectives={"n_c": float(job.request.candidate)})
+
+
+def test_a_batch_declared_lost_posts_nothing_more(clean_redis):
+    """A late outcome of a retried member would never be collected and would stay for OUTCOME_TTL_S."""
+    batch = _batch([0, 1, 2], member_timeout_s=None)
+    jobs.configure({"simulator": DeclaredLostAfterFirst(clean_redis, batch.job_id)})
+    queue = Queue(keys.queue_name("simulator"), connection=clean_redis, serializer=JSONSerializer)
+    queue.enqueue(EVALUATE, batch.model_dump(mode="json"), job_id=batch.job_id, result_ttl=0, job_timeout=120)
+
+    make_worker(clean_redis, ["simulator"], "simple").work(burst=True)
+
+    posted = [clean_redis.get(keys.job_outcome(m.job_id)) is not None for m in batch.members]
+    assert posted == [True, False, False]

@@ -16,6 +16,7 @@ from contextlib import contextmanager
 
 import redis
 from rq import get_current_job
+from rq.job import Job
 from rq.timeouts import JobTimeoutException, UnixSignalDeathPenalty
 
 from worker import keys
@@ -100,7 +101,7 @@ def evaluate(payload: dict) -> dict:
         for index, job in enumerate(jobs):
             outcome = _evaluate_one(runner, job, batch.member_timeout_s).model_copy(update={"worker": worker})
             if current is not None:  # posted while the beat still runs: see beating()
-                _post(current.connection, job.job_id, outcome, wake=index == len(jobs) - 1)
+                _post(current, job.job_id, outcome, wake=index == len(jobs) - 1)
     return {"evaluated": len(jobs)}
 
 
@@ -132,9 +133,22 @@ def _time_limit(seconds: int | None) -> contextlib.AbstractContextManager:
     return UnixSignalDeathPenalty(seconds, MemberTimeout)
 
 
-def _post(connection, member_id: str, outcome: EvaluationOutcome, wake: bool) -> None:
-    with connection.pipeline() as pipe:
-        pipe.set(keys.job_outcome(member_id), outcome.model_dump_json(), ex=keys.OUTCOME_TTL_S)
+POST_WHILE_AWAITED = """
+if redis.call('EXISTS', KEYS[1]) == 0 then return 0 end
+redis.call('SET', KEYS[2], ARGV[1], 'EX', ARGV[2])
+return 1
+"""
+"""Lua: post a member's outcome only while its batch's rq job exists (rq keeps it, persisted, while it runs). The
+controller deletes the job of a batch it declared lost and retried; that batch's worker, back from a partition,
+then posts nothing: its outcome would never be collected and would stay OUTCOME_TTL_S."""
+
+
+def _post(batch: Job, member_id: str, outcome: EvaluationOutcome, wake: bool) -> None:
+    """One round trip: the outcome (if its batch is still awaited) and, after a batch's last member, a wake."""
+    with batch.connection.pipeline() as pipe:
+        pipe.eval(
+            POST_WHILE_AWAITED, 2, batch.key, keys.job_outcome(member_id), outcome.model_dump_json(), keys.OUTCOME_TTL_S
+        )
         if wake:
             keys.wake(pipe)
         pipe.execute()

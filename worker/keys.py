@@ -1,7 +1,8 @@
 """Every Redis key and queue name mogaslam uses, in one place (rq's own keys aside).
 
 The controller owns the study keys; rq job hashes are transient (their TTLs expire), so nothing the study
-needs lives only there. A worker touches its job's liveness beat, its members' outcomes and the wake list.
+needs lives only there. A worker touches its job's liveness beat, its members' outcomes and the wake list (and
+posts an outcome only while its rq job exists: see worker.jobs.POST_WHILE_AWAITED).
 """
 
 from __future__ import annotations
