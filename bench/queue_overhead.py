@@ -24,7 +24,7 @@ from rq.serializers import JSONSerializer
 from ga import RTABMAP, EvaluationRequest
 from mogaslam.embedded import start_valkey
 from worker import keys
-from worker.protocol import EVALUATE, EvaluationBatch, EvaluationJob, RunnerChoice
+from worker.protocol import EVALUATE, EvaluationBatch, EvaluationJob, EvaluationOutcome, RunnerChoice
 
 
 def jobs(n: int) -> list[dict]:
@@ -34,6 +34,13 @@ def jobs(n: int) -> list[dict]:
         job = EvaluationJob(study="bench", job_id=f"bench-{i}", request=request, setup=1, runner=RunnerChoice())
         out.append(EvaluationBatch.of([job]).model_dump(mode="json"))
     return out
+
+
+def _runs_s(connection: redis.Redis, payloads: list[dict]) -> float:
+    """The members' own run time, from the outcomes they posted (a job returns only how many it evaluated)."""
+    members = [m for p in payloads for m in EvaluationBatch.model_validate(p).jobs()]
+    posted = connection.mget([keys.job_outcome(m.job_id) for m in members])
+    return sum(EvaluationOutcome.model_validate_json(raw).duration_s for raw in posted)
 
 
 def measure(url: str, worker_class: str, payloads: list[dict]) -> tuple[float, float]:
@@ -69,7 +76,7 @@ def measure(url: str, worker_class: str, payloads: list[dict]) -> tuple[float, f
                 break
             time.sleep(0.02)
         wall = time.perf_counter() - started
-        busy = sum(j.return_value()["duration_s"] for j in done)
+        busy = _runs_s(connection, payloads)
         return (wall - busy) / len(ids) * 1e3, len(ids) / wall
     finally:
         worker.terminate()

@@ -3,7 +3,8 @@
 reconnection leaves a pub/sub thread behind); its job's beat thread lives through the loss. A real Valkey, stopped
 from inside the job and started again once the worker says it is waiting: events, not timing.
 
-And a worker asked to stop while idle stops (it used to take rq's exit for a lost Valkey and start again)."""
+A worker whose registration expired while Valkey was down registers again; and a worker asked to stop while idle
+stops (it used to take rq's exit for a lost Valkey and start again)."""
 
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ from ga import EvaluationRequest
 from mogaslam.embedded import start_valkey
 from worker import jobs, keys
 from worker.protocol import EVALUATE, EvaluationBatch, EvaluationJob, RunnerChoice, job_id
-from worker.rqworker import serve
+from worker.rqworker import make_worker, serve
 from worker.runners import Runner
 
 NAME = "reconnecting"
@@ -121,3 +122,20 @@ def test_an_idle_worker_asked_to_stop_stops(processes, clean_redis):
     worker.send_signal(signal.SIGTERM)
     assert worker.wait(timeout=60) == 0
     assert "starting a new worker" not in (processes.logs / "worker-0.log").read_text()
+
+
+def test_a_worker_whose_registration_expired_registers_again(clean_redis):
+    worker = make_worker(clean_redis, ["simulator"], "simple", name="forgotten")
+    worker.register_birth()
+    worker.set_state("idle")
+    clean_redis.delete(worker.key)  # its TTL ran out while Valkey was down (expiry times are absolute)
+    assert Worker.all(connection=clean_redis) == []  # rq forgets it; the worker itself would serve on unseen
+
+    worker.heartbeat()
+
+    [seen] = Worker.all(connection=clean_redis)
+    assert (seen.name, seen.queue_names(), seen.get_state()) == ("forgotten", [keys.queue_name("simulator")], "idle")
+    assert 0 < clean_redis.ttl(worker.key) <= worker.worker_ttl + 60
+    clean_redis.hset(worker.key, "pid", -1)
+    worker.heartbeat()  # still registered: the heartbeat writes nothing else
+    assert clean_redis.hget(worker.key, "pid") == b"-1"

@@ -17,7 +17,7 @@ from datetime import UTC, datetime
 
 import redis
 from pydantic import ValidationError
-from rq import Queue, SimpleWorker, Worker
+from rq import Queue, SimpleWorker, Worker, worker_registration
 from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
@@ -91,11 +91,49 @@ class _QuickListener:
         )
 
 
-class EvaluationWorker(_QuickListener, _AllowList, SimpleWorker):
+RECONNECT_MAX_S = 10.0
+"""A worker whose link comes back is serving again within this long (a PING every 10 s costs nothing)."""
+
+
+class _QuickReconnect:
+    """An idle worker that lost Redis stays in rq's dequeue loop, retrying after 1, 2, 4 … s: capped at
+    RECONNECT_MAX_S, not rq's 60 s, as serve() caps a busy one's (which rq's worker leaves)."""
+
+    max_connection_wait_time = RECONNECT_MAX_S
+
+
+class _StaysRegistered:
+    """rq registers a worker once, at birth. Valkey back from an outage longer than the worker key's TTL (90 s) has
+    expired the key meanwhile: the worker serves on, but /workers and /healthz no longer see it, nor the runners it
+    offers. Each heartbeat (one round trip instead of rq's three) also asks whether the registration is still
+    there, and writes it again if not."""
+
+    def heartbeat(self, timeout: int | None = None, pipeline=None) -> None:
+        if pipeline is not None or self.birth_date is None:  # type: ignore[attr-defined]
+            super().heartbeat(timeout, pipeline)  # type: ignore[misc]
+            return
+        with self.connection.pipeline() as pipe:  # type: ignore[attr-defined]
+            super().heartbeat(timeout, pipe)  # type: ignore[misc]
+            pipe.hexists(self.key, "birth")  # type: ignore[attr-defined]
+            *_, registered = pipe.execute()
+        if not registered:
+            self._register_again()
+
+    def _register_again(self) -> None:
+        name = self.name  # type: ignore[attr-defined]
+        log.warning("worker %s: its registration was gone (Valkey back from a long outage?): registering again", name)
+        with self.connection.pipeline() as pipe:  # type: ignore[attr-defined]
+            pipe.hset(self.key, mapping={**self.serialize(), "state": self._state})  # type: ignore[attr-defined]
+            worker_registration.register(self, pipe)  # type: ignore[arg-type]
+            pipe.expire(self.key, self.worker_ttl + 60)  # type: ignore[attr-defined]
+            pipe.execute()
+
+
+class EvaluationWorker(_StaysRegistered, _QuickReconnect, _QuickListener, _AllowList, SimpleWorker):
     """No fork: the job runs in the worker process."""
 
 
-class ForkingEvaluationWorker(_QuickListener, _AllowList, Worker):
+class ForkingEvaluationWorker(_StaysRegistered, _QuickReconnect, _QuickListener, _AllowList, Worker):
     """A forked work horse per job."""
 
 
@@ -121,8 +159,6 @@ def make_worker(connection, runners: list[str], worker_class: str = "simple", na
 
 UNREACHABLE = (redis.exceptions.ConnectionError, redis.exceptions.TimeoutError)
 """How a lost Redis shows: refused or reset (ConnectionError), or a link that went silent (TimeoutError)."""
-RECONNECT_MAX_S = 10.0
-"""A worker whose link comes back is serving again within this long (a PING every 10 s costs nothing)."""
 
 
 def serve(
