@@ -10,7 +10,6 @@ doubles up to 60 s; the worker caps it at `worker.rqworker.RECONNECT_MAX_S`, so 
 from __future__ import annotations
 
 import argparse
-import socket
 import subprocess
 import sys
 import tempfile
@@ -25,12 +24,6 @@ from mogaslam.embedded import start_valkey
 from worker.rqworker import RECONNECT_MAX_S
 
 NAME = "bench-idle"
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _wait(predicate, timeout_s: float = 300.0) -> None:
@@ -55,8 +48,9 @@ def _idle(connection: redis.Redis) -> bool:
 
 def measure(outages_s: list[float]) -> list[float]:
     """Seconds from Valkey's return to the idle worker's next beat, one per outage."""
-    data, port = Path(tempfile.mkdtemp()) / "valkey", _free_port()
-    server = start_valkey(data, port)
+    data = Path(tempfile.mkdtemp()) / "valkey"
+    server = start_valkey(data)
+    port = server.port  # each restart on the same port and data, as `mogaslam up` restarts it
     url = f"redis://127.0.0.1:{port}/0"
     argv = [sys.executable, "-m", "mogaslam.cli", "worker", "--url", url, "--name", NAME]
     worker = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

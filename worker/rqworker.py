@@ -17,7 +17,7 @@ from datetime import UTC, datetime
 
 import redis
 from pydantic import ValidationError
-from rq import Queue, SimpleWorker, Worker, worker_registration
+from rq import Queue, SimpleWorker, Worker
 from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
@@ -120,13 +120,12 @@ class _StaysRegistered:
             self._register_again()
 
     def _register_again(self) -> None:
+        """rq's own birth, after dropping the lone field the heartbeat just wrote (rq refuses a live-looking key)."""
         name = self.name  # type: ignore[attr-defined]
         log.warning("worker %s: its registration was gone (Valkey back from a long outage?): registering again", name)
-        with self.connection.pipeline() as pipe:  # type: ignore[attr-defined]
-            pipe.hset(self.key, mapping={**self.serialize(), "state": self._state})  # type: ignore[attr-defined]
-            worker_registration.register(self, pipe)  # type: ignore[arg-type]
-            pipe.expire(self.key, self.worker_ttl + 60)  # type: ignore[attr-defined]
-            pipe.execute()
+        self.connection.delete(self.key)  # type: ignore[attr-defined]
+        self.register_birth()  # type: ignore[attr-defined]
+        self.set_state(self._state)  # type: ignore[attr-defined]
 
 
 class EvaluationWorker(_StaysRegistered, _QuickReconnect, _QuickListener, _AllowList, SimpleWorker):
