@@ -16,11 +16,11 @@ import numpy as np
 from scipy import ndimage
 
 from slam_runner.backend import RtabmapMimic
-from slam_runner.explorer import Explorer, Plan
+from slam_runner.explorer import PLANNING_CELL_M, Explorer, Plan
 from slam_runner.features import FeatureBank, observe
 from slam_runner.grid import MIN_HALF_SIZE_M, LogOddsGrid
 from slam_runner.kinect import render_rgbd
-from slam_runner.occupancy import OccupancyMap
+from slam_runner.occupancy import OccupancyMap, planning_window
 from slam_runner.platform import (
     CAMERA_OFFSET_X_M,
     MAX_ACCEL_MPS2,
@@ -42,7 +42,7 @@ if TYPE_CHECKING:
 CONTROL_DT_S = 0.2
 STEPS_PER_KEYFRAME = 5
 STEPS_PER_PLAN = 15
-LIVE_MAP_RESOLUTION_M = 0.10
+LIVE_GRID_CELL_M = 0.05  # Grid/CellSize: the live map is made as RTAB-Map makes /map, then pooled to plan on
 LOOKAHEAD_M = 0.35
 XY_GOAL_TOLERANCE_M = 0.15
 YAW_GOAL_TOLERANCE_RAD = 0.3
@@ -122,27 +122,28 @@ class Odometry:
 
 
 class ScanLiveMap:
-    """The mimic's live /map: its nodes' scans at its optimised poses on a 10 cm grid, added incrementally and
-    rebuilt whenever the graph moves. (A back-end that serves its own map, real RTAB-Map, has `live_window`.)"""
+    """The mimic's live /map: its nodes' scans at its optimised poses on RTAB-Map's 5 cm grid, added
+    incrementally and rebuilt whenever the graph moves, pooled to the explorer's 10 cm as real RTAB-Map's map
+    is. (A back-end that serves its own map, real RTAB-Map, has `live_window`.)"""
 
     def __init__(self, backend: RtabmapMimic, bearings: np.ndarray, half_size_m: float) -> None:
         self.backend = backend
         self.bearings = bearings
         self.half_size_m = half_size_m
-        self.grid = LogOddsGrid(LIVE_MAP_RESOLUTION_M, half_size_m)
+        self.grid = LogOddsGrid(LIVE_GRID_CELL_M, half_size_m)
         self.nodes = 0
         self.version = backend.version
 
     def live_window(self) -> OccupancyMap:
         backend = self.backend
         if backend.version != self.version:  # the graph moved: rebuild the live map at the new poses
-            self.grid = LogOddsGrid(LIVE_MAP_RESOLUTION_M, self.half_size_m)
+            self.grid = LogOddsGrid(LIVE_GRID_CELL_M, self.half_size_m)
             self.nodes, self.version = 0, backend.version
         poses = backend.poses
         for node in backend.nodes[self.nodes :]:
             self.grid.add_scan(poses[node.id], self.bearings, node.ranges)
         self.nodes = len(backend.nodes)
-        return _live_window(self.grid)
+        return planning_window(self.grid.to_map(), PLANNING_CELL_M)
 
 
 def live_half_size(world: World) -> float:
@@ -152,19 +153,6 @@ def live_half_size(world: World) -> float:
     x, y, _ = world.start_pose
     reach = max(math.hypot(cx - x, cy - y) for cx in (x_min, x_max) for cy in (y_min, y_max))
     return max(MIN_HALF_SIZE_M, math.ceil(reach + 2.0))
-
-
-def _live_window(grid: LogOddsGrid) -> OccupancyMap:
-    """The live map cropped to its known cells plus a margin, so frontier search and planning stay small."""
-    full = grid.to_map()
-    rows, cols = np.nonzero(grid.touched)
-    if rows.size == 0:
-        return full
-    r0, r1 = max(rows.min() - 3, 0), min(rows.max() + 4, full.grid.shape[0])
-    c0, c1 = max(cols.min() - 3, 0), min(cols.max() + 4, full.grid.shape[1])
-    ox, oy, _ = full.origin_m
-    res = full.resolution_m
-    return OccupancyMap(full.grid[r0:r1, c0:c1], res, (ox + c0 * res, oy + r0 * res, 0.0))
 
 
 class PathFollower:

@@ -18,6 +18,7 @@ from skimage.graph import MCP_Geometric
 
 from slam_runner.occupancy import OccupancyMap
 
+PLANNING_CELL_M = 0.10  # explore_lite's costmap: RTAB-Map's 5 cm /map pooled 2×2 (occupancy.planning_window)
 POTENTIAL_SCALE = 3.0
 GAIN_SCALE = 1.0
 EXPLORE_LITE_RESOLUTION_QUIRK = 0.05

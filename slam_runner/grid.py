@@ -1,11 +1,13 @@
 """Occupancy grid assembly from scans at poses, with RTAB-Map's log-odds rule.
 
 Each node's local grid comes from its laser scan (occupancy2DFromLaserScan): the cells of returns are hits;
-the polygon from the sensor through the returns is free (no-return beams collapse to the sensor, so they
-clear nothing). The global map adds logodds(ProbMiss 0.4) to free cells and logodds(ProbHit 0.7) to hits,
-clamped to [logodds(0.1192), logodds(0.971)]; a touched cell is occupied when its value ≥ 0 (OccupancyThr
-0.5). The canvas covers at least [−10, 10] m around the origin (GridGlobal/MinSize 20), as RTAB-Map's does,
-which fixes the denominator of η.
+the cells each return's ray crosses on its way from the sensor are free (RTAB-Map's rayTrace, 4-connected);
+no-return beams clear nothing. Only cells a ray crosses: a polygon through the returns also cleared the
+slivers between rays that end at different depths and cells behind a wall's surface, which opened gaps in
+walls and left the explorer frontiers that RTAB-Map's own map did not have. The global map adds
+logodds(ProbMiss 0.4) to free cells and logodds(ProbHit 0.7) to hits, clamped to [logodds(0.1192),
+logodds(0.971)]; a touched cell is occupied when its value ≥ 0 (OccupancyThr 0.5). The canvas covers at least
+[−10, 10] m around the origin (GridGlobal/MinSize 20), as RTAB-Map's does, which fixes the denominator of η.
 """
 
 from __future__ import annotations
@@ -23,6 +25,18 @@ LOGODDS_MISS = math.log(0.4 / 0.6)
 LOGODDS_MIN = math.log(0.1192 / (1 - 0.1192))
 LOGODDS_MAX = math.log(0.971 / (1 - 0.971))
 MIN_HALF_SIZE_M = 10.0
+
+
+def ray_cells(shape: tuple[int, int], sensor: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """(rows, cols) bool mask of the cells crossed by the rays from `sensor` (2,) to each of `ends` (K, 2), both
+    in float cell coordinates (col, row), cell k spanning [k, k + 1): RTAB-Map's rayTrace, 4-connected."""
+    drawn = np.zeros(shape, dtype=np.uint8)
+    if len(ends):
+        rays = np.empty((len(ends), 2, 2), dtype=np.int32)  # axes: (ray, [from, to], [col, row])
+        rays[:, 0] = np.round((sensor - 0.5) * 8)  # cv2 puts pixel k's centre at k, with 3 fractional bits
+        rays[:, 1] = np.round((ends - 0.5) * 8)
+        cv2.polylines(drawn, rays, False, 1, lineType=cv2.LINE_4, shift=3)
+    return drawn.astype(bool)
 
 
 class LogOddsGrid:
@@ -45,29 +59,27 @@ class LogOddsGrid:
         c, s = math.cos(yaw), math.sin(yaw)
         sensor = np.array([x + c * CAMERA_OFFSET_X_M, y + s * CAMERA_OFFSET_X_M])
         valid = np.isfinite(ranges)
-        reach = np.where(valid, ranges, 0.0)
-        ends = sensor + np.column_stack([reach * np.cos(bearings + yaw), reach * np.sin(bearings + yaw)])
-        cells = self.to_cells(np.vstack([sensor, ends]))
+        reach, angle = ranges[valid], bearings[valid] + yaw
+        ends = sensor + np.column_stack([reach * np.cos(angle), reach * np.sin(angle)])
+        cells = self.to_cells(np.vstack([sensor, ends]))  # axes: (sensor + returns, [col, row])
         rows, cols = self.logodds.shape
         lo = np.floor(cells.min(axis=0)).astype(int) - 1
         hi = np.ceil(cells.max(axis=0)).astype(int) + 2
         lo, hi = np.maximum(lo, 0), np.minimum(hi, [cols, rows])
-        if (hi <= lo).any():
+        if (hi <= lo).any() or reach.size == 0:
             return
         window = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
-        free = np.zeros((hi[1] - lo[1], hi[0] - lo[0]), dtype=np.uint8)
-        polygon = np.round((cells - lo) * 8).astype(np.int32)  # 3 fractional bits for cv2's shift
-        cv2.fillPoly(free, [polygon], 1, lineType=cv2.LINE_8, shift=3)
-        hit = np.zeros_like(free, dtype=bool)
-        hit_cells = np.floor(cells[1:][valid] - lo).astype(int)
+        free = ray_cells((hi[1] - lo[1], hi[0] - lo[0]), cells[0] - lo, cells[1:] - lo)
+        hit = np.zeros_like(free)
+        hit_cells = np.floor(cells[1:] - lo).astype(int)
         inside = (hit_cells >= 0).all(axis=1) & (hit_cells[:, 0] < free.shape[1]) & (hit_cells[:, 1] < free.shape[0])
         hit[hit_cells[inside, 1], hit_cells[inside, 0]] = True
-        free_mask = free.astype(bool) & ~hit
+        free &= ~hit
         view = self.logodds[window]
-        view[free_mask] += LOGODDS_MISS
+        view[free] += LOGODDS_MISS
         view[hit] += LOGODDS_HIT
         np.clip(view, LOGODDS_MIN, LOGODDS_MAX, out=view)
-        self.touched[window] |= free_mask | hit
+        self.touched[window] |= free | hit
 
     def to_map(self) -> OccupancyMap:
         grid = np.full(self.logodds.shape, UNKNOWN, dtype=np.int8)
@@ -104,15 +116,14 @@ def local_grid_counts(
     hits = int(valid.sum())
     if hits == 0:
         return 0.0, 0
-    reach = np.where(valid, ranges, 0.0)
-    cells = np.vstack([[0.0, 0.0], np.column_stack([reach * np.cos(bearings), reach * np.sin(bearings)])])
-    cells /= resolution_m  # axes: (sensor + beams, [col, row]) in cells, the sensor at the origin
+    reach, angle = ranges[valid], bearings[valid]
+    cells = np.vstack([[0.0, 0.0], np.column_stack([reach * np.cos(angle), reach * np.sin(angle)])])
+    cells /= resolution_m  # axes: (sensor + returns, [col, row]) in cells, the sensor at the origin
     lo = np.floor(cells.min(axis=0)).astype(int) - 1
     shape = (np.ceil(cells.max(axis=0)).astype(int) + 2 - lo)[::-1]
-    free = np.zeros(shape, dtype=np.uint8)
-    cv2.fillPoly(free, [np.round((cells - lo) * 8).astype(np.int32)], 1, lineType=cv2.LINE_8, shift=3)
-    hit_cells = np.floor(cells[1:][valid] - lo).astype(int)
-    free[hit_cells[:, 1], hit_cells[:, 0]] = 0
+    free = ray_cells(tuple(shape), cells[0] - lo, cells[1:] - lo)
+    hit_cells = np.floor(cells[1:] - lo).astype(int)
+    free[hit_cells[:, 1], hit_cells[:, 0]] = False
     return hits * points_per_beam, int(free.sum())
 
 

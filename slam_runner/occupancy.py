@@ -72,3 +72,25 @@ def on_canvas(source: OccupancyMap, like: OccupancyMap) -> OccupancyMap:
     if r_hi > r_lo and c_hi > c_lo:
         out[r_lo:r_hi, c_lo:c_hi] = source.grid[r_lo - row0 : r_hi - row0, c_lo - col0 : c_hi - col0]
     return OccupancyMap(out, res, like.origin_m)
+
+
+def planning_window(occupancy: OccupancyMap, resolution_m: float, margin_cells: int = 3) -> OccupancyMap:
+    """`occupancy` pooled to `resolution_m` (a whole number of its cells: occupied wins, then free) and cropped to
+    its known cells plus a margin: the map the explorer plans on. RTAB-Map's 5 cm /map reached explore_lite's
+    10 cm costmap this way, and the mimic's live map takes the same way, so both explorers meet the same walls
+    and frontiers."""
+    pool = round(resolution_m / occupancy.resolution_m)
+    cells = occupancy.grid
+    rows, cols = cells.shape[0] // pool, cells.shape[1] // pool
+    blocks = cells[: rows * pool, : cols * pool].reshape(rows, pool, cols, pool)
+    pooled = np.full((rows, cols), UNKNOWN, dtype=np.int8)
+    pooled[((blocks >= 0) & (blocks <= FREE_MAX)).any(axis=(1, 3))] = FREE
+    pooled[(blocks >= OCCUPIED_MIN).any(axis=(1, 3))] = OCCUPIED
+    resolution = occupancy.resolution_m * pool
+    x0, y0, _ = occupancy.origin_m
+    known_rows, known_cols = np.nonzero(pooled != UNKNOWN)
+    if known_rows.size == 0:
+        return OccupancyMap(pooled, resolution, (x0, y0, 0.0))
+    r0, r1 = max(known_rows.min() - margin_cells, 0), min(known_rows.max() + margin_cells + 1, rows)
+    c0, c1 = max(known_cols.min() - margin_cells, 0), min(known_cols.max() + margin_cells + 1, cols)
+    return OccupancyMap(pooled[r0:r1, c0:c1].copy(), resolution, (x0 + c0 * resolution, y0 + r0 * resolution, 0.0))

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from slam_runner.grid import local_grid_counts, local_map_eta
+from slam_runner.grid import LogOddsGrid, local_grid_counts, local_map_eta
 from slam_runner.kinect import render_rgbd, scan_from_depth
 from slam_runner.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, on_canvas
-from slam_runner.platform import platform
+from slam_runner.platform import CAMERA_OFFSET_X_M, platform
 from slam_runner.rtabmap.backend import live_window_of
 from slam_runner.rtabmap.bridge import GridMap
 from slam_runner.world import load_world
@@ -87,3 +87,27 @@ def test_a_map_moves_onto_another_canvas_cell_for_cell():
     assert np.argwhere(placed.grid == OCCUPIED).tolist() == [[r, c] for r in (1, 2) for c in (2, 3, 4)]
     with pytest.raises(ValueError, match="resolutions differ"):
         on_canvas(OccupancyMap(np.zeros((2, 2), np.int8), 0.1), big)
+
+
+@pytest.mark.parametrize("wall_m", [2.005, 2.025, 2.045])
+@pytest.mark.parametrize("yaw", [0.0, math.pi / 2])
+def test_a_scan_clears_only_the_cells_its_rays_cross(wall_m, yaw):
+    """RTAB-Map ray-traces free space: nothing behind a wall is cleared, wherever in its cells the wall lies (a
+    polygon through the returns, drawn half a cell off, cleared cells behind walls on the +x and +y sides, and
+    the explorer then saw frontiers in them)."""
+    grid = LogOddsGrid(0.05, 5.0)
+    bearings = np.linspace(-0.5, 0.5, 160)
+    ranges = (wall_m / np.cos(bearings)).astype(np.float32)  # a wall `wall_m` ahead of the sensor
+    base = np.array([-CAMERA_OFFSET_X_M * math.cos(yaw), -CAMERA_OFFSET_X_M * math.sin(yaw), yaw])
+    grid.add_scan(base, bearings, ranges)  # the sensor at the origin, facing +x or +y
+    occupancy = grid.to_map()
+
+    def ahead_m(mask: np.ndarray) -> np.ndarray:
+        rows, cols = np.nonzero(mask)
+        x_m, y_m = (occupancy.origin_m[i] + (c + 0.5) * occupancy.resolution_m for i, c in ((0, cols), (1, rows)))
+        return x_m * math.cos(yaw) + y_m * math.sin(yaw)
+
+    wall_cell_m = (math.floor(wall_m / 0.05) + 0.5) * 0.05
+    assert ahead_m(occupancy.free).max() < wall_cell_m  # the fan up to the wall, nothing beyond it
+    assert occupancy.free.sum() > 0.9 * wall_m**2 * math.tan(0.5) / 0.05**2
+    assert np.allclose(ahead_m(occupancy.occupied), wall_cell_m)  # the wall's own cells, and only those

@@ -11,15 +11,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from slam_runner.explorer import PLANNING_CELL_M
 from slam_runner.kinect import scan_from_depth
-from slam_runner.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap
+from slam_runner.occupancy import OccupancyMap, planning_window
 from slam_runner.platform import CAMERA_HEIGHT_M, CAMERA_OFFSET_X_M, SCAN_RANGE_MIN_M, CameraModel
 from slam_runner.recording import Frame
 from slam_runner.rtabmap.bridge import Bridge, FrameReply, GridMap, SensorFrame
 from slam_runner.rtabmap.params import ODOMETRY_VARIANCE
 from slam_runner.se2 import between, compose
 
-LIVE_MAP_CELLS = 2  # RTAB-Map's 5 cm grid pooled 2×2: the explorer plans at 10 cm, as on the mimic's live map
 POSE_MOVED_M = 0.01  # GridGlobal/UpdateError: a graph change above this rebuilds the live map
 STAMP_EPOCH_S = 1_000_000.0
 """Frames are stamped epoch + simulated time: RTAB-Map replaces a zero stamp by the wall clock, which made the
@@ -39,21 +39,8 @@ class NodeFrame:
 
 
 def live_window_of(grid: GridMap) -> OccupancyMap:
-    """RTAB-Map's grid pooled to 10 cm (occupied wins, then free) and cropped to its known cells plus a margin."""
-    cells = grid.cells
-    rows, cols = cells.shape[0] // LIVE_MAP_CELLS, cells.shape[1] // LIVE_MAP_CELLS
-    blocks = cells[: rows * LIVE_MAP_CELLS, : cols * LIVE_MAP_CELLS].reshape(rows, LIVE_MAP_CELLS, cols, LIVE_MAP_CELLS)
-    pooled = np.full((rows, cols), UNKNOWN, dtype=np.int8)
-    pooled[(blocks == FREE).any(axis=(1, 3))] = FREE
-    pooled[(blocks == OCCUPIED).any(axis=(1, 3))] = OCCUPIED
-    resolution = grid.cell_m * LIVE_MAP_CELLS
-    known_rows, known_cols = np.nonzero(pooled != UNKNOWN)
-    if known_rows.size == 0:
-        return OccupancyMap(pooled, resolution, (grid.x_min_m, grid.y_min_m, 0.0))
-    r0, r1 = max(known_rows.min() - 3, 0), min(known_rows.max() + 4, rows)
-    c0, c1 = max(known_cols.min() - 3, 0), min(known_cols.max() + 4, cols)
-    origin = (grid.x_min_m + c0 * resolution, grid.y_min_m + r0 * resolution, 0.0)
-    return OccupancyMap(pooled[r0:r1, c0:c1].copy(), resolution, origin)
+    """RTAB-Map's grid as the explorer plans on it (pooled to 10 cm, cropped: occupancy.planning_window)."""
+    return planning_window(OccupancyMap(grid.cells, grid.cell_m, (grid.x_min_m, grid.y_min_m, 0.0)), PLANNING_CELL_M)
 
 
 class RtabmapBackend:
