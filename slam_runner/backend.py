@@ -35,9 +35,26 @@ from slam_runner.se2 import between, compose, inverse
 
 CAMERA_IN_BASE = np.array([CAMERA_OFFSET_X_M, 0.0, 0.0])
 VIRTUAL_PLACE_PRIOR = 0.9  # Bayes/VirtualPlacePriorThr
+LIKELIHOOD_EPSILON = 1e-4  # Rtabmap::adjustLikelihood's epsilon
 PREDICTION_KERNEL = np.array([0.0151, 0.062, 0.16, 0.30, 0.36, 0.30, 0.16, 0.062, 0.0151])  # Bayes/PredictionLC
 WRONG_CLOSURE_M = 0.2
 WRONG_CLOSURE_RAD = math.radians(5)
+
+
+def adjusted_likelihood(score: np.ndarray) -> tuple[np.ndarray, float]:
+    """Rtabmap::adjustLikelihood (Angeli's rule): a node's tf-idf score counts only where it stands out, above
+    mean + deviation, and the virtual "new place" gets mean / deviation + 1. As RTAB-Map computes them, the mean and
+    deviation are over the nodes that share a word at all (a zero score is ignored) and the deviation is utilite's
+    uVariance, over n − 1; otherwise, with many unrelated nodes, a middling score would look outstanding."""
+    scored = score[score > 0]
+    mean = float(scored.mean()) if scored.size else 0.0
+    std = float(scored.std(ddof=1)) if scored.size > 1 else 0.0
+    if mean > 0:
+        likelihood = np.where(score > mean + std, (score - (std - LIKELIHOOD_EPSILON)) / mean, 1.0)
+    else:
+        likelihood = np.ones_like(score)
+    virtual = mean / std + 1.0 if std > LIKELIHOOD_EPSILON and scored.size else 2.0
+    return likelihood, virtual
 
 
 @dataclass(frozen=True)
@@ -271,13 +288,8 @@ class RtabmapMimic:
             score = per_node[ids] / sizes
         else:
             score = np.zeros(ids.size)
-        mean, std = float(score.mean()), float(score.std())
-        if mean > 0:
-            likelihood = np.where(score > mean + std, (score - std + 1e-9) / mean, 1.0)
-        else:
-            likelihood = np.ones_like(score)
+        likelihood, virtual_likelihood = adjusted_likelihood(score)
         self._likelihood = dict(zip(ids.tolist(), likelihood.tolist(), strict=True))
-        virtual_likelihood = mean / std + 1.0 if std > 0 else 1.0
         prev = np.array([self._posterior.get(i, 0.0) for i in ids])
         half = PREDICTION_KERNEL.size // 2
         predicted = np.convolve(prev, PREDICTION_KERNEL)[half : half + ids.size]  # spread to graph neighbours

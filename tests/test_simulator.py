@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from slam_runner import Recording, make_recording, simulate
+from slam_runner.backend import adjusted_likelihood
 from slam_runner.mapio import decode_pgm
 from slam_runner.world import WorldError, load_world
 
@@ -168,3 +169,13 @@ def test_run_command_writes_the_four_files(tmp_path):
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["params"] == {"Vis/MinInliers": 12} and "ate_m" in metrics["ground_truth"]
     assert (out / "map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_likelihood_adjustment_is_rtabmaps_over_the_nodes_that_share_a_word():
+    """Rtabmap::adjustLikelihood: mean and deviation (n − 1) of the non-zero scores only; the rest count 1."""
+    score = np.array([0.0, 0.0, 0.0, 0.0, 0.2, 0.2, 0.2, 0.8])
+    likelihood, virtual = adjusted_likelihood(score)
+    mean, std = 0.35, 0.3  # of 0.2, 0.2, 0.2, 0.8 (over all eight: 0.8 would weigh 3.1, the new place 1.7)
+    assert likelihood == pytest.approx([1, 1, 1, 1, 1, 1, 1, (0.8 - (std - 1e-4)) / mean])
+    assert virtual == pytest.approx(mean / std + 1)
+    assert adjusted_likelihood(np.zeros(3))[1] == 2.0  # nothing shared: RTAB-Map's fallback
