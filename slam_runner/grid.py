@@ -1,11 +1,11 @@
 """Occupancy grid assembly from scans at poses, with RTAB-Map's log-odds rule.
 
-Each node's local grid comes from its laser scan (occupancy2DFromLaserScan): the cells of returns are hits;
-the cells each return's ray crosses on its way from the sensor are free (RTAB-Map's rayTrace, 4-connected);
-no-return beams clear nothing. Only cells a ray crosses: a polygon through the returns also cleared the
-slivers between rays that end at different depths and cells behind a wall's surface, which opened gaps in
-walls and left the explorer frontiers that RTAB-Map's own map did not have. The global map adds
-logodds(ProbMiss 0.4) to free cells and logodds(ProbHit 0.7) to hits, clamped to [logodds(0.1192),
+Each node's local grid comes from its laser scan (occupancy2DFromLaserScan): the cells of returns are hits; the
+cells each return's ray crosses on its way from the sensor are free (RTAB-Map's rayTrace, 4-connected, though
+rayTrace also stops at another return's cell); no-return beams clear nothing. Only cells a ray crosses: a polygon
+through the returns also cleared the slivers between rays that end at different depths and cells behind a wall's
+surface, which opened gaps in walls and left the explorer frontiers that RTAB-Map's own map did not have. The global
+map adds logodds(ProbMiss 0.4) to free cells and logodds(ProbHit 0.7) to hits, clamped to [logodds(0.1192),
 logodds(0.971)]; a touched cell is occupied when its value ≥ 0 (OccupancyThr 0.5). The canvas covers at least
 [−10, 10] m around the origin (GridGlobal/MinSize 20), as RTAB-Map's does, which fixes the denominator of η.
 """
