@@ -26,18 +26,15 @@ from scipy import stats as scipy_stats
 from tqdm import tqdm
 
 from slam_runner.backend import RtabmapMimic
-from slam_runner.closed_loop import Clearance
-from slam_runner.features import observe
-from slam_runner.kinect import render_rgbd
-from slam_runner.platform import CAMERA_OFFSET_X_M, Platform, platform
+from slam_runner.closed_loop import Clearance, Sensors
+from slam_runner.platform import platform
 from slam_runner.recording import Frame
 from slam_runner.rtabmap.backend import RtabmapBackend
 from slam_runner.rtabmap.bridge import Bridge
 from slam_runner.rtabmap.locate import RtabmapInstall, require_rtabmap
 from slam_runner.rtabmap.params import bridge_parameters
 from slam_runner.rtabmap_params import RtabmapParams
-from slam_runner.scan import SCAN_BEAMS, depth_scan
-from slam_runner.se2 import between, compose
+from slam_runner.se2 import between
 from slam_runner.simulate import world_and_bank
 from slam_runner.world import World
 
@@ -58,31 +55,18 @@ DISTANCE_BINS_M = ((0.15, 0.4), (0.4, 0.7), (0.7, 1.0))
 YAW_BINS_DEG = ((0, 15), (15, 30), (30, 45))
 
 
-class Keyframes:
-    """Renders the keyframe a camera on the robot's base at a world pose would produce (odometry = truth)."""
+class Keyframes(Sensors):
+    """The keyframes of a robot on `world_name` with Gazebo's odometry, standing at given poses (odometry = truth)."""
 
     def __init__(self, world_name: str, seed: int) -> None:
-        self.world, self.bank = world_and_bank(world_name)
-        self.platform: Platform = platform("gazebo")
+        world, bank = world_and_bank(world_name)
+        super().__init__(world, platform("gazebo"), bank)
         self.seed = seed
-        self.start = np.array(self.world.start_pose)
-        self.scan_plane, self.occluders = self.world.segments_at_height(0.30), self.world.segments
-        self.bearings = self.platform.camera.beam_bearings(SCAN_BEAMS)
 
-    def frame(self, base_pose: np.ndarray, t_s: float, key: int) -> Frame:
-        camera = self.platform.camera
-        camera_pose = compose(base_pose, np.array([CAMERA_OFFSET_X_M, 0.0, 0.0]))
+    def at(self, base_pose: np.ndarray, t_s: float, key: int) -> Frame:
         sensor_rng = np.random.default_rng([self.seed, key, 2])
         image_rng = np.random.default_rng([self.seed, key, 4])
-        relative = between(self.start, base_pose)
-        return Frame(
-            t_s=t_s,
-            odom=relative.copy(),
-            truth=relative.copy(),
-            ranges=depth_scan(camera, self.bearings, camera_pose, self.scan_plane, sensor_rng),
-            observation=observe(self.bank, camera, camera_pose, self.occluders, sensor_rng),
-            rgbd=render_rgbd(self.world, camera, camera_pose, image_rng),
-        )
+        return self.frame(base_pose, t_s, between(self.start, base_pose), sensor_rng, image_rng)
 
 
 def draw_pair(world: World, clearance: Clearance, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -133,7 +117,7 @@ def measure(world_name: str, count: int, seed: int) -> list[dict]:
             a, b = draw_pair(keyframes.world, clearance, rng)
             middle = np.append((a[:2] + b[:2]) / 2, (a[2] + b[2]) / 2)
             key, drawn = 3 * drawn, drawn + 1  # each keyframe's own noise streams
-            frames = [keyframes.frame(pose, 1.0 + k, key + k) for k, pose in enumerate((a, middle, b))]
+            frames = [keyframes.at(pose, 1.0 + k, key + k) for k, pose in enumerate((a, middle, b))]
             if min(frames[0].observation.word.size, frames[2].observation.word.size) < MIN_FEATURES:
                 continue
             rows.append(

@@ -206,6 +206,38 @@ def _move(pose: np.ndarray, v: float, w: float, dt: float) -> np.ndarray:
     )
 
 
+class Sensors:
+    """What the robot senses at a keyframe in `world`: the Kinect's scan, its visual words and, for a back-end that
+    wants them, its rendered images (slam_runner.kinect); the noise comes from the rngs the caller gives."""
+
+    def __init__(self, world: World, platform: Platform, bank: FeatureBank) -> None:
+        self.world, self.platform, self.bank = world, platform, bank
+        self.scan_plane = world.segments_at_height(0.30)
+        self.occluders = world.segments
+        self.bearings = platform.camera.beam_bearings(SCAN_BEAMS)
+        self.start = np.array(world.start_pose)
+
+    def frame(
+        self,
+        true_pose: np.ndarray,
+        t_s: float,
+        odom: np.ndarray,
+        rng: np.random.Generator,
+        image_rng: np.random.Generator | None = None,
+    ) -> Frame:
+        """The keyframe of the robot's base at world `true_pose`; images only given an `image_rng`."""
+        camera = self.platform.camera
+        camera_pose = compose(true_pose, np.array([CAMERA_OFFSET_X_M, 0.0, 0.0]))
+        return Frame(
+            t_s=t_s,
+            odom=odom,
+            truth=between(self.start, true_pose),
+            ranges=depth_scan(camera, self.bearings, camera_pose, self.scan_plane, rng),
+            observation=observe(self.bank, camera, camera_pose, self.occluders, rng),
+            rgbd=render_rgbd(self.world, camera, camera_pose, image_rng) if image_rng is not None else None,
+        )
+
+
 def explore(
     world: World,
     platform: Platform,
@@ -217,10 +249,9 @@ def explore(
     """Run the robot until no frontier is left or `time_cap_s` of simulated time; returns what happened."""
     trace = Trace()
     clearance = Clearance(world)
-    scan_plane = world.segments_at_height(0.30)
-    occluders = world.segments
-    bearings = platform.camera.beam_bearings(SCAN_BEAMS)
-    start = np.array(world.start_pose)
+    sensors = Sensors(world, platform, bank)
+    bearings = sensors.bearings
+    start = sensors.start
     max_steps = int(time_cap_s / CONTROL_DT_S) + int(FINAL_STILL_S / CONTROL_DT_S) + 2
     odometry = Odometry(platform, np.random.default_rng([physical_seed, PHYSICS_STREAM]), max_steps)
     explorer, follower = Explorer(), PathFollower()
@@ -235,17 +266,9 @@ def explore(
 
     def sense() -> None:
         nonlocal keyframe
-        camera_pose = compose(true_pose, np.array([CAMERA_OFFSET_X_M, 0.0, 0.0]))
         rng = np.random.default_rng([physical_seed, SENSOR_STREAM, keyframe])
-        image_rng = np.random.default_rng([physical_seed, IMAGE_STREAM, keyframe])
-        frame = Frame(
-            t_s=step * CONTROL_DT_S,
-            odom=odometry.pose.copy(),
-            truth=between(start, true_pose),
-            ranges=depth_scan(platform.camera, bearings, camera_pose, scan_plane, rng),
-            observation=observe(bank, platform.camera, camera_pose, occluders, rng),
-            rgbd=render_rgbd(world, platform.camera, camera_pose, image_rng) if wants_images else None,
-        )
+        image_rng = np.random.default_rng([physical_seed, IMAGE_STREAM, keyframe]) if wants_images else None
+        frame = sensors.frame(true_pose, step * CONTROL_DT_S, odometry.pose.copy(), rng, image_rng)
         keyframe += 1
         backend.process(frame)
         trace.frames.append(replace(frame, rgbd=None))  # images are big and the recording never keeps them

@@ -113,7 +113,8 @@ def test_a_reconnected_worker_leaves_no_trace_of_its_previous_self(tmp_path, wai
     finally:
         stop.set()
         jobs.configure({})
-        servers[-1].stop() if len(servers) > 1 else None
+        if len(servers) > 1:  # the first one the job stopped
+            servers[-1].stop()
 
 
 def test_an_idle_worker_asked_to_stop_stops(processes, clean_redis):
