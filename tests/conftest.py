@@ -16,6 +16,10 @@ import httpx
 import pytest
 import redis
 
+REAL_MAPS = Path(__file__).resolve().parents[2] / "shared" / "data" / "real-maps"
+"""Occupancy maps saved by real robots, in ../shared beside the checkout; a clone without them skips their tests."""
+needs_real_maps = pytest.mark.skipif(not REAL_MAPS.is_dir(), reason=f"no real maps at {REAL_MAPS} (../shared)")
+
 
 def mogaslam_run_template(mode: str) -> list[str]:
     """A command-runner argv template that runs `mogaslam run` as the external program (kobuki, RoboticsLab)."""

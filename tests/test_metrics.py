@@ -2,17 +2,14 @@ import json
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import REAL_MAPS, needs_real_maps
 
 from slam_runner.mapio import MapFileError, decode_pgm, encode_pgm, grid_from_image, read_map, write_map
 from slam_runner.metrics import contour_count, corner_count, map_metrics
 from slam_runner.occupancy import OccupancyMap
-
-REAL_MAPS = Path(__file__).resolve().parents[2] / "shared" / "data" / "real-maps"
-needs_real_maps = pytest.mark.skipif(not REAL_MAPS.is_dir(), reason=f"no real maps at {REAL_MAPS}")
 
 
 def free_map(size: int = 60) -> np.ndarray:

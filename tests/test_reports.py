@@ -9,7 +9,7 @@ import time
 import httpx
 import numpy as np
 import pytest
-from conftest import API_TOKEN, finish, post, wait_until
+from conftest import API_TOKEN, REAL_MAPS, finish, needs_real_maps, post, wait_until
 from scipy.stats import spearmanr
 
 from mogaslam.cli import main
@@ -174,10 +174,10 @@ def test_a_fittest_that_changed_in_the_last_generation_is_not_called_converged()
     )
 
 
+@needs_real_maps
 def test_a_study_on_a_derived_world_reports_the_agreement_with_your_map(tmp_path):
     """A user tuning for their building reads the agreement with their own map first: the report's table
     carries it (aligned on the path) for a derived world's run, and leaves those rows out for a room."""
-    from pathlib import Path
 
     from api.report import Report, ReportRow, _truth
     from api.store import EvaluationRecord
@@ -187,7 +187,7 @@ def test_a_study_on_a_derived_world_reports_the_agreement_with_your_map(tmp_path
     from worker.protocol import EvaluationOutcome
 
     world = tmp_path / "tb3_world.yaml"
-    derive_world_file(Path(__file__).resolve().parents[2] / "shared" / "data" / "real-maps" / "tb3_world.yaml", world)
+    derive_world_file(REAL_MAPS / "tb3_world.yaml", world)
 
     def truth_of(world_name: str):
         """The report's truth of a run as the worker posts it (worker/runners.py), and the run."""

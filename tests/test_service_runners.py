@@ -9,7 +9,7 @@ from pathlib import Path
 
 import httpx
 import yaml
-from conftest import finish, mogaslam_run_template, post, wait_until
+from conftest import REAL_MAPS, finish, mogaslam_run_template, needs_real_maps, post, wait_until
 
 RUN = mogaslam_run_template("noisy")
 HANG_TIMEOUT_S = 5
@@ -115,13 +115,13 @@ def test_runners_no_worker_offers_and_commands_over_http_are_refused(processes):
     assert response.status_code == 422 and response.json()["errors"][0]["field"] == "runner.command"
 
 
+@needs_real_maps
 def test_a_study_runs_on_a_world_from_the_workers_directory(processes, tmp_path):
     from slam_runner.world_from_map import derive_world_file
 
     worlds = tmp_path / "worlds"
     worlds.mkdir()
-    real_maps = Path(__file__).resolve().parents[2] / "shared" / "data" / "real-maps"
-    derive_world_file(real_maps / "tb3_world.yaml", worlds / "hexagon.yaml")
+    derive_world_file(REAL_MAPS / "tb3_world.yaml", worlds / "hexagon.yaml")
     _, url = processes.api()
     processes.worker("--worlds", str(worlds))
     wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "the worker")

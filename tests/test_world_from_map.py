@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import REAL_MAPS, needs_real_maps
 
 from slam_runner import simulate
 from slam_runner.groundtruth import agreement, path_alignment
@@ -17,7 +18,6 @@ from slam_runner.occupancy import OCCUPIED, UNKNOWN, OccupancyMap
 from slam_runner.world import WorldError, load_world
 from slam_runner.world_from_map import FromMapOptions, derive_world_file, world_from_map
 
-REAL_MAPS = Path(__file__).resolve().parents[2] / "shared" / "data" / "real-maps"
 RESOLUTION_M = 0.05
 ORIGIN = (-3.0, -2.0, 0.0)
 
@@ -122,6 +122,7 @@ def test_a_map_turned_about_its_start_agrees_once_aligned_on_its_path():
     assert aligned.free_iou == 1.0
 
 
+@needs_real_maps
 @pytest.mark.parametrize("name", ["tb3_office_raw", "tb3_office_edited", "tb3_world"])
 def test_every_real_map_derives_a_world_that_loads_and_explores(tmp_path, name):
     """40 simulated seconds each. The GIMP-edited office draws its furniture and walls mid-grey, which
@@ -140,6 +141,7 @@ def test_every_real_map_derives_a_world_that_loads_and_explores(tmp_path, name):
         assert source.occupied_precision > 0.5
 
 
+@needs_real_maps
 def test_tb3_world_is_rebuilt_to_target_and_the_office_is_a_built_in_world(tmp_path):
     """The issue's target, on one seed (the README has eight: 7 of 8 reach it aligned; seed 0 closes on an
     identical pillar): precision and recall >= 0.8 with the defaults and Kobuki odometry."""
@@ -171,6 +173,7 @@ def test_corrupt_empty_and_unwallable_maps_are_clear_errors(tmp_path):
     assert not (tmp_path / "out.yaml").exists()  # nothing half-written
 
 
+@needs_real_maps
 def test_the_cli_derives_runs_and_fails_in_one_line(tmp_path):
     cli = [sys.executable, "-m", "mogaslam.cli"]
     world = tmp_path / "tb3.yaml"
