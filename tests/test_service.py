@@ -189,12 +189,18 @@ def test_a_worker_killed_mid_batch_keeps_what_its_members_posted(processes, clea
             key=lambda e: e["attempt"],
         )
         assert [(e["attempt"], e["error"]) for e in tries] == [(0, None)]
+    retried = 0
     for request in unposted:  # lost with its worker, then retried (alone) by the survivor
         tries = sorted(
             (e for e in _evaluations(url, study, request.candidate) if e["generation"] == request.generation),
             key=lambda e: e["attempt"],
         )
-        assert "worker lost" in tries[0]["error"] and tries[-1]["error"] is None and tries[-1]["attempt"] > 0
+        if [(e["attempt"], e["error"]) for e in tries] == [(0, None)]:
+            continue  # it posted in the instant between the look and the kill: kept, as the posted ones
+        assert tries[0]["error"] and "worker lost" in tries[0]["error"], tries
+        assert tries[-1]["error"] is None and tries[-1]["attempt"] > 0, tries
+        retried += 1
+    assert retried > 0  # the kill did lose members, and they were retried
     expected = reference(body)
     records = [httpx.get(f"{url}/studies/{study}/generations/{g}").json() for g in range(4)]
     assert [m["candidate"] for m in records[-1]["members"] if m["survived"]] == expected.population
