@@ -78,19 +78,30 @@ def planning_window(occupancy: OccupancyMap, resolution_m: float, margin_cells: 
     """`occupancy` pooled to `resolution_m` (a whole number of its cells: occupied wins, then free) and cropped to
     its known cells plus a margin: the map the explorer plans on. RTAB-Map's 5 cm /map reached explore_lite's
     10 cm costmap this way, and the mimic's live map takes the same way, so both explorers meet the same walls
-    and frontiers."""
+    and frontiers. The explorer asks for it at every plan, so only the known part of the canvas is pooled (the
+    rest would pool to unknown and be cropped), and the origin is computed from the whole canvas's, as if it
+    had all been pooled."""
     pool = round(resolution_m / occupancy.resolution_m)
-    cells = occupancy.grid
-    rows, cols = cells.shape[0] // pool, cells.shape[1] // pool
-    blocks = cells[: rows * pool, : cols * pool].reshape(rows, pool, cols, pool)
-    pooled = np.full((rows, cols), UNKNOWN, dtype=np.int8)
-    pooled[((blocks >= 0) & (blocks <= FREE_MAX)).any(axis=(1, 3))] = FREE
-    pooled[(blocks >= OCCUPIED_MIN).any(axis=(1, 3))] = OCCUPIED
+    rows, cols = occupancy.grid.shape[0] // pool, occupancy.grid.shape[1] // pool
+    cells = occupancy.grid[: rows * pool, : cols * pool]
     resolution = occupancy.resolution_m * pool
     x0, y0, _ = occupancy.origin_m
-    known_rows, known_cols = np.nonzero(pooled != UNKNOWN)
+    known = ((cells >= 0) & (cells <= FREE_MAX)) | (cells >= OCCUPIED_MIN)
+    known_rows = np.flatnonzero(known.any(axis=1)) // pool  # pooled rows holding a known cell
     if known_rows.size == 0:
-        return OccupancyMap(pooled, resolution, (x0, y0, 0.0))
-    r0, r1 = max(known_rows.min() - margin_cells, 0), min(known_rows.max() + margin_cells + 1, rows)
-    c0, c1 = max(known_cols.min() - margin_cells, 0), min(known_cols.max() + margin_cells + 1, cols)
-    return OccupancyMap(pooled[r0:r1, c0:c1].copy(), resolution, (x0 + c0 * resolution, y0 + r0 * resolution, 0.0))
+        return OccupancyMap(np.full((rows, cols), UNKNOWN, dtype=np.int8), resolution, (x0, y0, 0.0))
+    known_cols = np.flatnonzero(known.any(axis=0)) // pool
+    r0, r1 = max(known_rows[0] - margin_cells, 0), min(known_rows[-1] + margin_cells + 1, rows)
+    c0, c1 = max(known_cols[0] - margin_cells, 0), min(known_cols[-1] + margin_cells + 1, cols)
+    window = cells[r0 * pool : r1 * pool, c0 * pool : c1 * pool]
+    free = np.zeros((r1 - r0, c1 - c0), dtype=bool)
+    occupied = np.zeros_like(free)
+    for dr in range(pool):  # each block's cells, one offset at a time: several times faster than a 4D any()
+        for dc in range(pool):
+            part = window[dr::pool, dc::pool]
+            free |= (part >= 0) & (part <= FREE_MAX)
+            occupied |= part >= OCCUPIED_MIN
+    pooled = np.full(free.shape, UNKNOWN, dtype=np.int8)
+    pooled[free] = FREE
+    pooled[occupied] = OCCUPIED
+    return OccupancyMap(pooled, resolution, (x0 + c0 * resolution, y0 + r0 * resolution, 0.0))
