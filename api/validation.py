@@ -123,6 +123,7 @@ class ValidationStore:
         with self.redis.pipeline() as pipe:
             pipe.hset(_key(study), vid, ValidationMeta.model_validate(record).model_dump_json())
             pipe.sadd(RUNNING, f"{study}/{vid}")
+            keys.wake(pipe)  # its runs are enqueued now, not at the controller's next interval
             pipe.execute()
         return vid
 

@@ -69,8 +69,20 @@ class _AllowList:
         with self.connection.pipeline() as pipeline:  # type: ignore[attr-defined]
             job.set_status(JobStatus.FAILED, pipeline=pipeline)
             job._handle_failure(f"refused by {self.name}: {reason}", pipeline, worker_name=self.name)  # type: ignore[attr-defined]
+            keys.wake(pipeline)
             pipeline.execute()
         return None
+
+
+class _WakesOnFailure:
+    """A job that fails as a whole (its timeout, a runner this worker lacks) posts no outcome, so nothing else
+    would wake the controller: it would see the failure only at its next interval tick."""
+
+    def handle_job_failure(self, job: Job, queue: Queue, *args, **kwargs) -> None:
+        super().handle_job_failure(job, queue, *args, **kwargs)  # type: ignore[misc]
+        with contextlib.suppress(redis.exceptions.RedisError), self.connection.pipeline() as pipe:  # type: ignore[attr-defined]
+            keys.wake(pipe)
+            pipe.execute()
 
 
 PUBSUB_POLL_S = 1.0
@@ -128,11 +140,11 @@ class _StaysRegistered:
         self.set_state(self._state)  # type: ignore[attr-defined]
 
 
-class EvaluationWorker(_StaysRegistered, _QuickReconnect, _QuickListener, _AllowList, SimpleWorker):
+class EvaluationWorker(_StaysRegistered, _QuickReconnect, _QuickListener, _WakesOnFailure, _AllowList, SimpleWorker):
     """No fork: the job runs in the worker process."""
 
 
-class ForkingEvaluationWorker(_StaysRegistered, _QuickReconnect, _QuickListener, _AllowList, Worker):
+class ForkingEvaluationWorker(_StaysRegistered, _QuickReconnect, _QuickListener, _WakesOnFailure, _AllowList, Worker):
     """A forked work horse per job."""
 
 
