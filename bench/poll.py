@@ -102,12 +102,14 @@ def main() -> None:
     parser.add_argument("--generations", type=int, default=6)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    home = Path(tempfile.mkdtemp(prefix="bench-poll-"))
     rates: dict[str, list[float]] = {"unpolled": [], "polled": []}
     api_cpu_s = clients_cpu_s = polled_s = 0.0
     latency_ms: dict[str, list[float]] = {"study": [], "generation": []}
     not_modified = 0
-    with Stack(home=home, api_port=0, workers=args.workers, redis_url=None) as stack:
+    with (
+        tempfile.TemporaryDirectory(prefix="bench-poll-") as home,
+        Stack(home=Path(home), api_port=0, workers=args.workers, redis_url=None) as stack,
+    ):
         run_study(stack, spec(args.workers, 1, "warm-up"))
         api_pid = stack.pids()["API"][0]
         for side in ("unpolled", "polled", "polled", "unpolled"):  # ABBA: the machine's speed drifts

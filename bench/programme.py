@@ -44,26 +44,32 @@ def programme(scale: float, world: str) -> list[dict]:
     ]
 
 
+POLL_S = 10.0
+"""How often the bench reads the nine studies (one kept-alive connection): its own CPU is taken from the workers'
+cores, so it reads rarely (a fresh connection per read every 2 s cost 7 % of a core)."""
+
+
 def run(stack: Stack, specs: list[dict]) -> tuple[list[dict], float, dict[str, float]]:
     auth = {"Authorization": f"Bearer {stack.api_token}"}
     roles = stack.pids()
     cpu_before = cpu_by_role(roles)
     started = time.time()
-    ids = [httpx.post(f"{stack.api_url}/studies", json=s, headers=auth, timeout=60).json()["id"] for s in specs]
-    expected = sum(StudyCreate.model_validate(s).expected_evaluations() for s in specs)
-    last_line = 0.0
-    while True:
-        statuses = [httpx.get(f"{stack.api_url}/studies/{i}", timeout=60).json() for i in ids]
-        done = sum(s["evaluations"]["done"] for s in statuses)
-        if all(s["status"] != "running" for s in statuses):
-            break
-        if time.time() - last_line >= 30:
-            last_line, elapsed = time.time(), time.time() - started
-            rate = done / elapsed if elapsed else 0.0
-            eta = (expected - done) / rate if rate else float("nan")
-            line = f"  {elapsed:7.0f} s: {done:,}/{expected:,} evaluations, {rate:.1f}/s, ETA {eta / 60:.0f} min"
-            print(line, flush=True)
-        time.sleep(2)
+    with httpx.Client(base_url=stack.api_url, headers=auth, timeout=60) as client:
+        ids = [client.post("/studies", json=s).json()["id"] for s in specs]
+        expected = sum(StudyCreate.model_validate(s).expected_evaluations() for s in specs)
+        last_line = 0.0
+        while True:
+            statuses = [client.get(f"/studies/{i}").json() for i in ids]
+            done = sum(s["evaluations"]["done"] for s in statuses)
+            if all(s["status"] != "running" for s in statuses):
+                break
+            if time.time() - last_line >= 30:
+                last_line, elapsed = time.time(), time.time() - started
+                rate = done / elapsed if elapsed else 0.0
+                eta = (expected - done) / rate if rate else float("nan")
+                line = f"  {elapsed:7.0f} s: {done:,}/{expected:,} evaluations, {rate:.1f}/s, ETA {eta / 60:.0f} min"
+                print(line, flush=True)
+            time.sleep(POLL_S)
     wall_s = max(s["finished_at"] for s in statuses) - started
     cpu_after = cpu_by_role(roles)
     return statuses, wall_s, {role: cpu_after[role] - cpu_before[role] for role in roles}
@@ -107,8 +113,10 @@ def main() -> None:
         f"{args.workers} workers on {os.cpu_count()} cores",
         flush=True,
     )
-    home = Path(tempfile.mkdtemp(prefix="bench-programme-"))
-    with Stack(home=home, api_port=0, workers=args.workers, redis_url=None) as stack:
+    with (
+        tempfile.TemporaryDirectory(prefix="bench-programme-") as home,
+        Stack(home=Path(home), api_port=0, workers=args.workers, redis_url=None) as stack,
+    ):
         statuses, wall_s, cpu = run(stack, specs)
     report(statuses, wall_s, cpu, args.scale, args.world)
 

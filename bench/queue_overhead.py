@@ -87,12 +87,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--jobs", type=int, default=200)
     args = parser.parse_args()
-    server = start_valkey(Path(tempfile.mkdtemp(prefix="bench-valkey-")))
-    try:
-        payloads = jobs(args.jobs)
-        results = {cls: measure(server.connection_url, cls, payloads) for cls in ("fork", "simple")}
-    finally:
-        server.stop()
+    with tempfile.TemporaryDirectory(prefix="bench-valkey-") as home:
+        server = start_valkey(Path(home))
+        try:
+            payloads = jobs(args.jobs)
+            results = {cls: measure(server.connection_url, cls, payloads) for cls in ("fork", "simple")}
+        finally:
+            server.stop()
     print(f"{args.jobs} setup-1 jobs on one worker")
     print(f"{'worker class':14}{'overhead/job':>14}{'jobs/s':>10}")
     for cls, (overhead, rate) in results.items():

@@ -46,9 +46,9 @@ def _idle(connection: redis.Redis) -> bool:
     return any(w.name.startswith(NAME) and w.get_state() == "idle" for w in Worker.all(connection=connection))
 
 
-def measure(outages_s: list[float]) -> list[float]:
-    """Seconds from Valkey's return to the idle worker's next beat, one per outage."""
-    data = Path(tempfile.mkdtemp()) / "valkey"
+def measure(outages_s: list[float], home: Path) -> list[float]:
+    """Seconds from Valkey's return to the idle worker's next beat, one per outage (Valkey's data under `home`)."""
+    data = home / "valkey"
     server = start_valkey(data)
     port = server.port  # each restart on the same port and data, as `mogaslam up` restarts it
     url = f"redis://127.0.0.1:{port}/0"
@@ -76,7 +76,8 @@ def measure(outages_s: list[float]) -> list[float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--outage-s", type=float, nargs="+", default=[45.0, 100.0])
-    figures = measure(parser.parse_args().outage_s)
+    with tempfile.TemporaryDirectory(prefix="bench-reconnect-") as home:
+        figures = measure(parser.parse_args().outage_s, Path(home))
     print(f"longest {max(figures):.1f} s (cap RECONNECT_MAX_S {RECONNECT_MAX_S:.0f} s; rq's own: 60 s)")
 
 

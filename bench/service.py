@@ -102,8 +102,10 @@ def in_process(spec: StudyCreate, workers: int) -> Run:
 
 
 def through_service(spec: StudyCreate, workers: int) -> Run:
-    home = Path(tempfile.mkdtemp(prefix="bench-service-"))
-    with Stack(home=home, api_port=8765, workers=workers, redis_url=None) as stack:
+    with (
+        tempfile.TemporaryDirectory(prefix="bench-service-") as home,
+        Stack(home=Path(home), api_port=8765, workers=workers, redis_url=None) as stack,
+    ):
         warm = spec.model_copy(update={"generations": 1, "population": max(workers, 2), "name": "warm-up"})
         roles = stack.pids()
         for body in (warm, spec):
