@@ -12,6 +12,7 @@ logodds(0.971)]; a touched cell is occupied when its value ≥ 0 (OccupancyThr 0
 
 from __future__ import annotations
 
+import functools
 import math
 
 import cv2
@@ -39,6 +40,57 @@ def ray_cells(shape: tuple[int, int], sensor: np.ndarray, ends: np.ndarray) -> n
     return drawn.astype(bool)
 
 
+class _Key:
+    """An array as a cache key: hashed and compared by its bytes, dtype and shape."""
+
+    def __init__(self, array: np.ndarray, dtype: type | None = None) -> None:
+        self.array = np.asarray(array, dtype)
+        self._id = (self.array.tobytes(), self.array.dtype.str, self.array.shape)
+
+    def __hash__(self) -> int:
+        return hash(self._id)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, _Key) and self._id == other._id
+
+
+Placed = tuple[tuple[int, int, int, int], np.ndarray, np.ndarray]
+
+
+def _placed(
+    shape: tuple[int, int], origin_m: tuple[float, float], resolution_m: float, pose: _Key, bearings: _Key, ranges: _Key
+) -> Placed | None:
+    """Where a scan taken at base `pose` lands on a canvas of `shape` cells whose cell (0, 0) starts at
+    `origin_m`: its window (row0, row1, col0, col1) and the window's (free, hit) masks (read-only); None if
+    it misses the canvas."""
+    x, y, yaw = pose.array
+    c, s = math.cos(yaw), math.sin(yaw)
+    sensor = np.array([x + c * CAMERA_OFFSET_X_M, y + s * CAMERA_OFFSET_X_M])
+    valid = np.isfinite(ranges.array)
+    reach, angle = ranges.array[valid], bearings.array[valid] + yaw
+    ends = sensor + np.column_stack([reach * np.cos(angle), reach * np.sin(angle)])
+    cells = (np.vstack([sensor, ends]) - origin_m) / resolution_m  # axes: (sensor + returns, [col, row])
+    rows, cols = shape
+    lo = np.floor(cells.min(axis=0)).astype(int) - 1
+    hi = np.ceil(cells.max(axis=0)).astype(int) + 2
+    lo, hi = np.maximum(lo, 0), np.minimum(hi, [cols, rows])
+    if (hi <= lo).any() or reach.size == 0:
+        return None
+    free = ray_cells((hi[1] - lo[1], hi[0] - lo[0]), cells[0] - lo, cells[1:] - lo)
+    hit = np.zeros_like(free)
+    hit_cells = np.floor(cells[1:] - lo).astype(int)
+    inside = (hit_cells >= 0).all(axis=1) & (hit_cells[:, 0] < free.shape[1]) & (hit_cells[:, 1] < free.shape[0])
+    hit[hit_cells[inside, 1], hit_cells[inside, 0]] = True
+    free &= ~hit
+    free.flags.writeable = hit.flags.writeable = False
+    return (int(lo[1]), int(hi[1]), int(lo[0]), int(hi[0])), free, hit
+
+
+_placed_cached = functools.lru_cache(maxsize=256)(_placed)
+"""Every replay candidate assembles its reference map from the recording's true poses and scans (a recording has
+a few dozen frames): their cells are worked out once. Bounded: a 5 cm scan's masks are tens of kB."""
+
+
 class LogOddsGrid:
     """A fixed canvas of log-odds cells; row 0 is the lowest y (ROS order)."""
 
@@ -49,37 +101,22 @@ class LogOddsGrid:
         self.logodds = np.zeros((cells, cells), dtype=np.float32)
         self.touched = np.zeros((cells, cells), dtype=bool)
 
-    def to_cells(self, xy: np.ndarray) -> np.ndarray:
-        """(N, 2) metres → (N, 2) float cell coordinates (col, row)."""
-        return (np.asarray(xy) - self.origin_m) / self.resolution_m
-
-    def add_scan(self, pose: np.ndarray, bearings: np.ndarray, ranges: np.ndarray) -> None:
-        """One node's local grid at base `pose` (x, y, yaw), from the camera's scan."""
-        x, y, yaw = pose
-        c, s = math.cos(yaw), math.sin(yaw)
-        sensor = np.array([x + c * CAMERA_OFFSET_X_M, y + s * CAMERA_OFFSET_X_M])
-        valid = np.isfinite(ranges)
-        reach, angle = ranges[valid], bearings[valid] + yaw
-        ends = sensor + np.column_stack([reach * np.cos(angle), reach * np.sin(angle)])
-        cells = self.to_cells(np.vstack([sensor, ends]))  # axes: (sensor + returns, [col, row])
-        rows, cols = self.logodds.shape
-        lo = np.floor(cells.min(axis=0)).astype(int) - 1
-        hi = np.ceil(cells.max(axis=0)).astype(int) + 2
-        lo, hi = np.maximum(lo, 0), np.minimum(hi, [cols, rows])
-        if (hi <= lo).any() or reach.size == 0:
+    def add_scan(self, pose: np.ndarray, bearings: np.ndarray, ranges: np.ndarray, *, reuse: bool = False) -> None:
+        """One node's local grid at base `pose` (x, y, yaw), from the camera's scan. `reuse`: take the scan's
+        cells from (and leave them in) a small cache, for a scan added at the same pose to the same canvas again
+        and again (replay's reference maps)."""
+        place = _placed_cached if reuse else _placed
+        placed = place(
+            self.logodds.shape, self.origin_m, self.resolution_m, _Key(pose, float), _Key(bearings), _Key(ranges)
+        )
+        if placed is None:
             return
-        window = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
-        free = ray_cells((hi[1] - lo[1], hi[0] - lo[0]), cells[0] - lo, cells[1:] - lo)
-        hit = np.zeros_like(free)
-        hit_cells = np.floor(cells[1:] - lo).astype(int)
-        inside = (hit_cells >= 0).all(axis=1) & (hit_cells[:, 0] < free.shape[1]) & (hit_cells[:, 1] < free.shape[0])
-        hit[hit_cells[inside, 1], hit_cells[inside, 0]] = True
-        free &= ~hit
-        view = self.logodds[window]
+        (r0, r1, c0, c1), free, hit = placed
+        view = self.logodds[r0:r1, c0:c1]
         view[free] += LOGODDS_MISS
         view[hit] += LOGODDS_HIT
         np.clip(view, LOGODDS_MIN, LOGODDS_MAX, out=view)
-        self.touched[window] |= free | hit
+        self.touched[r0:r1, c0:c1] |= free | hit
 
     def to_map(self) -> OccupancyMap:
         grid = np.full(self.logodds.shape, UNKNOWN, dtype=np.int8)
@@ -95,12 +132,19 @@ def canvas_half_size(*pose_sets: np.ndarray, reach_m: float = 6.0) -> float:
 
 
 def assemble(
-    poses: np.ndarray, scans: list[np.ndarray], bearings: np.ndarray, resolution_m: float, half_size_m: float
+    poses: np.ndarray,
+    scans: list[np.ndarray],
+    bearings: np.ndarray,
+    resolution_m: float,
+    half_size_m: float,
+    *,
+    reuse: bool = False,
 ) -> OccupancyMap:
-    """The global map of `scans` placed at base `poses` (n, 3), on a canvas of ±half_size_m."""
+    """The global map of `scans` placed at base `poses` (n, 3), on a canvas of ±half_size_m (`reuse`: see
+    LogOddsGrid.add_scan)."""
     grid = LogOddsGrid(resolution_m, half_size_m)
     for pose, ranges in zip(poses, scans, strict=True):
-        grid.add_scan(pose, bearings, ranges)
+        grid.add_scan(pose, bearings, ranges, reuse=reuse)
     return grid.to_map()
 
 
@@ -111,7 +155,16 @@ def local_grid_counts(
     (util3d::occupancy2DFromLaserScan): obstacles are the scan's hit *points* (not deduplicated into cells) and
     empty the free cells between the sensor and the hits. These are the counts the thesis's η averages.
     `points_per_beam` scales a thinned scan to the points the full depthimage_to_laserscan scan would have
-    (640 / 160 for the mimic). Drawn on a window around the scan only, in the sensor's frame."""
+    (640 / 160 for the mimic). Drawn on a window around the scan only, in the sensor's frame; a scan's
+    counts are its own, so replay's candidates, which share the recording's scans, count each once."""
+    return _local_grid_counts(_Key(bearings), _Key(ranges), resolution_m, points_per_beam)
+
+
+@functools.lru_cache(maxsize=1024)
+def _local_grid_counts(
+    bearings_key: _Key, ranges_key: _Key, resolution_m: float, points_per_beam: float
+) -> tuple[float, int]:
+    bearings, ranges = bearings_key.array, ranges_key.array
     valid = np.isfinite(ranges)
     hits = int(valid.sum())
     if hits == 0:

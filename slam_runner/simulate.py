@@ -183,7 +183,7 @@ def _result(params, world, mode, odometry, seed, loaded, plat, backend, rtabmap,
     scans = [n.ranges for n in backend.nodes]
     half = canvas_half_size(estimated, truth)
     estimated_map = assemble(estimated, scans, bearings, rtabmap.grid_cell_size, half)
-    reference_map = assemble(truth, scans, bearings, rtabmap.grid_cell_size, half)
+    reference_map = assemble(truth, scans, bearings, rtabmap.grid_cell_size, half, reuse=mode == "replay")
     metrics = map_metrics(estimated_map)
     points = plat.camera.width_px / SCAN_BEAMS  # the full scan's points per beam of the thinned one
     ate, ate_aligned = absolute_trajectory_error(estimated, truth)

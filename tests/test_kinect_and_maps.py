@@ -111,3 +111,30 @@ def test_a_scan_clears_only_the_cells_its_rays_cross(wall_m, yaw):
     assert ahead_m(occupancy.free).max() < wall_cell_m  # the fan up to the wall, nothing beyond it
     assert occupancy.free.sum() > 0.9 * wall_m**2 * math.tan(0.5) / 0.05**2
     assert np.allclose(ahead_m(occupancy.occupied), wall_cell_m)  # the wall's own cells, and only those
+
+
+def test_a_reused_scan_lands_as_a_fresh_one_and_a_changed_scan_is_recomputed():
+    """Replay's reference maps take each scan's cells from a cache, and η's counts are cached per scan: both are
+    keyed by the arrays' contents, so a scan changed in place (or another scan at the same address) is never
+    served what an earlier one gave."""
+    rng = np.random.default_rng(3)
+    bearings = np.linspace(-0.5, 0.5, 160)
+    scans = [rng.uniform(0.5, 4.0, 160).astype(np.float32) for _ in range(6)]
+    poses = rng.uniform(-2, 2, (6, 3))
+    fresh, reused = LogOddsGrid(0.05, 6.0), LogOddsGrid(0.05, 6.0)
+    for _ in range(2):  # the second pass is served from the cache
+        for pose, ranges in zip(poses, scans, strict=True):
+            fresh.add_scan(pose, bearings, ranges)
+            reused.add_scan(pose, bearings, ranges, reuse=True)
+    assert np.array_equal(fresh.logodds, reused.logodds) and np.array_equal(fresh.touched, reused.touched)
+    changed, expected = LogOddsGrid(0.05, 6.0), LogOddsGrid(0.05, 6.0)
+    scans[0][:40] = np.nan  # the same array, changed in place: its cells change too
+    changed.add_scan(poses[0], bearings, scans[0], reuse=True)
+    expected.add_scan(poses[0], bearings, scans[0].copy())
+    assert np.array_equal(changed.logodds, expected.logodds) and np.array_equal(changed.touched, expected.touched)
+
+    ranges = np.full(160, 2.0, np.float32)
+    before = local_grid_counts(bearings, ranges, 0.05)
+    ranges[:80] = np.nan
+    after = local_grid_counts(bearings, ranges, 0.05)
+    assert after[0] == 80 and before[0] == 160 and after[1] < before[1]
