@@ -173,8 +173,7 @@ class RtabmapMimic:
         keep = obs.depth > 0
         if p.kp_max_depth > 0:
             keep &= obs.depth <= p.kp_max_depth
-        idx = np.flatnonzero(keep)
-        idx = idx[np.argsort(-obs.response[idx], kind="stable")]
+        idx = obs.strongest_first[keep[obs.strongest_first]]  # the kept features, strongest first
         bag = obs.word[idx[: p.kp_max_features]]
         words, counts = np.unique(bag, return_counts=True)
         reg_idx = idx[: p.vis_max_features]

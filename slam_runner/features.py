@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -212,6 +213,12 @@ class Observation:
     xyz: np.ndarray
     depth: np.ndarray
     response: np.ndarray
+
+    @cached_property
+    def strongest_first(self) -> np.ndarray:
+        """Row indices by decreasing response, ties in row order: the order Kp/MaxFeatures keeps features in.
+        Sorted once per frame, as replay's candidates all take their features from the same frames."""
+        return np.argsort(-self.response, kind="stable")
 
 
 MAX_INCIDENCE_RAD = math.radians(75)
