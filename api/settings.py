@@ -20,9 +20,9 @@ class Settings(BaseSettings):
     """Run the study controller inside this API process (several processes may; leases share the studies)."""
     controller_interval_s: float = Field(default=1.0, gt=0, le=60)
     """MOGASLAM_CONTROLLER_INTERVAL_S: the longest the controller sleeps between two passes. Everything that moves a
-    study wakes it at once (a batch's last outcome, a failed job, a new or cancelled study), so this only paces
-    what nothing announces: a worker lost without a word (≈ 8 s to notice anyway), a validation started, a
-    stalled study's next look. Each idle pass costs a few ms of CPU that the workers' cores pay."""
+    study wakes it at once (a batch's last outcome, a job failed as a whole, a new or cancelled study, a new
+    validation), so this only paces what nothing announces: a worker lost without a word (≈ 8 s to notice
+    anyway), a stalled study's next look. Each idle pass costs a few ms of CPU that the workers' cores pay."""
     lease_ttl_s: float = Field(default=10.0, gt=0.5, le=600)
     batch_target_s: float = Field(default=2.0, ge=0, le=3600)
     """MOGASLAM_BATCH_TARGET_S: the evaluation time one rq job aims to carry (api.batching): quick evaluations

@@ -10,7 +10,7 @@ import pytest
 
 from slam_runner.grid import LogOddsGrid, local_grid_counts, local_map_eta
 from slam_runner.kinect import render_rgbd, scan_from_depth
-from slam_runner.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, on_canvas
+from slam_runner.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, on_canvas, planning_window
 from slam_runner.platform import CAMERA_OFFSET_X_M, platform
 from slam_runner.rtabmap.backend import live_window_of
 from slam_runner.rtabmap.bridge import GridMap
@@ -77,6 +77,26 @@ def test_rtabmap_grid_is_pooled_to_the_explorers_resolution():
     assert (live.grid == FREE).sum() == 10 * 10 - 1
     ox, oy, _ = live.origin_m
     assert (ox, oy) == pytest.approx((-1.0 + 2 * 0.10, -1.0 + 2 * 0.10))  # cropped to known cells plus a margin
+
+
+def test_the_planning_window_of_a_patch_does_not_depend_on_the_unknown_canvas_around_it():
+    """Only the known part of the live canvas is pooled: the same patch on a tight canvas and on a large one
+    (offset by whole 10 cm cells, as the live map's canvas is) gives the same cells at the same place."""
+    rng = np.random.default_rng(7)
+    patch = rng.choice(np.array([UNKNOWN, FREE, 10, 50, OCCUPIED], np.int8), size=(36, 22))
+    tight = OccupancyMap(patch, 0.05, (1.0, -2.0, 0.0))
+    canvas = np.full((400, 300), UNKNOWN, np.int8)
+    canvas[120 : 120 + 36, 64 : 64 + 22] = patch
+    large = OccupancyMap(canvas, 0.05, (1.0 - 64 * 0.05, -2.0 - 120 * 0.05, 0.0))
+    a, b = planning_window(tight, 0.10), planning_window(large, 0.10)
+    assert a.resolution_m == b.resolution_m == pytest.approx(0.10)
+    known = a.grid != UNKNOWN
+    rows, cols = np.nonzero(known)
+    shift_cols = round((a.origin_m[0] - b.origin_m[0]) / 0.10)
+    shift_rows = round((a.origin_m[1] - b.origin_m[1]) / 0.10)
+    assert np.array_equal(b.grid[rows + shift_rows, cols + shift_cols], a.grid[rows, cols])
+    assert (b.grid != UNKNOWN).sum() == known.sum()
+    assert (b.grid == OCCUPIED).sum() > 0 and (b.grid == FREE).sum() > 0
 
 
 def test_a_map_moves_onto_another_canvas_cell_for_cell():
