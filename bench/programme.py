@@ -46,7 +46,7 @@ def programme(scale: float, world: str) -> list[dict]:
 
 POLL_S = 10.0
 """How often the bench reads the nine studies (one kept-alive connection): its own CPU is taken from the workers'
-cores, so it reads rarely (a fresh connection per read every 2 s cost 7 % of a core)."""
+cores, so it reads rarely (a fresh connection per read every 2 s took 13.6 % of a core, by ps)."""
 
 
 def run(stack: Stack, specs: list[dict]) -> tuple[list[dict], float, dict[str, float]]:
