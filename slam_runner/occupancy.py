@@ -86,7 +86,7 @@ def planning_window(occupancy: OccupancyMap, resolution_m: float, margin_cells: 
     cells = occupancy.grid[: rows * pool, : cols * pool]
     resolution = occupancy.resolution_m * pool
     x0, y0, _ = occupancy.origin_m
-    known = ((cells >= 0) & (cells <= FREE_MAX)) | (cells >= OCCUPIED_MIN)
+    known = occupancy.known[: rows * pool, : cols * pool]
     known_rows = np.flatnonzero(known.any(axis=1)) // pool  # pooled rows holding a known cell
     if known_rows.size == 0:
         return OccupancyMap(np.full((rows, cols), UNKNOWN, dtype=np.int8), resolution, (x0, y0, 0.0))
