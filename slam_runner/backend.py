@@ -115,6 +115,7 @@ class RtabmapMimic:
         # the inverted index: every good node's distinct words, and whose they are
         self._index_word = np.zeros(0, dtype=np.int64)
         self._index_node = np.zeros(0, dtype=np.int64)
+        self._document_frequency = np.zeros(0, dtype=np.int64)  # per word id: the indexed nodes that have it
         self._posterior: dict[int, float] = {}
         self._likelihood: dict[int, float] = {}  # the last frame's adjusted likelihood per node (proximity's order)
         self._virtual_posterior = 1.0
@@ -220,10 +221,21 @@ class RtabmapMimic:
         if not signature.bad:
             self._index_word = np.concatenate([self._index_word, signature.bow])
             self._index_node = np.concatenate([self._index_node, np.full(signature.bow.size, node.id)])
+            self._count_document(signature.bow)
             self._good_keypoint_total += signature.keypoints
             self._good_nodes += 1
         self.nodes.append(node)
         return node
+
+    def _count_document(self, words: np.ndarray) -> None:
+        """One more indexed node has each of the distinct `words` (the idf's document frequency, kept as the
+        index grows rather than counted again at every hypothesis)."""
+        end = int(words.max()) + 1 if words.size else 0
+        if end > self._document_frequency.size:
+            grown = np.zeros(max(end, 2 * self._document_frequency.size), dtype=np.int64)
+            grown[: self._document_frequency.size] = self._document_frequency
+            self._document_frequency = grown
+        self._document_frequency[words] += 1
 
     def _working_memory(self, exclude: int) -> list[Node]:
         """Nodes eligible for loop closure: all but the last STM nodes, with good signatures."""
@@ -278,11 +290,13 @@ class RtabmapMimic:
     def _loop_hypothesis(self, signature: Signature, memory: list[Node]) -> Node | None:
         """tf-idf likelihood, RTAB-Map's adjustment and a Bayes filter; the best node if ≥ Rtabmap/LoopThr."""
         ids = np.array([n.id for n in memory])
-        hit = np.isin(self._index_word, signature.bow)  # the signature's words some node already has
+        wanted = np.zeros(self._document_frequency.size, dtype=bool)
+        wanted[signature.bow[signature.bow < wanted.size]] = True
+        hit = wanted[self._index_word]  # the index entries of the signature's words (those some node has)
         if hit.any():
-            _, word_of_hit, frequency = np.unique(self._index_word[hit], return_inverse=True, return_counts=True)
-            idf = np.log10(len(self.nodes) / frequency)
-            per_node = np.bincount(self._index_node[hit], weights=idf[word_of_hit], minlength=len(self.nodes))
+            hit_word = self._index_word[hit]
+            idf = np.log10(len(self.nodes) / self._document_frequency[hit_word])
+            per_node = np.bincount(self._index_node[hit], weights=idf, minlength=len(self.nodes))
             sizes = np.array([max(n.signature.keypoints, 1) for n in memory], dtype=float)
             score = per_node[ids] / sizes
         else:

@@ -140,12 +140,29 @@ def assemble(
     *,
     reuse: bool = False,
 ) -> OccupancyMap:
-    """The global map of `scans` placed at base `poses` (n, 3), on a canvas of ±half_size_m (`reuse`: see
-    LogOddsGrid.add_scan)."""
+    """The global map of `scans` placed at base `poses` (n, 3), on a canvas of ±half_size_m. `reuse`: the map
+    and its scans' cells come from (and stay in) small caches, for the same scans at the same poses assembled
+    again and again (replay's reference maps: every candidate keeps nearly the same frames as nodes); such a
+    map is read-only."""
+    if reuse:
+        key = (_Key(poses, float), tuple(_Key(s) for s in scans), _Key(bearings), resolution_m, half_size_m)
+        return _assembled_cached(*key)
     grid = LogOddsGrid(resolution_m, half_size_m)
     for pose, ranges in zip(poses, scans, strict=True):
-        grid.add_scan(pose, bearings, ranges, reuse=reuse)
+        grid.add_scan(pose, bearings, ranges)
     return grid.to_map()
+
+
+@functools.lru_cache(maxsize=32)
+def _assembled_cached(
+    poses: _Key, scans: tuple[_Key, ...], bearings: _Key, resolution_m: float, half_size_m: float
+) -> OccupancyMap:
+    grid = LogOddsGrid(resolution_m, half_size_m)
+    for pose, ranges in zip(poses.array.reshape(-1, 3), scans, strict=True):
+        grid.add_scan(pose, bearings.array, ranges.array, reuse=True)
+    assembled = grid.to_map()
+    assembled.grid.flags.writeable = False
+    return assembled
 
 
 def local_grid_counts(

@@ -24,7 +24,7 @@ import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
-from slam_runner.occupancy import OccupancyMap
+from slam_runner.occupancy import PGM_UNKNOWN, OccupancyMap
 
 HARRIS_BLOCK_SIZE = 2
 HARRIS_KSIZE = 3
@@ -58,8 +58,17 @@ class MapMetrics(BaseModel):
         return {"n_c": float(self.n_c), "n_e": float(self.n_e), "eta_canvas": self.eta_canvas}
 
 
+HARRIS_REACH_PX = 4
+"""How far a pixel's value reaches into Harris responses (ksize 3 Sobel, then a 2 × 2 block), with a margin."""
+
+
 def corner_count(image: np.ndarray) -> int:
-    """n_c: the number of Harris corner regions in a greyscale map image."""
+    """n_c: the number of Harris corner regions in a greyscale map image.
+
+    Computed on the window around the pixels that are not unknown: a constant region has an exact zero response
+    (integer-valued derivatives, no rounding), so the cells beyond the window add nothing, and a saved map is
+    mostly unknown canvas (a 20 m × 20 m canvas for a room's 8 m)."""
+    image = image[_window(image != PGM_UNKNOWN, HARRIS_REACH_PX)]
     response = cv2.cornerHarris(image.astype(np.float32), HARRIS_BLOCK_SIZE, HARRIS_KSIZE, HARRIS_K)
     peak = float(response.max())
     if peak <= 0:
@@ -67,6 +76,18 @@ def corner_count(image: np.ndarray) -> int:
     mask = (response > HARRIS_RELATIVE_THRESHOLD * peak).astype(np.uint8)
     regions, _ = cv2.connectedComponents(mask, connectivity=8)
     return regions - 1  # label 0 is the background
+
+
+def _window(mask: np.ndarray, margin_px: int) -> tuple[slice, slice]:
+    """The bounding box of `mask`'s true pixels widened by `margin_px` (clipped to the image); the whole image if
+    none is true (its response is then zero everywhere)."""
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if rows.size == 0:
+        return slice(None), slice(None)
+    return (
+        slice(max(rows[0] - margin_px, 0), rows[-1] + 1 + margin_px),
+        slice(max(cols[0] - margin_px, 0), cols[-1] + 1 + margin_px),
+    )
 
 
 def contour_count(occupied: np.ndarray) -> int:

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from slam_runner.grid import LogOddsGrid, local_grid_counts, local_map_eta
+from slam_runner.grid import LogOddsGrid, assemble, local_grid_counts, local_map_eta
 from slam_runner.kinect import render_rgbd, scan_from_depth
 from slam_runner.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, on_canvas, planning_window
 from slam_runner.platform import CAMERA_OFFSET_X_M, platform
@@ -133,9 +133,9 @@ def test_a_scan_clears_only_the_cells_its_rays_cross(wall_m, yaw):
     assert np.allclose(ahead_m(occupancy.occupied), wall_cell_m)  # the wall's own cells, and only those
 
 
-def test_a_reused_scan_lands_as_a_fresh_one_and_a_changed_scan_is_recomputed():
-    """Replay's reference maps take each scan's cells from a cache, and η's counts are cached per scan: both are
-    keyed by the arrays' contents, so a scan changed in place (or another scan at the same address) is never
+def test_a_reused_scan_or_map_is_a_fresh_one_and_a_changed_scan_is_recomputed():
+    """Replay's reference maps come from a cache, as do each scan's cells, and η's counts are cached per scan: all
+    are keyed by the arrays' contents, so a scan changed in place (or another scan at the same address) is never
     served what an earlier one gave."""
     rng = np.random.default_rng(3)
     bearings = np.linspace(-0.5, 0.5, 160)
@@ -152,6 +152,17 @@ def test_a_reused_scan_lands_as_a_fresh_one_and_a_changed_scan_is_recomputed():
     changed.add_scan(poses[0], bearings, scans[0], reuse=True)
     expected.add_scan(poses[0], bearings, scans[0].copy())
     assert np.array_equal(changed.logodds, expected.logodds) and np.array_equal(changed.touched, expected.touched)
+
+    poses[1, 0] += 0.3  # a reused map is keyed by its scans and poses too: this one is assembled afresh
+    for _ in range(2):
+        reused_map = assemble(poses, scans, bearings, 0.05, 6.0, reuse=True)
+        fresh_map = assemble(poses, [s.copy() for s in scans], bearings, 0.05, 6.0)
+        assert np.array_equal(reused_map.grid, fresh_map.grid)
+    assert not reused_map.grid.flags.writeable  # shared between candidates: nobody may change it
+    scans[2][100:] = np.nan
+    assert np.array_equal(
+        assemble(poses, scans, bearings, 0.05, 6.0, reuse=True).grid, assemble(poses, scans, bearings, 0.05, 6.0).grid
+    )
 
     ranges = np.full(160, 2.0, np.float32)
     before = local_grid_counts(bearings, ranges, 0.05)

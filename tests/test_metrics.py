@@ -3,6 +3,7 @@ import shutil
 import subprocess
 import sys
 
+import cv2
 import numpy as np
 import pytest
 from conftest import REAL_MAPS, needs_real_maps
@@ -137,6 +138,37 @@ def test_real_maps_load_with_their_foreign_image_paths(tmp_path):
         .replace("image: turtlebot3_world.pgm", "image: /nowhere/turtlebot3_world.pgm")
     )
     assert read_map(tmp_path / "w.yaml").grid.shape == (384, 384)
+
+
+def _harris_regions_on_whole_image(image: np.ndarray) -> int:
+    """n_c as defined, on every pixel of the image (corner_count looks only near the known pixels)."""
+    response = cv2.cornerHarris(image.astype(np.float32), 2, 3, 0.04)
+    if response.max() <= 0:
+        return 0
+    return cv2.connectedComponents((response > 0.01 * response.max()).astype(np.uint8), connectivity=8)[0] - 1
+
+
+def test_corners_counted_near_the_known_cells_are_those_of_the_whole_image():
+    """Structure anywhere, also against the canvas's edges and corners, and maps of one value."""
+    rng = np.random.default_rng(5)
+    for trial in range(300):
+        image = np.full((int(rng.integers(8, 90)), int(rng.integers(8, 90))), 205, np.uint8)
+        for _ in range(int(rng.integers(0, 6))):
+            r, c = rng.integers(0, image.shape[0]), rng.integers(0, image.shape[1])
+            h, w = rng.integers(1, 30, 2)
+            image[r : r + h, c : c + w] = rng.choice([0, 254, 100])
+        if trial % 7 == 0:
+            image[rng.random(image.shape) < 0.05] = 0  # speckle
+        assert corner_count(image) == _harris_regions_on_whole_image(image), trial
+    for value in (0, 205, 254):
+        assert corner_count(np.full((30, 40), value, np.uint8)) == 0
+
+
+@needs_real_maps
+@pytest.mark.parametrize("name", ["tb3_office_raw", "tb3_office_edited", "tb3_world"])
+def test_real_maps_corners_are_those_of_the_whole_image(name: str):
+    image = read_map(REAL_MAPS / f"{name}.yaml").to_image()
+    assert corner_count(image) == _harris_regions_on_whole_image(image) > 0
 
 
 @needs_real_maps
