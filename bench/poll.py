@@ -6,17 +6,19 @@ and without them.
 One embedded stack (Valkey, API with its controller, rq workers). The same population-50 setup-3 study runs
 twice: alone, then with `--pollers` concurrent clients, each doing what a dashboard does — `GET /studies/{id}`,
 then the latest finished generation `GET /studies/{id}/generations/{g}` (with If-None-Match, as a browser's cache
-sends it) — then waiting `--interval-s` (0: back to back). The clients run in this process, on the same cores as
-the service, as a lab's browsers would, so what they and the API spend on the requests is taken from the study:
-both are printed, as a share of the machine's cores. The study runs unpolled, polled, polled, unpolled (ABBA: this
-machine's speed drifts within minutes). Targets (issue 13): p99 ≤ 50 ms on both routes, throughput within 10 % of
-the unpolled run.
+sends it) — then waiting `--interval-s` (0: back to back). A lab's browsers run on their own machines; here the
+clients must share the service's two cores, so they are kept lean (one keep-alive HTTP/1.1 connection each, a
+few lines of asyncio, not httpx, whose own CPU per request was more than the API's): what the API and they
+spend on the requests is taken from the study, and both are printed, as a share of the machine's cores. The
+study runs unpolled, polled, polled, unpolled (ABBA: this machine's speed drifts within minutes). Targets
+(issue 13): p99 ≤ 50 ms on both routes, throughput within 10 % of the unpolled run.
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import json
 import os
 import random
 import tempfile
@@ -49,14 +51,42 @@ def submit(stack: Stack, body: dict) -> str:
 
 
 def run_study(stack: Stack, body: dict) -> float:
-    """Submit, wait (polling twice a second), and return evaluations per second by the server's clock."""
+    """Submit, wait, and return evaluations per second by the server's clock."""
     return wait(stack, submit(stack, body))
 
 
 def wait(stack: Stack, study: str) -> float:
-    while (status := httpx.get(f"{stack.api_url}/studies/{study}", timeout=60).json())["status"] == "running":
-        time.sleep(0.5)
+    """Until the study ends, one read every 2 s on one connection (the rate is the server's own timing)."""
+    with httpx.Client(base_url=stack.api_url, timeout=60) as client:
+        while (status := client.get(f"/studies/{study}").json())["status"] == "running":
+            time.sleep(2.0)
     return status["evaluations"]["done"] / (status["finished_at"] - status["created_at"])
+
+
+class Connection:
+    """One keep-alive HTTP/1.1 connection, GET only, bodies by Content-Length (what the API sends)."""
+
+    def __init__(self, url: str) -> None:
+        host, port = url.removeprefix("http://").split(":")
+        self.host, self.port = host, int(port)
+        self.reader: asyncio.StreamReader | None = None
+        self.writer: asyncio.StreamWriter | None = None
+
+    async def get(self, path: str, headers: dict[str, str]) -> tuple[int, dict[str, str], bytes]:
+        if self.writer is None:
+            self.reader, self.writer = await asyncio.open_connection(self.host, self.port)
+        assert self.reader is not None
+        lines = [f"GET {path} HTTP/1.1", f"Host: {self.host}:{self.port}", *(f"{k}: {v}" for k, v in headers.items())]
+        self.writer.write(("\r\n".join(lines) + "\r\n\r\n").encode())
+        head = (await self.reader.readuntil(b"\r\n\r\n")).decode("latin-1").split("\r\n")
+        fields = dict(line.split(": ", 1) for line in head[1:] if line)
+        fields = {name.lower(): value for name, value in fields.items()}
+        body = await self.reader.readexactly(int(fields.get("content-length", 0)))
+        return int(head[0].split()[1]), fields, body
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
 
 
 class Pollers:
@@ -70,28 +100,30 @@ class Pollers:
         self.thread = threading.Thread(target=lambda: asyncio.run(self._all()), daemon=True)
 
     async def _all(self) -> None:
-        limits = httpx.Limits(max_connections=self.count, max_keepalive_connections=self.count)
-        async with httpx.AsyncClient(base_url=self.url, timeout=60, limits=limits) as client:
-            await asyncio.gather(*(self._one(client, random.Random(i)) for i in range(self.count)))
+        await asyncio.gather(*(self._one(random.Random(i)) for i in range(self.count)))
 
-    async def _one(self, client: httpx.AsyncClient, rng: random.Random) -> None:
+    async def _one(self, rng: random.Random) -> None:
         etags: dict[int, str] = {}
+        connection = Connection(self.url)
         await asyncio.sleep(rng.uniform(0, self.interval_s))  # spread the clients over the interval
         while not self.stop.is_set():
             started = time.perf_counter()
-            status = (await client.get(f"/studies/{self.study}")).json()
+            code, _, body = await connection.get(f"/studies/{self.study}", {})
             self.latency_ms["study"].append(1000 * (time.perf_counter() - started))
-            done = status["generations_done"]
+            assert code == 200, (code, body[:200])
+            done = json.loads(body)["generations_done"]
             if done:
                 g = done - 1
                 headers = {"If-None-Match": etags[g]} if g in etags else {}
                 started = time.perf_counter()
-                response = await client.get(f"/studies/{self.study}/generations/{g}", headers=headers)
+                code, fields, body = await connection.get(f"/studies/{self.study}/generations/{g}", headers)
                 self.latency_ms["generation"].append(1000 * (time.perf_counter() - started))
-                self.not_modified += response.status_code == 304
-                if "etag" in response.headers:
-                    etags[g] = response.headers["etag"]
+                assert code in (200, 304), (code, body[:200])
+                self.not_modified += code == 304
+                if "etag" in fields:
+                    etags[g] = fields["etag"]
             await asyncio.sleep(self.interval_s)
+        connection.close()
 
 
 def main() -> None:

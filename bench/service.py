@@ -112,8 +112,9 @@ def through_service(spec: StudyCreate, workers: int) -> Run:
             cpu_before = cpu_by_role(roles)
             auth = {"Authorization": f"Bearer {stack.api_token}"}
             study = httpx.post(f"{stack.api_url}/studies", json=body.model_dump(mode="json"), headers=auth).json()["id"]
-            while (status := httpx.get(f"{stack.api_url}/studies/{study}").json())["status"] == "running":
-                time.sleep(0.5)  # the timing below is the server's own, so polling adds nothing to it
+            with httpx.Client(base_url=stack.api_url) as client:  # one connection: a new client per read costs CPU
+                while (status := client.get(f"/studies/{study}").json())["status"] == "running":
+                    time.sleep(2.0)  # the timing below is the server's own, so the wait adds nothing to it
         cpu = {role: seconds - cpu_before[role] for role, seconds in cpu_by_role(roles).items()}
         connection = redis.Redis.from_url(stack.redis_url)
         raw = connection.hvals(keys.study_evaluations(study))
