@@ -8,8 +8,9 @@ multiprocessing pool, generation by generation; the service is the embedded stac
 rq workers) from submit to finish. Targets: the service reaches ≥ 95 % of the baseline's rate, and two
 workers ≥ 1.9× one.
 
-This machine's speed drifts by tens of per cent within minutes, so each process count runs in-process,
-service, service, in-process (ABBA, `--rounds` times) and each side's figures are the sum of its runs. Each side also
+This machine's speed drifts by tens of per cent within minutes, so the runs go in-process 1, service 1,
+in-process 2, service 2 and back again (`--rounds` times; every pair centred on the same moment, see
+drift_cancelling_order) and each side's figures are the sum of its runs. Each side also
 reports its utilisation — the evaluations' own run time over processes × wall time — which compares what the
 two lose beside the runs (queueing, barriers, the controller) even when the machine's speed changed between them.
 """
@@ -146,6 +147,15 @@ def idle_by_place(records: list[EvaluationRecord], created_at: float, finished_a
     return idle
 
 
+def drift_cancelling_order(process_counts: list[int], rounds: int) -> list[tuple[str, int]]:
+    """Every (side, process count) pair in one palindrome per round — in-process 1, service 1, in-process 2,
+    service 2, then the same backwards — so that every pair's runs are centred on the same moment and a steady
+    drift of the machine's speed cancels from both comparisons: service against pool, and 2 processes against 1
+    (run count by count, the 2 / 1 ratio read the drift between them as scaling: 2.15x for the pool once)."""
+    forward = [(side, count) for count in process_counts for side in (IN_PROCESS, SERVICE)]
+    return (forward + forward[::-1]) * rounds
+
+
 def _row(name: str, run: Run, processes: int) -> str:
     per_run_ms = run.busy_s / run.evaluations * 1e3
     return (
@@ -174,16 +184,17 @@ def main() -> None:
     )
     print(
         f"setup 3, population {args.population}, {args.generations} generations; "
-        f"each side {2 * args.rounds} times (ABBA × {args.rounds})"
+        f"each side {2 * args.rounds} times (there and back × {args.rounds})"
     )
     print(f"{'':30}{'evaluations':>12}{'seconds':>10}{'eval/s':>10}{'ms per run':>12}{'utilisation':>13}")
     runs: dict[tuple[str, int], Run] = {}
+    for side, workers in drift_cancelling_order(args.workers, args.rounds):
+        run = in_process(spec, workers) if side == IN_PROCESS else through_service(spec, workers)
+        runs[side, workers] = runs.get((side, workers), Run()) + run
+        print(_row(f"{side}, {workers} proc", run, workers), flush=True)
     for workers in args.workers:
-        for side in (IN_PROCESS, SERVICE, SERVICE, IN_PROCESS) * args.rounds:
-            run = in_process(spec, workers) if side == IN_PROCESS else through_service(spec, workers)
-            runs[side, workers] = runs.get((side, workers), Run()) + run
-            print(_row(f"{side}, {workers} proc", run, workers), flush=True)
         service = runs[SERVICE, workers]
+        print(f"{workers} process(es), the service's {2 * args.rounds} runs:")
         split = ", ".join(f"{role} {s:.1f} s" for role, s in service.cpu_s.items())
         print(f"  service CPU: {split}; API + controller + Valkey = {service_share(service.cpu_s):.1%} of the workers'")
         capacity_s = service.seconds * workers
@@ -198,8 +209,10 @@ def main() -> None:
         )
     if len(args.workers) > 1:
         low, high = min(args.workers), max(args.workers)
-        for side in (IN_PROCESS, SERVICE):
-            print(f"{side}: {high} processes / {low}: {runs[side, high].rate() / runs[side, low].rate():.2f}x")
+        scaling = {side: runs[side, high].rate() / runs[side, low].rate() for side in (IN_PROCESS, SERVICE)}
+        for side, ratio in scaling.items():
+            print(f"{side}: {high} processes / {low}: {ratio:.2f}x")
+        print(f"the service's scaling / the pool's: {scaling[SERVICE] / scaling[IN_PROCESS]:.1%}")
 
 
 if __name__ == "__main__":
