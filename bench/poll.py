@@ -73,6 +73,14 @@ class Connection:
         self.writer: asyncio.StreamWriter | None = None
 
     async def get(self, path: str, headers: dict[str, str]) -> tuple[int, dict[str, str], bytes]:
+        """One request; a connection the server closed meanwhile (its keep-alive timeout) is opened again."""
+        try:
+            return await self._get(path, headers)
+        except (ConnectionError, asyncio.IncompleteReadError):
+            self.close()
+            return await self._get(path, headers)
+
+    async def _get(self, path: str, headers: dict[str, str]) -> tuple[int, dict[str, str], bytes]:
         if self.writer is None:
             self.reader, self.writer = await asyncio.open_connection(self.host, self.port)
         assert self.reader is not None
@@ -87,6 +95,7 @@ class Connection:
     def close(self) -> None:
         if self.writer is not None:
             self.writer.close()
+        self.reader = self.writer = None
 
 
 class Pollers:
