@@ -58,16 +58,21 @@ Placed = tuple[tuple[int, int, int, int], np.ndarray, np.ndarray]
 
 
 def _placed(
-    shape: tuple[int, int], origin_m: tuple[float, float], resolution_m: float, pose: _Key, bearings: _Key, ranges: _Key
+    shape: tuple[int, int],
+    origin_m: tuple[float, float],
+    resolution_m: float,
+    pose: np.ndarray,
+    bearings: np.ndarray,
+    ranges: np.ndarray,
 ) -> Placed | None:
     """Where a scan taken at base `pose` lands on a canvas of `shape` cells whose cell (0, 0) starts at
-    `origin_m`: its window (row0, row1, col0, col1) and the window's (free, hit) masks (read-only); None if
-    it misses the canvas."""
-    x, y, yaw = pose.array
+    `origin_m`: its window (row0, row1, col0, col1) and the window's (free, hit) masks; None if it misses the
+    canvas."""
+    x, y, yaw = pose
     c, s = math.cos(yaw), math.sin(yaw)
     sensor = np.array([x + c * CAMERA_OFFSET_X_M, y + s * CAMERA_OFFSET_X_M])
-    valid = np.isfinite(ranges.array)
-    reach, angle = ranges.array[valid], bearings.array[valid] + yaw
+    valid = np.isfinite(ranges)
+    reach, angle = ranges[valid], bearings[valid] + yaw
     ends = sensor + np.column_stack([reach * np.cos(angle), reach * np.sin(angle)])
     cells = (np.vstack([sensor, ends]) - origin_m) / resolution_m  # axes: (sensor + returns, [col, row])
     rows, cols = shape
@@ -82,13 +87,7 @@ def _placed(
     inside = (hit_cells >= 0).all(axis=1) & (hit_cells[:, 0] < free.shape[1]) & (hit_cells[:, 1] < free.shape[0])
     hit[hit_cells[inside, 1], hit_cells[inside, 0]] = True
     free &= ~hit
-    free.flags.writeable = hit.flags.writeable = False
     return (int(lo[1]), int(hi[1]), int(lo[0]), int(hi[0])), free, hit
-
-
-_placed_cached = functools.lru_cache(maxsize=256)(_placed)
-"""Every replay candidate assembles its reference map from the recording's true poses and scans (a recording has
-a few dozen frames): their cells are worked out once. Bounded: a 5 cm scan's masks are tens of kB."""
 
 
 class LogOddsGrid:
@@ -101,14 +100,9 @@ class LogOddsGrid:
         self.logodds = np.zeros((cells, cells), dtype=np.float32)
         self.touched = np.zeros((cells, cells), dtype=bool)
 
-    def add_scan(self, pose: np.ndarray, bearings: np.ndarray, ranges: np.ndarray, *, reuse: bool = False) -> None:
-        """One node's local grid at base `pose` (x, y, yaw), from the camera's scan. `reuse`: take the scan's
-        cells from (and leave them in) a small cache, for a scan added at the same pose to the same canvas again
-        and again (replay's reference maps)."""
-        place = _placed_cached if reuse else _placed
-        placed = place(
-            self.logodds.shape, self.origin_m, self.resolution_m, _Key(pose, float), _Key(bearings), _Key(ranges)
-        )
+    def add_scan(self, pose: np.ndarray, bearings: np.ndarray, ranges: np.ndarray) -> None:
+        """One node's local grid at base `pose` (x, y, yaw), from the camera's scan."""
+        placed = _placed(self.logodds.shape, self.origin_m, self.resolution_m, pose, bearings, ranges)
         if placed is None:
             return
         (r0, r1, c0, c1), free, hit = placed
@@ -141,9 +135,9 @@ def assemble(
     reuse: bool = False,
 ) -> OccupancyMap:
     """The global map of `scans` placed at base `poses` (n, 3), on a canvas of ±half_size_m. `reuse`: the map
-    and its scans' cells come from (and stay in) small caches, for the same scans at the same poses assembled
-    again and again (replay's reference maps: every candidate keeps nearly the same frames as nodes); such a
-    map is read-only."""
+    comes from (and stays in) a small cache keyed by the arrays' contents, for the same scans at the same poses
+    assembled again and again (replay's reference maps: every candidate keeps nearly the same frames as nodes,
+    39 of 40 candidates hit it in each of six world/odometry pairs); such a map is read-only."""
     if reuse:
         key = (_Key(poses, float), tuple(_Key(s) for s in scans), _Key(bearings), resolution_m, half_size_m)
         return _assembled_cached(*key)
@@ -159,7 +153,7 @@ def _assembled_cached(
 ) -> OccupancyMap:
     grid = LogOddsGrid(resolution_m, half_size_m)
     for pose, ranges in zip(poses.array.reshape(-1, 3), scans, strict=True):
-        grid.add_scan(pose, bearings.array, ranges.array, reuse=True)
+        grid.add_scan(pose, bearings.array, ranges.array)
     assembled = grid.to_map()
     assembled.grid.flags.writeable = False
     return assembled

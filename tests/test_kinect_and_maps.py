@@ -133,36 +133,26 @@ def test_a_scan_clears_only_the_cells_its_rays_cross(wall_m, yaw):
     assert np.allclose(ahead_m(occupancy.occupied), wall_cell_m)  # the wall's own cells, and only those
 
 
-def test_a_reused_scan_or_map_is_a_fresh_one_and_a_changed_scan_is_recomputed():
-    """Replay's reference maps come from a cache, as do each scan's cells, and η's counts are cached per scan: all
-    are keyed by the arrays' contents, so a scan changed in place (or another scan at the same address) is never
-    served what an earlier one gave."""
+def test_a_reused_map_is_a_fresh_one_and_a_changed_scan_is_recomputed():
+    """Replay's reference maps come from a cache, and η's counts are cached per scan: both are keyed by the arrays'
+    contents, so a scan changed in place (or another scan at the same address) is never served what an earlier
+    one gave."""
     rng = np.random.default_rng(3)
     bearings = np.linspace(-0.5, 0.5, 160)
     scans = [rng.uniform(0.5, 4.0, 160).astype(np.float32) for _ in range(6)]
     poses = rng.uniform(-2, 2, (6, 3))
-    fresh, reused = LogOddsGrid(0.05, 6.0), LogOddsGrid(0.05, 6.0)
     for _ in range(2):  # the second pass is served from the cache
-        for pose, ranges in zip(poses, scans, strict=True):
-            fresh.add_scan(pose, bearings, ranges)
-            reused.add_scan(pose, bearings, ranges, reuse=True)
-    assert np.array_equal(fresh.logodds, reused.logodds) and np.array_equal(fresh.touched, reused.touched)
-    changed, expected = LogOddsGrid(0.05, 6.0), LogOddsGrid(0.05, 6.0)
-    scans[0][:40] = np.nan  # the same array, changed in place: its cells change too
-    changed.add_scan(poses[0], bearings, scans[0], reuse=True)
-    expected.add_scan(poses[0], bearings, scans[0].copy())
-    assert np.array_equal(changed.logodds, expected.logodds) and np.array_equal(changed.touched, expected.touched)
-
-    poses[1, 0] += 0.3  # a reused map is keyed by its scans and poses too: this one is assembled afresh
-    for _ in range(2):
         reused_map = assemble(poses, scans, bearings, 0.05, 6.0, reuse=True)
         fresh_map = assemble(poses, [s.copy() for s in scans], bearings, 0.05, 6.0)
         assert np.array_equal(reused_map.grid, fresh_map.grid)
     assert not reused_map.grid.flags.writeable  # shared between candidates: nobody may change it
-    scans[2][100:] = np.nan
-    assert np.array_equal(
-        assemble(poses, scans, bearings, 0.05, 6.0, reuse=True).grid, assemble(poses, scans, bearings, 0.05, 6.0).grid
-    )
+    scans[0][:40] = np.nan  # the same array, changed in place: the map changes too
+    changed = assemble(poses, scans, bearings, 0.05, 6.0, reuse=True)
+    assert np.array_equal(changed.grid, assemble(poses, [s.copy() for s in scans], bearings, 0.05, 6.0).grid)
+    assert not np.array_equal(changed.grid, reused_map.grid)
+    poses[1, 0] += 0.3  # keyed by the poses too
+    moved = assemble(poses, scans, bearings, 0.05, 6.0, reuse=True)
+    assert np.array_equal(moved.grid, assemble(poses, scans, bearings, 0.05, 6.0).grid)
 
     ranges = np.full(160, 2.0, np.float32)
     before = local_grid_counts(bearings, ranges, 0.05)
