@@ -14,7 +14,7 @@ from api.auth import authorize
 from api.body_limit import BodyLimit
 from api.controller import Controller
 from api.read_cache import GenerationCache
-from api.routers import dashboard, docs, exports, health, reports, studies, validations, workers
+from api.routers import dashboard, docs, exports, health, reports, studies, validations, verifications, workers
 from api.settings import Settings
 
 
@@ -50,7 +50,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     problems.install(app)
     problems.install_openapi(app, settings.auth_reads)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
-    routers = (studies, reports, exports, validations, workers, health, dashboard, docs)
+    routers = (studies, reports, exports, validations, verifications, workers, health, dashboard, docs)
     for module in routers:
         app.include_router(module.router)
     return app

@@ -1,14 +1,15 @@
 """The baseline: one evaluation of the parameter space's defaults per study, outside the GA.
 
 The thesis's result tables compare the best and worst candidates with the default parameters (Tables 13–21,
-23); the controller evaluates the defaults once, alongside generation 0, with the study's runner and setup.
+23); the controller evaluates the defaults once, alongside generation 0, with the study's runner and setup — in
+a paired study on generation 0's shared seed, so it meets the same noise as that generation's candidates.
 """
 
 from __future__ import annotations
 
 from api.schemas import StudyCreate
 from api.store import EvaluationRecord
-from ga import EvaluationRequest, StudyState, evaluation_seed
+from ga import EvaluationRequest, StudyState, evaluation_seed, generation_seed
 from ga.constraints import Constraint
 
 BASELINE_CANDIDATE = -1
@@ -16,15 +17,16 @@ BASELINE_CANDIDATE = -1
 _SEED_KEY = 2**31 - 1
 
 
-def baseline_request(spec: StudyCreate, attempts: list[bool]) -> EvaluationRequest | None:
-    """The next attempt at evaluating the defaults, given the outcomes so far (True = success), or None."""
+def baseline_request(spec: StudyCreate, attempts: list[bool], paired: bool) -> EvaluationRequest | None:
+    """The next attempt at evaluating the defaults, given the outcomes so far (True = success), or None. `paired`:
+    the study's state says (a state saved before pairing existed is not)."""
     if any(attempts) or len(attempts) > spec.retries:
         return None
     return EvaluationRequest(
         candidate=BASELINE_CANDIDATE,
         generation=0,
         attempt=len(attempts),
-        seed=evaluation_seed(spec.seed, 0, _SEED_KEY),
+        seed=generation_seed(spec.seed, 0) if paired else evaluation_seed(spec.seed, 0, _SEED_KEY),
         params=spec.parameter_space().defaults(),
     )
 

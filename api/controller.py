@@ -26,7 +26,7 @@ from rq.exceptions import InvalidJobOperation
 from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
-from api import batching, validation
+from api import batching, validation, verification
 from api.baseline import BASELINE_CANDIDATE, baseline_request, bound_by_baseline
 from api.batching import EvaluationTimes
 from api.schemas import StudyCreate
@@ -39,8 +39,9 @@ from worker.protocol import EVALUATE, BatchMember, EvaluationBatch, EvaluationOu
 
 log = logging.getLogger("mogaslam.controller")
 
-MEASURES = ("coverage_m2",)
-"""What a study's constraints may bound, passed to the engine with each evaluation (it keeps those it needs)."""
+MAP_MEASURES = ("coverage_m2",)
+"""The saved map's figures a study's constraints may bound; with the run's truth measures (EvaluationOutcome.measures)
+they go to the engine with each evaluation, which takes its objectives and constrained measures from them."""
 SCAN_INTERVAL_S = 1.0
 """How often a study's unfinished jobs are checked in rq (failed, lost, never enqueued); finished jobs post
 their outcomes and are collected on every step."""
@@ -126,6 +127,7 @@ class Controller:
 
     def tick(self) -> None:
         validation.drive(self, self.redis)
+        verification.drive(self, self.redis)
         running = self.store.running()
         self._states = {study: self._states[study] for study in running if study in self._states}
         if not running:
@@ -199,7 +201,7 @@ class Controller:
             if pipe.hget(keys.study_meta(study), "cancel_requested"):
                 self._cancel(study, pipe, self._state(study, pipe), inflight)
                 return
-            collected = self.collect(study, spec.runner.name, inflight)
+            collected = self.collect(study, spec.runner.name, inflight, tuple(spec.objectives))
             times = self._times.setdefault(study, EvaluationTimes())
             for record in collected.records.values():
                 if record.evaluation.ok:
@@ -216,7 +218,7 @@ class Controller:
             baseline = {k: r for k, r in collected.records.items() if r.evaluation.candidate == BASELINE_CANDIDATE}
             tries = [EvaluationRecord.model_validate_json(v) for v in pipe.hvals(keys.study_baseline(study))]
             tries += baseline.values()
-            pending_baseline = baseline_request(spec, [r.evaluation.ok for r in tries])
+            pending_baseline = baseline_request(spec, [r.evaluation.ok for r in tries], new_state.config.paired)
             new_state, waiting = bound_by_baseline(spec, new_state, tries, pending_baseline)
             remaining = {j: e for j, e in inflight.items() if j not in collected.done_jobs}
             asked = [] if waiting else ask(new_state)
@@ -292,7 +294,9 @@ class Controller:
         few enough that studies sharing a queue interleave (fair shares)."""
         return max(4, math.ceil(6 * max(workers, 1) / active))
 
-    def collect(self, scope: str, runner: str, inflight: dict[str, InFlight]) -> Collected:
+    def collect(
+        self, scope: str, runner: str, inflight: dict[str, InFlight], objectives: tuple[str, ...] = ()
+    ) -> Collected:
         """Outcomes of the batches whose last member has posted (one MGET for the last members, one for the
         rest); every SCAN_INTERVAL_S, rq's view of the other batches: failed, lost, or never enqueued. A batch
         that ended early keeps the outcomes its members posted; the others fail with its reason (or, never
@@ -312,7 +316,7 @@ class Controller:
         if pending and time.monotonic() - self._scanned_at.get(scope, 0.0) >= SCAN_INTERVAL_S:
             self._scanned_at[scope] = time.monotonic()
             settle += self._scan(collected, runner, {j: members[j] for j in pending}, now)
-        self._settle(collected, settle, inflight, now)
+        self._settle(collected, settle, inflight, now, objectives)
         for jid in collected.done_jobs:
             self._limbo_since.pop(inflight[jid].job_of(jid), None)
         return collected
@@ -357,7 +361,12 @@ class Controller:
         return settle
 
     def _settle(
-        self, collected: Collected, settle: list[tuple[str, str | None, str]], inflight: dict[str, InFlight], now: float
+        self,
+        collected: Collected,
+        settle: list[tuple[str, str | None, str]],
+        inflight: dict[str, InFlight],
+        now: float,
+        objectives: tuple[str, ...],
     ) -> None:
         """Record each member's posted outcome, or its batch's reason; a member with neither is missing."""
         if not settle:
@@ -366,20 +375,30 @@ class Controller:
         for (member, reason, worker), raw in zip(settle, outcomes, strict=True):
             request = inflight[member].request
             if raw is not None:
-                self._record(collected, member, request, EvaluationOutcome.model_validate_json(raw), now)
+                outcome = EvaluationOutcome.model_validate_json(raw)
+                self._record(collected, member, request, outcome, now, objectives)
             elif reason is not None:
-                self._record(collected, member, request, EvaluationOutcome(error=reason, worker=worker), now)
+                self._record(collected, member, request, EvaluationOutcome(error=reason, worker=worker), now, ())
             else:
                 collected.missing.append(member)
 
     @staticmethod
     def _record(
-        collected: Collected, jid: str, request: EvaluationRequest, outcome: EvaluationOutcome, now: float
+        collected: Collected,
+        jid: str,
+        request: EvaluationRequest,
+        outcome: EvaluationOutcome,
+        now: float,
+        objectives: tuple[str, ...],
     ) -> None:
+        """The evaluation as the engine (and the baseline) sees it: the study's truth objectives taken from the
+        run's measures beside its proxies, and the measures constraints may bound."""
         info = {"worker": outcome.worker, "duration_s": round(outcome.duration_s, 4)}
         if outcome.objectives is not None and outcome.error is None:
-            measures = {k: float(v) for k in MEASURES if isinstance(v := outcome.metrics.get(k), int | float)}
-            evaluation = Evaluation.success(request, outcome.objectives, measures=measures, **info)
+            measures = {k: float(v) for k in MAP_MEASURES if isinstance(v := outcome.metrics.get(k), int | float)}
+            measures |= outcome.measures
+            found = {name: outcome.measures[name] for name in objectives if name in outcome.measures}
+            evaluation = Evaluation.success(request, {**found, **outcome.objectives}, measures=measures, **info)
         else:
             evaluation = Evaluation.failure(request, outcome.error or "no objectives returned", **info)
         collected.records[request.key] = EvaluationRecord(

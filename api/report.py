@@ -12,6 +12,7 @@ from pydantic import BaseModel
 from scipy.stats import spearmanr
 
 from api.store import EvaluationRecord, StudyStore
+from api.verification import VerificationPublic, VerificationStore
 from ga import GenerationRecord
 
 PROXIES = ("n_c", "n_e", "eta")
@@ -70,6 +71,8 @@ class Report(BaseModel):
     """The constraint as a share of the default run's coverage, if the spec gave it so."""
     infeasible: int = 0
     """Members of the table's generation that broke the constraint."""
+    verification: VerificationPublic | None = None
+    """The newest finished verification of the recommended candidate (its runs left out), if any."""
 
     def markdown(self) -> str:
         return render_markdown(self)
@@ -219,16 +222,15 @@ def truth_warnings(table: list[ReportRow]) -> list[str]:
     ate_best, ate_default = best.ground_truth.get("ate_m"), default.ground_truth.get("ate_m")
     if ate_best is not None and ate_default is not None and ate_best > ATE_WORSE_FACTOR * ate_default:
         warnings.append(
-            f"The recommended parameters are worse than the defaults on ground truth: the robot's estimated path "
-            f"is off by {ate_best * 100:.1f} cm (ATE) against the defaults' {ate_default * 100:.1f} cm. The map "
-            "proxies preferred them, the truth does not: compare the maps (maps.png) and prefer the defaults or "
-            "another member of the front."
+            f"On one run each, the recommended parameters look worse than the defaults on ground truth: the "
+            f"robot's estimated path is off by {ate_best * 100:.1f} cm (ATE) against the defaults' "
+            f"{ate_default * 100:.1f} cm. One run proves nothing either way: verify them on held-out seeds."
         )
     p_best, p_default = best.ground_truth.get("occupied_precision"), default.ground_truth.get("occupied_precision")
     if p_best is not None and p_default is not None and p_best < p_default - PRECISION_WORSE_BY:
         warnings.append(
-            f"The recommended parameters draw walls less truly than the defaults: occupied precision "
-            f"{p_best:.3f} against {p_default:.3f}."
+            f"On one run each, the recommended parameters draw walls less truly than the defaults: occupied "
+            f"precision {p_best:.3f} against {p_default:.3f}."
         )
     return warnings
 
@@ -267,6 +269,8 @@ def build_report(store: StudyStore, study: str) -> Report:
                     objectives_std=_std_of(record),
                 )
             )
+    best = next((row.candidate for row in table if row.role == "best"), None)
+    verification = VerificationStore(store.redis).latest(study, best) if best is not None else None
     correlations, with_truth = proxy_correlations(list(records.values()))
     bounds = [c.min for c in store.state(study).config.constraints if c.measure == "coverage_m2"]
     min_coverage = bounds[0] if bounds else None  # the engine's own: min_coverage_fraction's resolved
@@ -283,12 +287,13 @@ def build_report(store: StudyStore, study: str) -> Report:
         verdicts=verdicts(correlations),
         evaluations_with_truth=with_truth,
         chosen_by=chosen_by(spec.ranking, last, constrained=min_coverage is not None),
-        warnings=truth_warnings(table),
+        warnings=[] if verification else truth_warnings(table),
         repeats=spec.repeats,
         front_noise=front_noise(last, records, spec.repeats, list(spec.objectives)) if last else "",
         min_coverage_m2=min_coverage,
         min_coverage_fraction=spec.min_coverage_fraction,
         infeasible=last.infeasible if last else 0,
+        verification=verification.model_copy(update={"runs": []}) if verification else None,
     )
 
 
@@ -339,7 +344,8 @@ def _recommendation(report: Report, roles: dict[str, ReportRow]) -> list[str]:
     best, default = roles.get("best"), roles.get("default")
     if best is None:
         return ["", "No generation has finished yet: nothing to recommend."]
-    lines = ["", "## Recommended parameters", "", "| parameter | recommended | default |", "|---|---|---|"]
+    lines = ["", "## Recommended parameters", "", *_verified(report), "", "| parameter | recommended | default |"]
+    lines.append("|---|---|---|")
     for name, value in best.params.items():
         lines.append(f"| {name} | {_cell(value)} | {_cell(default.params.get(name) if default else None)} |")
     lines += [
@@ -370,13 +376,31 @@ def _recommendation(report: Report, roles: dict[str, ReportRow]) -> list[str]:
         ]
     for warning in report.warnings:
         lines += ["", f"**Warning:** {warning}"]
-    if report.warnings and report.setup == 3:
-        lines += [
-            "",
-            f"(Setup 3: each figure comes from one noisy run. `mogaslam validate {report.study} --wait` runs the "
-            "default, best and worst again, several times each, and says whether the difference is more than noise.)",
+    return [
+        *lines,
+        "",
+        f"## Generation {report.generation}: default, best and worst",
+        "",
+        "One run each, as the search saw them (in setup 3 a noisy draw): their difference is not the improvement — "
+        "the verification above is.",
+    ]
+
+
+def _verified(report: Report) -> list[str]:
+    """The verdict first, with its numbers; or, before any verification, that there is none."""
+    verification = report.verification
+    if verification is None:
+        return [
+            f"**Not verified.** Nothing below compares the recommendation with the defaults beyond single runs. "
+            f"`mogaslam verify {report.study}` runs both on 20 held-out seeds (seeds no run of this study used) "
+            "and says whether it is better, worse or not distinguishable from the defaults, with the numbers."
         ]
-    return [*lines, "", f"## Generation {report.generation}: default, best and worst"]
+    return [
+        f"**Verified** (verification {verification.id}: candidate #{verification.candidate} and the defaults on "
+        f"{len(verification.seeds)} held-out seeds, paired, runner {verification.runner}):",
+        "",
+        *[f"- {world.headline()}" for world in verification.verdicts],
+    ]
 
 
 def render_markdown(report: Report) -> str:
@@ -436,4 +460,6 @@ def render_markdown(report: Report) -> str:
                 cells.append("–" if c.rho is None else f"ρ = {c.rho:+.2f} (p = {c.p_value:.2g})")
             lines.append(f"| {proxy} | " + " | ".join(cells) + " |")
         lines += ["", *[f"- {v}" for v in report.verdicts]]
+    if report.verification is not None:
+        lines += ["", report.verification.markdown().rstrip()]
     return "\n".join(lines) + "\n"

@@ -4,21 +4,70 @@ from __future__ import annotations
 
 from typing import Any, Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
 from ga.constraints import Constraint
 from ga.numbers import JsonFloat, JsonInt, json_float
+from slam_runner.measures import TRUTH_MEASURES, missing_need
 from slam_runner.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
 from slam_runner.rtabmap_params import NAMES as RTABMAP_NAMES
 from worker.protocol import RunnerChoice
 
-Objective = Literal["n_c", "n_e", "eta", "eta_canvas"]
+Proxy = Literal["n_c", "n_e", "eta", "eta_canvas"]
 """eta: the thesis's η, the mean occupied share of the run's local maps; eta_canvas: occupied / all cells of
 the saved map (needs no local maps, so any runner gives it)."""
+TruthMeasure = Literal[
+    "ate",
+    "ate_aligned",
+    "occupied_error",
+    "missed_occupied",
+    "free_iou_loss",
+    "wrong_closures",
+    "coverage_loss",
+    "source_error",
+    "source_missed",
+]
+"""slam_runner.measures.TRUTH_MEASURES by name (a test keeps the two equal)."""
+Objective = Literal[Proxy, TruthMeasure]  # nested Literals flatten: one list of names in the schema and in errors
+Measure = Literal[Objective, "coverage_m2"]
+MEASURE_DOC = "; ".join(
+    f"{m.name} ({m.unit}{', needs a derived world' if m.needs == 'source_map' else ''}): {m.description}"
+    for m in TRUTH_MEASURES.values()
+)
 StudyStatus = Literal["running", "finished", "cancelled"]
 SETUP_POLICY = {1: EvaluationPolicy.ONCE, 2: EvaluationPolicy.ONCE, 3: EvaluationPolicy.EVERY_GENERATION}
 MAX_EVALUATIONS = 2_000_000
+
+
+class SpecConstraint(BaseModel):
+    """`min ≤ measure ≤ max` on a measure every run of the study reports (at least one of the two bounds)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
+
+    measure: Measure = Field(examples=["ate"])
+    """An objective's name (proxy or truth measure), or coverage_m2 (the map's known area, m²)."""
+    min: json_float(allow_inf_nan=False, ge=-1e12, le=1e12) | None = None  # type: ignore[valid-type]
+    max: json_float(allow_inf_nan=False, ge=-1e12, le=1e12) | None = Field(default=None, examples=[0.05])  # type: ignore[valid-type]
+
+    @model_validator(mode="after")
+    def _bounded(self) -> Self:
+        if self.min is None and self.max is None:
+            raise ValueError(f"a constraint on {self.measure} needs a min or a max")
+        if self.min is not None and self.max is not None and self.min > self.max:
+            raise ValueError(f"a constraint on {self.measure}: min {self.min:g} exceeds max {self.max:g}")
+        return self
+
+
+def _check_measurable(names: list[str], info: ValidationInfo) -> None:
+    """Truth measures need a runner (and, for the source-map pair, a world) that can give them."""
+    runner: RunnerChoice | None = info.data.get("runner")
+    if runner is None:
+        return  # the runner itself was invalid: its own error says so
+    world = runner.simulator.world
+    reasons = [missing_need(n, runner.name, world if isinstance(world, str) else None) for n in names]
+    if problems := [r for r in reasons if r]:
+        raise ValueError("; ".join(problems))
 
 
 class StudyCreate(BaseModel):
@@ -54,15 +103,27 @@ class StudyCreate(BaseModel):
     """What to tune: `rtabmap` (the thesis's Mem/RehearsalSimilarity, Kp/MaxDepth, Vis/MinInliers with the
     demo launch's defaults), `gmapping` (slam_gmapping's particles, linearUpdate, angularUpdate: for a runner
     that runs gmapping), or your own genes."""
+    runner: RunnerChoice = RunnerChoice()
+    """Where candidates run: a runner name some worker offers, and the simulator's options."""
     objectives: list[Objective] = Field(
         default=["n_c", "n_e", "eta"],
         min_length=1,
         max_length=4,
         json_schema_extra={"uniqueItems": True},
         examples=[["n_c", "n_e", "eta"]],
+        description="What to minimise. The thesis's proxies, from the saved map: n_c Harris corners, n_e contours, "
+        "eta the mean occupied share of the run's local maps (eta_canvas: of the saved map's cells). Or the truth "
+        "a simulated run knows (runners simulator and rtabmap_sim only; every one a loss, 0 is perfect): "
+        + MEASURE_DOC,
     )
-    """What to minimise, from the saved map: n_c Harris corners, n_e contours, eta the mean occupied share of
-    the run's local maps (eta_canvas: of the saved map's cells)."""
+    constraints: list[SpecConstraint] = Field(default=[], max_length=8)
+    """Bounds on any objective or measure (also coverage_m2, the map's known area in m²), e.g. `{measure: ate,
+    max: 0.05}`: a candidate breaking one is infeasible and ranks after every feasible one. Truth measures need
+    a runner that knows the truth, as objectives do."""
+    paired: bool = True
+    """Common random numbers: every evaluation of a generation, and the defaults' baseline, runs on the same
+    seed(s) (with `repeats: k`, the same k seeds), new ones each generation, so two candidates differ by their
+    parameters and not by their routes. false: each candidate on a seed of its own (the thesis)."""
     ranking: Literal["dc", "dr", "sf", "nsga2"] = Field(default="dr", examples=["dr"])
     """How candidates are ranked: dc Dominance Count, dr Dominance Rank, sf Switching Fitness (one objective at
     a time, switched every `switch_every` generations), nsga2 (non-dominated sorting and crowding)."""
@@ -77,8 +138,6 @@ class StudyCreate(BaseModel):
     seed: JsonInt = Field(default=0, ge=0, le=2**31 - 1, examples=[7])
     """Every random choice (initial population, mutations, run seeds) flows from it: same spec and seed, same
     result."""
-    runner: RunnerChoice = RunnerChoice()
-    """Where candidates run: a runner name some worker offers, and the simulator's options."""
     evaluation_timeout_s: JsonFloat = Field(default=600.0, ge=1.0, le=86_400.0, examples=[600])
     """A job running longer is killed and recorded as failed (then retried)."""
     retries: JsonInt = Field(default=2, ge=0, le=10, examples=[2])
@@ -100,6 +159,18 @@ class StudyCreate(BaseModel):
     than half the area the defaults' map knows infeasible. Generation 0 starts once the baseline is in; if the
     baseline fails after every retry the study runs unconstrained and its report says so. Not with
     min_coverage_m2."""
+
+    @field_validator("objectives")
+    @classmethod
+    def _measurable_objectives(cls, objectives: list[str], info: ValidationInfo) -> list[str]:
+        _check_measurable(objectives, info)
+        return objectives
+
+    @field_validator("constraints")
+    @classmethod
+    def _measurable_constraints(cls, constraints: list[SpecConstraint], info: ValidationInfo) -> list[SpecConstraint]:
+        _check_measurable([c.measure for c in constraints], info)
+        return constraints
 
     @model_validator(mode="after")
     def _check(self) -> Self:
@@ -134,15 +205,17 @@ class StudyCreate(BaseModel):
             seed=self.seed,
             max_attempts=self.retries + 1,
             crossover_rate=self.crossover_rate,
-            constraints=self.constraints(),
+            constraints=self.engine_constraints(),
+            paired=self.paired,
         )
 
-    def constraints(self) -> list[Constraint]:
+    def engine_constraints(self) -> list[Constraint]:
         """The constraints known from the spec alone (min_coverage_fraction's bound waits for the baseline:
         api.baseline.bound_by_baseline)."""
-        if self.min_coverage_m2 is None:
-            return []
-        return [Constraint(measure="coverage_m2", min=self.min_coverage_m2)]
+        bounds = [Constraint(measure=c.measure, min=c.min, max=c.max) for c in self.constraints]
+        if self.min_coverage_m2 is not None:
+            bounds.append(Constraint(measure="coverage_m2", min=self.min_coverage_m2))
+        return bounds
 
     def expected_evaluations(self) -> int:
         """Successful evaluations a complete study records (failures and retries aside)."""

@@ -200,7 +200,8 @@ class StudyStore:
         return sorted(records, key=lambda r: r.evaluation.attempt)
 
     def delete(self, study: str) -> int:
-        """Remove every key of the study (its state, records, maps, generations, validations); returns how many.
+        """Remove every key of the study (its state, records, maps, generations, validations, verifications); returns
+        how many.
         Outcome keys of its jobs expire by themselves (worker.keys.OUTCOME_TTL_S)."""
         pattern = f"{keys.PREFIX}:study:{_glob_escape(study)}:*"
         doomed = list(self.redis.scan_iter(match=pattern, count=1000))
@@ -208,9 +209,10 @@ class StudyStore:
             for first in range(0, len(doomed), 500):
                 pipe.unlink(*doomed[first : first + 500])
             pipe.zrem(keys.STUDIES, study)
-            for member in self.redis.smembers(VALIDATIONS_RUNNING):
-                if member.decode().startswith(f"{study}/"):
-                    pipe.srem(VALIDATIONS_RUNNING, member)
+            for running in (VALIDATIONS_RUNNING, keys.VERIFICATIONS_RUNNING):
+                for member in self.redis.smembers(running):
+                    if member.decode().startswith(f"{study}/"):
+                        pipe.srem(running, member)
             pipe.execute()
         return len(doomed)
 

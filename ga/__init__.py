@@ -10,7 +10,7 @@ from ga.constraints import Constraint, total_violation
 from ga.dominance import dominance_count, dominance_counts, dominance_rank, nondominated
 from ga.engine import ask, compact, outstanding, run_to_end, start, tell
 from ga.ranking import NSGA2, RANKERS, DominanceCount, DominanceRank, Ranker, Ranking, SwitchingFitness, make_ranker
-from ga.seeds import evaluation_seed
+from ga.seeds import evaluation_seed, generation_seed, run_seed
 from ga.space import GMAPPING, PRESETS, RTABMAP, Gene, ParameterSpace, Params
 from ga.state import (
     Candidate,
@@ -54,12 +54,14 @@ __all__ = [
     "dominance_counts",
     "dominance_rank",
     "evaluation_seed",
+    "generation_seed",
     "hypervolume",
     "make_children",
     "make_ranker",
     "mutate_one_gene",
     "nondominated",
     "outstanding",
+    "run_seed",
     "run_to_end",
     "start",
     "tell",

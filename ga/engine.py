@@ -17,7 +17,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from ga.ranking import make_ranker
-from ga.seeds import evaluation_seed, generator_from_state, generator_state, study_generator
+from ga.seeds import generator_from_state, generator_state, run_seed, study_generator
 from ga.state import Candidate, Evaluation, EvaluationRequest, MogaConfig, StudyState
 from ga.summary import summarise
 from ga.variation import make_children
@@ -46,7 +46,7 @@ def ask(state: StudyState) -> list[EvaluationRequest]:
             candidate=cid,
             generation=state.generation,
             attempt=attempt,
-            seed=evaluation_seed(state.config.seed, state.generation, cid),
+            seed=run_seed(state.config.seed, state.generation, cid, state.config.paired),
             params=state.candidates[cid].params,
         )
         for cid, attempt in _outstanding(state)
@@ -102,9 +102,14 @@ def _key(result: Evaluation) -> str:
 
 
 def _checked(result: Evaluation, request: EvaluationRequest, objectives: list[str], measures: list[str]) -> Evaluation:
-    """The result as recorded: its seed is the request's; incomplete or non-finite objectives, or a constrained
-    measure it does not report, fail it."""
+    """The result as recorded: its seed is the request's; an objective the run reported among its measures (a truth
+    measure such as `ate`) joins its objectives; incomplete or non-finite objectives, or a constrained measure it
+    does not report, fail it."""
+    found = {name: result.measures[name] for name in objectives if name in result.measures}
     kept = {m: result.measures[m] for m in measures if m in result.measures}  # what the constraints bound only
+    if result.ok:
+        assert result.objectives is not None
+        result = result.model_copy(update={"objectives": {**found, **result.objectives}})
     result = result.model_copy(update={"seed": request.seed, "measures": kept})
     if not result.ok:
         return result

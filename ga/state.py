@@ -38,6 +38,9 @@ class MogaConfig(BaseModel):
     seed: int = Field(default=0, ge=0, le=2**63 - 1)
     max_attempts: int = Field(default=3, ge=1, le=20)
     crossover_rate: float = Field(default=0.0, ge=0.0, le=1.0)
+    paired: bool = False
+    """Common random numbers: every evaluation of a generation runs on that generation's one seed (ga.seeds).
+    False (the thesis, and every state saved before pairing existed): each candidate on a seed of its own."""
     constraints: list[Constraint] = Field(default_factory=list, max_length=16)
     """Bounds on measures each evaluation reports; breaking one makes a candidate infeasible (ga.constraints)."""
     hv_reference: list[float] | None = None
@@ -90,7 +93,8 @@ class Evaluation(BaseModel):
     objectives: dict[str, float] | None = None
     error: str | None = None
     measures: dict[str, float] = Field(default_factory=dict)
-    """Values the study's constraints bound (e.g. coverage_m2); empty without constraints."""
+    """What the run measured besides its proxies (coverage_m2, truth measures such as ate): an objective may name
+    any of them; as recorded, only the values the study's constraints bound are kept."""
     info: dict[str, Any] = Field(default_factory=dict)
 
     @model_validator(mode="after")

@@ -24,6 +24,7 @@ ADDERS = (
     commands_service.add_report,
     commands_service.add_cancel,
     commands_service.add_validate,
+    commands_service.add_verify,
     commands_service.add_export,
     commands_service.add_demo,
 )

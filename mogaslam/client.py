@@ -61,6 +61,12 @@ class Client:
     def validation(self, study: str, validation: str) -> dict:
         return self._json(self._request("GET", f"/studies/{study}/validations/{validation}"))
 
+    def verify(self, study: str, spec: dict) -> dict:
+        return self._json(self._request("POST", f"/studies/{study}/verifications", json=spec))
+
+    def verification(self, study: str, verification: str) -> dict:
+        return self._json(self._request("GET", f"/studies/{study}/verifications/{verification}"))
+
     def study(self, study: str) -> dict:
         return self._json(self._request("GET", f"/studies/{study}"))
 
@@ -213,6 +219,21 @@ def watch_validation(client: Client, study: str, validation: str, poll_s: float 
     while client.validation(study, validation)["status"] == "running":
         time.sleep(poll_s)
     return client.get_bytes(f"/studies/{study}/validations/{validation}?format=md").decode()
+
+
+def watch_verification(client: Client, study: str, verification: str, poll_s: float = 0.5, out=sys.stdout) -> dict:
+    """Wait for a verification's runs, showing how many are done; the finished verification."""
+    shown = -1
+    while True:
+        current = client.verification(study, verification)
+        if current["runs_done"] != shown:
+            shown = current["runs_done"]
+            line = f"\r  verification {verification}: {shown}/{current['runs_total']} runs"
+            print(line, end="", file=out, flush=True)
+        if current["status"] != "running":
+            print(file=out)
+            return current
+        time.sleep(poll_s)
 
 
 def dump(obj: Any) -> str:

@@ -464,6 +464,54 @@ def add_validate(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_validate)
 
 
+def _verify(args: argparse.Namespace) -> int:
+    from mogaslam.client import watch_verification
+
+    client = _client(args)
+    spec = {"seeds": args.seeds, "worlds": args.world or []}
+    spec |= {"candidate": args.candidate} if args.candidate is not None else {}
+    spec |= {"runner": args.runner} if args.runner else {}
+    started = client.verify(args.id, spec)
+    print(
+        f"verification {started['id']} of study {args.id}: candidate #{started['candidate']} and the defaults on "
+        f"{len(started['seeds'])} held-out seeds each, {started['runs_total']} runs ({started['runner']})",
+        flush=True,
+    )
+    if args.no_wait:
+        return 0
+    return print_verification(client, args.id, watch_verification(client, args.id, started["id"]))
+
+
+def print_verification(client, study: str, verification: dict) -> int:
+    """The verification's table and its verdict line; non-zero when a world got no verdict (every pair failed)."""
+    from api.verification import VerificationPublic
+
+    public = VerificationPublic.model_validate(verification)
+    print(client.get_bytes(f"/studies/{study}/verifications/{public.id}?format=md").decode())
+    failed = [r for r in public.runs if r.error]
+    for run in failed[:10]:
+        print(f"  failed: {run.world} seed {run.seed} ({run.role}): {run.error}", file=sys.stderr)
+    print(public.verdict_line())
+    return 1 if any(v.pairs == 0 for v in public.verdicts) else 0
+
+
+def add_verify(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "verify",
+        help="the recommendation against the defaults on held-out seeds: better, worse or not distinguishable",
+    )
+    p.add_argument("id", help="the study's id")
+    p.add_argument("--candidate", type=int, help="the candidate to verify (default: the recommended one)")
+    p.add_argument("--seeds", type=int, default=20, help="held-out seeds, each running both sets (default 20)")
+    p.add_argument(
+        "--world", action="append", metavar="W", help="a further world to verify on (repeatable; the study's own first)"
+    )
+    p.add_argument("--runner", help="the runner of the runs (default: the study's; e.g. rtabmap_sim)")
+    p.add_argument("--no-wait", action="store_true", help="start it and return (default: wait and print the verdict)")
+    _api_argument(p)
+    p.set_defaults(handler=_verify)
+
+
 def _export(args: argparse.Namespace) -> int:
     from urllib.parse import urlencode
 
@@ -527,6 +575,7 @@ def _demo(args: argparse.Namespace) -> int:
         final = watch(client, study)
         print_status(final)
         print_front(client, study)
+        verdict = _verify_demo(client, study, args.verify_seeds)
         out = Path(args.report_dir)
         _write_report(client, study, out)
         print(
@@ -542,6 +591,8 @@ def _demo(args: argparse.Namespace) -> int:
             f"      the dashboard: {stack.api_url}/   the API: {stack.api_url}/docs\n"
             "  README.md: the three setups, the metrics, adding workers on other machines"
         )
+        if verdict:
+            print(f"\n{verdict}")
     finally:
         stack.stop()
         if not keep_logs:  # a stack that failed to start keeps its logs for the reader
@@ -549,11 +600,26 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _verify_demo(client, study: str, seeds: int) -> str | None:
+    """The demo's last step: its recommendation and the defaults on held-out seeds; the verdict line."""
+    from api.verification import VerificationPublic
+    from mogaslam.client import watch_verification
+
+    if seeds == 0:
+        return None
+    print(f"\nVerifying the recommendation against the defaults on {seeds} held-out seeds...", flush=True)
+    started = client.verify(study, {"seeds": seeds})
+    return VerificationPublic.model_validate(watch_verification(client, study, started["id"])).verdict_line()
+
+
 def add_demo(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="bring the embedded stack up, run the demo study to the end, print results")
     p.add_argument("--spec", default=str(EXAMPLES / "demo.yaml"), help="the study spec (default: examples/demo.yaml)")
     p.add_argument("--report-dir", default="mogaslam-demo", help="where the report and figures go (mogaslam-demo)")
     p.add_argument("--generations", type=int, help="run this many generations instead of the spec's (a quick look)")
+    p.add_argument(
+        "--verify-seeds", type=int, default=20, help="held-out seeds to verify the recommendation on (20; 0: skip)"
+    )
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="workers to start (default: one per core)")
     p.add_argument("--port", type=int, default=8000, help="the API's port on 127.0.0.1 (default 8000; 0: any free one)")
     p.set_defaults(handler=_demo)

@@ -13,7 +13,7 @@ SPEC = StudyCreate(name="t", setup=2, population=4, generations=2, retries=1, mi
 
 
 def attempt(ok: bool, number: int, coverage_m2: float | None = 30.0) -> EvaluationRecord:
-    request = baseline_request(SPEC, [False] * number)
+    request = baseline_request(SPEC, [False] * number, paired=True)
     assert request is not None
     if not ok:
         return EvaluationRecord(
@@ -27,9 +27,11 @@ def attempt(ok: bool, number: int, coverage_m2: float | None = 30.0) -> Evaluati
 def test_the_ga_waits_for_the_baseline_then_carries_half_its_coverage():
     state = start(SPEC.moga_config())
     assert state.config.constraints == []
-    assert bound_by_baseline(SPEC, state, [], baseline_request(SPEC, [])) == (state, True)
+    assert bound_by_baseline(SPEC, state, [], baseline_request(SPEC, [], paired=True)) == (state, True)
     failed_once = [attempt(False, 0)]
-    assert bound_by_baseline(SPEC, state, failed_once, baseline_request(SPEC, [False]))[1] is True  # a retry left
+    assert (
+        bound_by_baseline(SPEC, state, failed_once, baseline_request(SPEC, [False], paired=True))[1] is True
+    )  # a retry left
     bound, waiting = bound_by_baseline(SPEC, state, [*failed_once, attempt(True, 1)], None)
     assert not waiting and [(c.measure, c.min) for c in bound.config.constraints] == [("coverage_m2", 15.0)]
     assert bound_by_baseline(SPEC, bound, [], None) == (bound, False)  # resolved once, kept

@@ -5,8 +5,9 @@ from __future__ import annotations
 from statistics import fmean, stdev
 
 from ga import EvaluationRequest
+from ga.seeds import repeat_seed
 from worker.protocol import EvaluationJob, EvaluationOutcome, RunnerChoice
-from worker.repeats import repeat_seed, run_repeated
+from worker.repeats import run_repeated
 
 
 class SeedEcho:

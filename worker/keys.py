@@ -99,3 +99,22 @@ def job_beat(job_id: str) -> str:
 def queue_name(runner: str) -> str:
     """The rq queue of a runner: only workers offering the runner listen on it."""
     return f"{PREFIX}-{runner}"
+
+
+VERIFICATIONS_RUNNING = f"{PREFIX}:verifications:running"
+"""Set of "study/verification" members the controller drives (api.verification)."""
+
+
+def study_verifications(study: str) -> str:
+    """Hash: verification number → its VerificationMeta JSON (what it compares, on which seeds and worlds)."""
+    return f"{PREFIX}:study:{study}:verifications"
+
+
+def study_verification_runs(study: str, verification: str) -> str:
+    """Hash: run job id → the recorded run (EvaluationRecord JSON), one per attempt."""
+    return f"{PREFIX}:study:{study}:verification:{verification}:runs"
+
+
+def study_verification_inflight(study: str, verification: str) -> str:
+    """Hash: run job id → InFlight JSON, the runs enqueued and not yet recorded."""
+    return f"{PREFIX}:study:{study}:verification:{verification}:inflight"

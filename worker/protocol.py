@@ -135,6 +135,9 @@ class EvaluationOutcome(BaseModel):
     metrics: dict[str, Any] = Field(default_factory=dict)
     ground_truth: dict[str, Any] = Field(default_factory=dict)
     stats: dict[str, Any] = Field(default_factory=dict)
+    measures: dict[str, float] = Field(default_factory=dict)
+    """The run's truth measures (slam_runner.measures: losses such as ate, occupied_error), for objectives,
+    constraints and verification; empty from a runner that knows no truth."""
     map_pgm_zlib: str | None = None
 
 

@@ -11,17 +11,9 @@ from __future__ import annotations
 
 from statistics import fmean, stdev
 
-import numpy as np
-
+from ga.seeds import repeat_seed
 from worker.protocol import EvaluationJob, EvaluationOutcome
 from worker.runners import Runner
-
-
-def repeat_seed(seed: int, repeat: int) -> int:
-    """Repeat 0 keeps the request's seed; the others are drawn from (seed, repeat), independent of each other."""
-    if repeat == 0:
-        return seed
-    return int(np.random.SeedSequence([seed, repeat]).generate_state(1, np.uint32)[0])
 
 
 def run_repeated(runner: Runner, job: EvaluationJob) -> EvaluationOutcome:
@@ -38,7 +30,8 @@ def run_repeated(runner: Runner, job: EvaluationJob) -> EvaluationOutcome:
 
 
 def _mean_of(outcomes: list[EvaluationOutcome]) -> EvaluationOutcome:
-    """Objectives, numeric metrics and ground truth averaged over the runs; the first run's map and stats."""
+    """Objectives, numeric metrics, ground truth and truth measures averaged over the runs; the first run's map and
+    stats."""
     first = outcomes[0]
     names = list(first.objectives or {})
     runs = [o.objectives or {} for o in outcomes]
@@ -49,6 +42,7 @@ def _mean_of(outcomes: list[EvaluationOutcome]) -> EvaluationOutcome:
             "objectives": {n: fmean(r[n] for r in runs) for n in names},
             "metrics": {**first.metrics, **metrics, "objectives_runs": runs},
             "ground_truth": {**first.ground_truth, **_numeric_mean([o.ground_truth for o in outcomes])},
+            "measures": _numeric_mean([o.measures for o in outcomes]),
         }
     )
 

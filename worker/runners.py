@@ -20,6 +20,7 @@ from slam_runner.external import (
     run_command,
     run_rtabmap,
 )
+from slam_runner.measures import run_measures
 from slam_runner.process import RunFailed
 from worker.protocol import SETUP_MODES, EvaluationJob, EvaluationOutcome
 from worker.runner_config import RunnerFile
@@ -64,6 +65,7 @@ class SimulatorRunner(Runner):
             metrics=result.metrics.model_dump(),
             ground_truth=result.ground_truth.model_dump(),
             stats=result.stats,
+            measures=run_measures(result.ground_truth),
             map_pgm_zlib=result.map_pgm_zlib,
         )
 
