@@ -399,7 +399,7 @@ def _verified(report: Report) -> list[str]:
         f"**Verified** (verification {verification.id}: candidate #{verification.candidate} and the defaults on "
         f"{len(verification.seeds)} held-out seeds, paired, runner {verification.runner}):",
         "",
-        *[f"- {world.headline()}" for world in verification.verdicts],
+        *[f"- {world.headline}" for world in verification.verdicts],
     ]
 
 

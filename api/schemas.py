@@ -48,7 +48,9 @@ class SpecConstraint(BaseModel):
     measure: Measure = Field(examples=["ate"])
     """An objective's name (proxy or truth measure), or coverage_m2 (the map's known area, m²)."""
     min: json_float(allow_inf_nan=False, ge=-1e12, le=1e12) | None = None  # type: ignore[valid-type]
+    """The least value a feasible candidate's run may have (in the measure's unit); None: no lower bound."""
     max: json_float(allow_inf_nan=False, ge=-1e12, le=1e12) | None = Field(default=None, examples=[0.05])  # type: ignore[valid-type]
+    """The largest value a feasible candidate's run may have; None: no upper bound."""
 
     @model_validator(mode="after")
     def _bounded(self) -> Self:

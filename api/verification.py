@@ -18,7 +18,7 @@ import time
 from typing import TYPE_CHECKING, Literal
 
 import redis
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, computed_field
 
 from api.baseline import BASELINE_CANDIDATE
 from api.comparison import ALPHA, PairedComparison, compare_paired
@@ -89,6 +89,8 @@ class WorldVerdict(BaseModel):
     """Runs that failed after every attempt."""
     comparisons: list[PairedComparison]
 
+    @computed_field  # type: ignore[prop-decorator]
+    @property
     def headline(self) -> str:
         """One line: the verdict on ATE and occupied error with their numbers (or why there is none)."""
         if self.pairs == 0:
@@ -117,7 +119,7 @@ class VerificationPublic(BaseModel):
     def verdict_line(self) -> str:
         if self.status == "running":
             return f"verification {self.id}: running, {self.runs_done}/{self.runs_total} runs"
-        return "verdict: " + " | ".join(v.headline() for v in self.verdicts)
+        return "verdict: " + " | ".join(v.headline for v in self.verdicts)
 
     def markdown(self) -> str:
         lines = [

@@ -32,6 +32,26 @@ def _names(space: str | dict[str, Any]) -> list[str]:
     return PRESETS[space].names if isinstance(space, str) else [g["name"] for g in space["genes"]]
 
 
+PROXIES = {"n_c", "n_e", "eta", "eta_canvas", "coverage_m2"}
+SOURCE_PAIR = {"source_error", "source_missed"}
+WORLDS_WITHOUT_SOURCE_MAP = {"roboticslab", "qbot2_room", "office_partition"}
+
+
+def _measures_are_measurable(body: dict[str, Any], runner: str) -> bool:
+    """Truth measures need a simulated runner; the source pair a world other than the built-ins without a map;
+    a constraint needs a bound, and min ≤ max."""
+    constraints = body.get("constraints") or []
+    for c in constraints:
+        low, high = c.get("min"), c.get("max")
+        if (low is None and high is None) or (low is not None and high is not None and low > high):
+            return False
+    names = {*body.get("objectives", ["n_c", "n_e", "eta"]), *(c["measure"] for c in constraints)}
+    if names - PROXIES and runner not in ("simulator", "rtabmap_sim"):
+        return False
+    world = body.get("runner", {}).get("simulator", {}).get("world", "roboticslab")
+    return not (names & SOURCE_PAIR and world in WORLDS_WITHOUT_SOURCE_MAP)
+
+
 def spec_is_consistent(body: dict[str, Any]) -> bool:
     """Whether a schema-valid spec also keeps the rules between its fields."""
     space = body.get("space", "rtabmap")
@@ -43,6 +63,8 @@ def spec_is_consistent(body: dict[str, Any]) -> bool:
         return False  # an inline world's own rules (textures defined, start inside, bounded features) are
         # many; tests/test_inline_world.py covers them, the fuzzer sends world names
     runner = body.get("runner", {}).get("name", "simulator")
+    if not _measures_are_measurable(body, runner):
+        return False
     names = _names(space)
     if runner == "simulator" and not set(names) <= set(SIMULATOR_PARAMETERS):
         return False  # the built-in simulator knows RTAB-Map's parameters only

@@ -28,7 +28,8 @@ def _fields(components: dict, name: str, seen: set[str]) -> list[tuple[str, str,
 def test_every_spec_field_and_every_route_is_documented():
     schema = _schema()
     components = schema["components"]["schemas"]
-    fields = [f for root in ("StudyCreate", "ValidationCreate") for f in _fields(components, root, set())]
+    roots = ("StudyCreate", "ValidationCreate", "VerificationCreate")
+    fields = [f for root in roots for f in _fields(components, root, set())]
     assert {m for m, _, _ in fields} >= {"StudyCreate", "RunnerChoice", "SimulatorOptions", "Gene", "ParameterSpace"}
     assert [f"{m}.{f}" for m, f, s in fields if not s.get("description")] == []
     assert {"crossover_rate", "time_cap_s", "recording_seed", "space"} <= {f for _, f, _ in fields}

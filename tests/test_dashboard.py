@@ -8,7 +8,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-from conftest import API_TOKEN, finish, post
+from conftest import API_TOKEN, finish, post, wait_until
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 FLAGS = [
@@ -111,6 +111,18 @@ def test_the_dashboard_shows_a_study_advance_live(processes, browser):
     page.wait_for_function("document.querySelector('#facts .status').textContent === 'finished'", timeout=15_000)
     page.wait_for_function(FIGURES_LOADED, timeout=30_000)
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    assert page.inner_text("#verdict").startswith("Not verified.")
+    # a verification of the recommendation leads the box once it is in
+    vid = post(f"{url}/studies/{study}/verifications", json={"seeds": 2}).json()["id"]
+    wait_until(
+        lambda: httpx.get(f"{url}/studies/{study}/verifications/{vid}").json()["status"] == "finished",
+        120,
+        "the verification",
+    )
+    page.reload()
+    page.wait_for_selector("#verdict b", timeout=30_000)
+    page.wait_for_function("document.getElementById('verdict').textContent.startsWith('Verified')", timeout=30_000)
+    assert "2 held-out seeds" in page.inner_text("#verifybox") and "roboticslab" in page.inner_text("#verifybox")
     page.screenshot(path=str(SCREENSHOTS / "dashboard-study.png"), full_page=True)
     page.goto(f"{url}/#/")
     page.wait_for_selector(f"#studies tr[data-id='{study}'] .finished", timeout=15_000)

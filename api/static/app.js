@@ -100,7 +100,7 @@ function poolTable(record) {
     if (y === null || y === undefined) return -1;
     return (x < y ? -1 : 1) * (asc ? 1 : -1);
   });
-  const cols = ["place", "candidate", "score", ...names, ...objectives, "ate", "survived"];
+  const cols = ["place", "candidate", "score", ...names, ...objectives, ...(objectives.includes("ate") ? [] : ["ate"]), "survived"];
   const head = cols.map((c) => `<th data-key="${esc(c)}" class="${c === key ? "sorted" + (asc ? " asc" : "") : ""}">${esc(c)}</th>`).join("");
   const body = members.map((m) => `<tr data-cid="${m.candidate}" class="${m.nondominated ? "front" : ""} ${m.violation > 0 ? "infeasible" : ""} ${m.candidate === state.selected ? "selected" : ""}"` +
     (m.violation > 0 ? ` title="infeasible: its map misses the coverage constraint by ${Math.round(m.violation * 100)} %"` : "") + ">" +
@@ -140,6 +140,7 @@ async function studyPage(id) {
     state = { sort: { key: "place", asc: true }, selected: null, lastDone: -1, failed: null, id, compare: state.compare };
     app.innerHTML = `<p><a href="#/">← studies</a></p><h1>${esc(s.name)} <span class="muted">${id}</span></h1><div id="factsbox"></div>
       <p id="notice" class="muted"></p>
+      <h2>Recommended parameters</h2><div id="verifybox"><p class="muted">no generation finished yet</p></div>
       <h2 id="paretotitle">Objective space</h2><div id="paretobox"><p class="muted">no generation finished yet</p></div>
       <h2>Figures <span class="muted">(click one to enlarge)</span></h2><div class="plots" id="plots"></div>
       <h2 id="pooltitle">Pool</h2><div class="split"><div class="pool" id="poolbox"><p class="muted">no generation finished yet</p></div>
@@ -175,12 +176,28 @@ async function studyPage(id) {
     }
     const record = await api(`/studies/${id}/generations/${g}`);
     state.record = record;
+    showVerification(id, record);
     renderPool(id);
     if (!state.pareto) state.pareto = new window.mogaslamCharts.ParetoView(document.getElementById("paretobox"), (cid, gen) => showCandidate(id, cid, gen));
     document.getElementById("paretotitle").textContent = `Objective space, generation ${record.generation} (the pool: red rank 0, blue dominated, grey infeasible)`;
     state.pareto.show(record);
   }
   if (s.status === "running") timer = setTimeout(() => route(), POLL_MS);
+}
+
+async function showVerification(id, record) {
+  // the verdict on held-out seeds leads; before a verification, say plainly that there is none
+  const box = document.getElementById("verifybox");
+  const best = record.members.find((m) => m.candidate === record.best);
+  if (!best) { box.innerHTML = `<p class="muted">no successful evaluation to recommend</p>`; return; }
+  const params = Object.entries(best.params).map(([k, v]) => `${esc(k)} = ${fmt(v)}`).join(", ");
+  const done = (await api(`/studies/${id}/verifications`)).filter((v) => v.status === "finished" && v.candidate === best.candidate);
+  const latest = done[done.length - 1];
+  box.innerHTML = `<p>#${best.candidate}: ${params}</p>` + (latest
+    ? `<p id="verdict"><b>Verified</b> (verification ${esc(latest.id)}, ${latest.seeds.length} held-out seeds, paired):</p><ul>` +
+      latest.verdicts.map((w) => `<li>${esc(w.headline)}</li>`).join("") + `</ul>`
+    : `<p id="verdict"><b>Not verified.</b> <span class="muted">Its figures are single runs; <code>mogaslam verify ${esc(id)}</code>
+       runs it and the defaults on held-out seeds and says whether it is better.</span></p>`);
 }
 
 async function showFailures(id, count) {
