@@ -71,7 +71,8 @@ def fittest_plot(
         values = [r.member(r.fittest).objectives[name] if r.fittest is not None else np.nan for r in records]
         axis.plot(generations, values, marker="o", markersize=3, label="fittest")
         if default and name in default:
-            axis.axhline(default[name], color="#777", linestyle="--", linewidth=1, label="default parameters")
+            label = "default parameters" + (" (one run, on generation 0's noise)" if noisy else "")
+            axis.axhline(default[name], color="#777", linestyle="--", linewidth=1, label=label)
         axis.set_ylabel(LABELS.get(name, name))
         axis.grid(alpha=0.3)
     if default:

@@ -8,6 +8,7 @@ population: 50
 generations: 350
 switch_every: 5
 seed: 32
+paired: false         # the thesis: each candidate on a seed of its own
 runner:
   name: simulator
   simulator: {world: roboticslab, odometry: gazebo, recording_seed: 32}
