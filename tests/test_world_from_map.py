@@ -251,9 +251,14 @@ def test_every_example_study_is_a_valid_spec():
 
     examples = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.yaml"))
     assert any(p.name == "office_dc.yaml" for p in examples)
+    derived = {"my_building.yaml": "my_building"}  # a world its comment has the user derive from their map first
     for path in examples:
         spec = StudyCreate.model_validate(yaml.safe_load(path.read_text()))
-        assert spec.runner.simulator.world in ("roboticslab", "qbot2_room", "office_partition", "tb3_office"), path
+        world = spec.runner.simulator.world
+        assert (
+            world in ("roboticslab", "qbot2_room", "office_partition", "tb3_office") or derived.get(path.name) == world
+        )
+        assert path.name not in derived or "mogaslam world from-map" in path.read_text()
 
 
 def test_the_kinect_renderer_and_the_visual_words_see_free_form_walls(tmp_path):
