@@ -127,7 +127,13 @@ def test_the_verdict_needs_the_signed_rank_test_and_tells_the_direction():
 def test_a_verification_runs_on_held_out_seeds_and_leads_the_report(processes, clean_redis):
     _, url = processes.api()
     processes.workers(2, url)
-    spec = {"name": "verified", "population": 2, "generations": 1, "objectives": ["ate", "occupied_error"]}
+    spec = {
+        "name": "verified",
+        "population": 2,
+        "generations": 1,
+        "objectives": ["ate", "occupied_error"],
+        "retries": 1,
+    }
     spec |= {"runner": {"name": "simulator", "simulator": {"world": "roboticslab", "odometry": "kobuki"}}}
     study = post(f"{url}/studies", json=spec).json()["id"]
     finish(url, study)
@@ -159,3 +165,19 @@ def test_a_verification_runs_on_held_out_seeds_and_leads_the_report(processes, c
     assert "Wilcoxon" in lead.split("| parameter |")[0]
     missing = post(f"{url}/studies/{study}/verifications", json={"candidate": 999})
     assert missing.status_code == 422 and missing.json()["errors"][0]["field"] == "candidate"
+
+    # a world no worker has: its runs fail with the reason, each tried retries + 1 times, and it gets no verdict
+    second = post(f"{url}/studies/{study}/verifications", json={"seeds": 2, "worlds": ["nosuch"]}).json()["id"]
+    assert second == str(int(vid) + 1)
+    failed = wait_until(
+        lambda: (v := httpx.get(f"{url}/studies/{study}/verifications/{second}").json())["status"] == "finished" and v,
+        180,
+        "the second verification to finish",
+    )
+    assert set(failed["seeds"]).isdisjoint(final["seeds"])  # verification 2 draws from its own stream
+    here, nowhere = failed["verdicts"]
+    assert (here["world"], here["pairs"]) == ("roboticslab", 2)
+    assert (nowhere["world"], nowhere["pairs"], nowhere["failed_runs"]) == ("nosuch", 0, 4)
+    lost = [r for r in failed["runs"] if r["world"] == "nosuch"]
+    assert len(lost) == 4 and all(r["attempt"] == 1 and "nosuch" in r["error"] for r in lost)
+    assert "no verdict" in nowhere["headline"]
