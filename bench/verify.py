@@ -1,7 +1,7 @@
 """Do a study's recommendations beat the defaults on runs the search never saw? Proxies-only against truth-aware.
 
     python bench/verify.py [--backends mimic rtabmap] [--study-seeds 0 1 2] [--seeds 20] [--jobs 2]
-                           [--mimic-size 20x30] [--rtabmap-size 10x6] [--cache DIR] [--out verify.json]
+                           [--mimic-size 20x30] [--rtabmap-size 10x6] [--grid] [--cache DIR] [--out verify.json]
 
 Two specs, both setup 3 (noisy, everyone every generation), Dominance Rank, paired seeds, Kobuki odometry in
 roboticslab: `proxies` (the thesis's n_c, n_e, η) and `truth` (ATE and occupied error, the map's 1 − precision).
@@ -36,6 +36,13 @@ from slam_runner.rtabmap.locate import mogaslam_home
 WORLD, ODOMETRY, MODE = "roboticslab", "kobuki", "noisy"
 SPECS = {"proxies": ["n_c", "n_e", "eta"], "truth": ["ate", "occupied_error"]}
 HELD_OUT_KEY = 0x7665  # the bench's own stream of held-out seeds
+GRID_SWEEP = {
+    "Kp/MaxDepth": [1.0, 2.0, 3.0, 6.0, 10.0],
+    "Vis/MinInliers": [10, 20],
+    "Mem/RehearsalSimilarity": [0.0, 0.9],
+}
+"""--grid: one parameter at a time away from the defaults across its range, the others at their defaults: what the
+space can give at all, verified like a recommendation (the studies' own seeds excluded, the same held-out seeds)."""
 SHOWN = (("ate", "ATE", 100.0, " cm"), ("occupied_error", "occupied error", 1.0, ""))
 
 
@@ -175,6 +182,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--mimic-size", default="20x30", help="population x generations on the mimic (20x30)")
     parser.add_argument("--rtabmap-size", default="10x6", help="population x generations on real RTAB-Map (10x6)")
+    parser.add_argument("--grid", action="store_true", help="also verify GRID_SWEEP's sets on real RTAB-Map")
     parser.add_argument("--cache", type=Path, default=mogaslam_home() / "verify-bench")
     parser.add_argument("--out", type=Path, default=Path("verify.json"))
     args = parser.parse_args(argv)
@@ -204,15 +212,31 @@ def main(argv: list[str] | None = None) -> int:
             for verifier in sorted({backend if v == "search" else v for v in args.verify_on}):
                 label = f"verify {spec}/{backend}/seed {seed} on {verifier}"
                 paired = verify(params, seeds, verifier, cache, pool, label)
-                comparisons = {n: compare_paired(n, *values) for n, values in paired.items()}
-                rows.append({"spec": spec, "search": backend, "verified_on": verifier, "study_seed": seed,
-                             "params": params, "pairs": len(paired.get("ate", ([], []))[0]),
-                             "comparisons": {n: c.model_dump() for n, c in comparisons.items()}})  # fmt: skip
+                rows.append(_row(spec, backend, verifier, seed, params, paired))
+        for name, values in GRID_SWEEP.items() if args.grid else ():
+            for value in values:
+                params = {**ParameterSpace.preset("rtabmap").defaults(), name: value}
+                paired = verify(params, seeds, "rtabmap", cache, pool, f"verify grid {name}={value:g}")
+                rows.append(_row(f"grid {name}={value:g}", "–", "rtabmap", "–", params, paired))
     print_table(rows, len(seeds))
     print(f"\nCPU-hours: {cache.cpu_s_now / 3600:.2f} this sitting, {cache.cpu_s_all / 3600:.2f} over every run read")
     args.out.write_text(json.dumps({"held_out_seeds": seeds, "rows": rows}, indent=1))
     print(f"wrote {args.out}")
     return 0
+
+
+def _row(spec: str, search: str, verifier: str, seed: int | str, params: dict, paired: dict[str, tuple]) -> dict:
+    """One line of the table: who searched, who verified, and every measure's paired comparison."""
+    comparisons = {n: compare_paired(n, *values) for n, values in paired.items()}
+    return {
+        "spec": spec,
+        "search": search,
+        "verified_on": verifier,
+        "study_seed": seed,
+        "params": params,
+        "pairs": len(paired.get("ate", ([], []))[0]),
+        "comparisons": {n: c.model_dump() for n, c in comparisons.items()},
+    }
 
 
 def print_table(rows: list[dict], n: int) -> None:
