@@ -36,6 +36,7 @@ from slam_runner.rtabmap.locate import mogaslam_home
 WORLD, ODOMETRY, MODE = "roboticslab", "kobuki", "noisy"
 SPECS = {"proxies": ["n_c", "n_e", "eta"], "truth": ["ate", "occupied_error"]}
 HELD_OUT_KEY = 0x7665  # the bench's own stream of held-out seeds
+SHOWN_PARAMETERS = ("Mem/RehearsalSimilarity", "Kp/MaxDepth", "Vis/MinInliers")
 GRID_SWEEP = {
     "Kp/MaxDepth": [1.0, 2.0, 3.0, 6.0, 10.0],
     "Vis/MinInliers": [10, 20],
@@ -240,14 +241,16 @@ def _row(spec: str, search: str, verifier: str, seed: int | str, params: dict, p
 
 
 def print_table(rows: list[dict], n: int) -> None:
-    print(f"\nRecommended against defaults on {n} held-out seeds (paired; difference = recommended − defaults):")
-    header = "| spec | search on | verified on | study seed | pairs |"
+    print(f"\nRecommended against defaults on {n} held-out seeds (paired; difference = recommended − defaults;")
+    print(f"parameters: {', '.join(SHOWN_PARAMETERS)}):")
+    header = "| spec | search on | verified on | study seed | parameters | pairs |"
     for _, label, _, _ in SHOWN:
         header += f" {label}: recommended / defaults | difference (95 % CI) | p | verdict |"
     print(header)
-    print("|---" * (5 + 4 * len(SHOWN)) + "|")
+    print("|---" * (6 + 4 * len(SHOWN)) + "|")
     for row in rows:
-        line = f"| {row['spec']} | {row['search']} | {row['verified_on']} | {row['study_seed']} | {row['pairs']} |"
+        values = " / ".join(f"{row['params'][p]:.3g}" for p in SHOWN_PARAMETERS)
+        line = f"| {row['spec']} | {row['search']} | {row['verified_on']} | {row['study_seed']} | {values} | {row['pairs']} |"
         for name, _, scale, unit in SHOWN:
             c = row["comparisons"].get(name)
             if c is None:
