@@ -250,7 +250,8 @@ def print_table(rows: list[dict], n: int) -> None:
     print("|---" * (6 + 4 * len(SHOWN)) + "|")
     for row in rows:
         values = " / ".join(f"{row['params'][p]:.3g}" for p in SHOWN_PARAMETERS)
-        line = f"| {row['spec']} | {row['search']} | {row['verified_on']} | {row['study_seed']} | {values} | {row['pairs']} |"
+        cells = (row["spec"], row["search"], row["verified_on"], row["study_seed"], values, row["pairs"])
+        line = "| " + " | ".join(str(c) for c in cells) + " |"
         for name, _, scale, unit in SHOWN:
             c = row["comparisons"].get(name)
             if c is None:
