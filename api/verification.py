@@ -27,6 +27,7 @@ from api.store import EvaluationRecord, InFlight, StudyStore
 from ga import EvaluationRequest
 from ga.numbers import JsonInt, json_int
 from ga.seeds import held_out_seeds, repeat_seed
+from slam_runner.measures import TRUTH_MEASURES
 from slam_runner.simulate import DETERMINISTIC_PHYSICAL_SEED
 from worker import keys
 from worker.protocol import RunnerChoice, WorldName
@@ -35,8 +36,16 @@ if TYPE_CHECKING:
     from api.controller import Controller
 
 Role = Literal["candidate", "default"]
-HEADLINE = (("ate", "ATE", 100.0, " cm"), ("occupied_error", "occupied error (1 − precision)", 1.0, ""))
-"""What the verdict line leads with: the robot's path and the walls' truth (label, scale, unit)."""
+HEADLINE = ("ate", "occupied_error")
+"""What every verdict line shows, after the study's own truth objectives: the robot's path and the walls' truth."""
+LABELS = {
+    "ate": ("ATE", 100.0, " cm"),
+    "ate_aligned": ("aligned ATE", 100.0, " cm"),
+    "occupied_error": ("occupied error (1 − precision)", 1.0, ""),
+    "source_error": ("your map: 1 − aligned precision", 1.0, ""),
+    "source_missed": ("your map: 1 − aligned recall", 1.0, ""),
+}
+"""measure → (label, scale, unit) in verdict lines."""
 RUNNER_PATTERN = r"^[A-Za-z0-9_\-]{1,64}$"
 
 
@@ -69,6 +78,8 @@ class VerificationMeta(BaseModel):
     max_attempts: int
     status: Literal["running", "finished"]
     created_at: float
+    leading: list[str] = list(HEADLINE)
+    """The measures the verdict line shows: the study's truth objectives, then ATE and occupied error."""
 
 
 class VerificationRun(BaseModel):
@@ -88,15 +99,16 @@ class WorldVerdict(BaseModel):
     failed_runs: int
     """Runs that failed after every attempt."""
     comparisons: list[PairedComparison]
+    leading: list[str] = list(HEADLINE)
 
     @computed_field  # type: ignore[prop-decorator]
     @property
     def headline(self) -> str:
-        """One line: the verdict on ATE and occupied error with their numbers (or why there is none)."""
+        """One line: the verdict on the leading measures with their numbers (or why there is none)."""
         if self.pairs == 0:
             return f"{self.world}: no verdict — no seed on which both the candidate and the defaults succeeded"
         by_name = {c.measure: c for c in self.comparisons}
-        parts = [by_name[n].sentence(label, scale, unit) for n, label, scale, unit in HEADLINE if n in by_name]
+        parts = [by_name[n].sentence(*LABELS.get(n, (n, 1.0, ""))) for n in self.leading if n in by_name]
         if not parts:
             parts = [c.sentence() for c in self.comparisons]
         return f"{self.world}, {self.pairs} held-out seeds: " + "; ".join(parts)
@@ -173,6 +185,7 @@ class VerificationStore:
             max_attempts=study_spec.retries + 1,
             status="running",
             created_at=time.time(),
+            leading=list(dict.fromkeys([*(o for o in study_spec.objectives if o in TRUTH_MEASURES), *HEADLINE])),
         )
         with self.redis.pipeline() as pipe:
             pipe.hset(keys.study_verifications(study), vid, meta.model_dump_json())
@@ -230,7 +243,7 @@ class VerificationStore:
                 for seed, (record, attempts) in zip(meta.seeds, outcomes, strict=True):
                     if record is not None:
                         runs.append(_run(world, seed, role, record, attempts))
-            verdicts.append(_verdict(world, mine, meta.max_attempts))
+            verdicts.append(_verdict(world, mine, meta.max_attempts, meta.leading))
         total = 2 * len(meta.seeds) * len(meta.runners)
         return VerificationPublic(
             id=vid,
@@ -302,7 +315,7 @@ def _run(world: str, seed: int, role: Role, record: EvaluationRecord, attempts: 
     )
 
 
-def _verdict(world: str, outcomes: dict[str, list], max_attempts: int) -> WorldVerdict:
+def _verdict(world: str, outcomes: dict[str, list], max_attempts: int, leading: list[str]) -> WorldVerdict:
     pairs = [
         (_values(a), _values(b))
         for (a, _), (b, _) in zip(outcomes["candidate"], outcomes["default"], strict=True)
@@ -312,11 +325,9 @@ def _verdict(world: str, outcomes: dict[str, list], max_attempts: int) -> WorldV
         1 for runs in outcomes.values() for r, n in runs if r is not None and not r.evaluation.ok and n >= max_attempts
     )
     names = [n for n in pairs[0][0] if all(n in a and n in b for a, b in pairs)] if pairs else []
-    order = [n for n, *_ in HEADLINE if n in names] + sorted(
-        n for n in names if n not in dict.fromkeys(h[0] for h in HEADLINE)
-    )
+    order = [n for n in leading if n in names] + sorted(n for n in names if n not in leading)
     comparisons = [compare_paired(n, [a[n] for a, _ in pairs], [b[n] for _, b in pairs]) for n in order]
-    return WorldVerdict(world=world, pairs=len(pairs), failed_runs=failed, comparisons=comparisons)
+    return WorldVerdict(world=world, pairs=len(pairs), failed_runs=failed, comparisons=comparisons, leading=leading)
 
 
 def drive(controller: Controller, connection: redis.Redis) -> None:
