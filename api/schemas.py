@@ -7,7 +7,7 @@ from typing import Any, Literal, Self
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
-from ga.constraints import Constraint
+from ga.constraints import Constraint, bounds_problem
 from ga.numbers import JsonFloat, JsonInt, json_float
 from slam_runner.measures import TRUTH_MEASURES, missing_need
 from slam_runner.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
@@ -54,10 +54,8 @@ class SpecConstraint(BaseModel):
 
     @model_validator(mode="after")
     def _bounded(self) -> Self:
-        if self.min is None and self.max is None:
-            raise ValueError(f"a constraint on {self.measure} needs a min or a max")
-        if self.min is not None and self.max is not None and self.min > self.max:
-            raise ValueError(f"a constraint on {self.measure}: min {self.min:g} exceeds max {self.max:g}")
+        if problem := bounds_problem(self.measure, self.min, self.max):
+            raise ValueError(problem)
         return self
 
 

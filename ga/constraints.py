@@ -26,10 +26,8 @@ class Constraint(BaseModel):
 
     @model_validator(mode="after")
     def _bounded(self) -> Self:
-        if self.min is None and self.max is None:
-            raise ValueError(f"constraint on {self.measure!r} needs a min or a max")
-        if self.min is not None and self.max is not None and self.min > self.max:
-            raise ValueError(f"constraint on {self.measure!r}: min {self.min} exceeds max {self.max}")
+        if problem := bounds_problem(self.measure, self.min, self.max):
+            raise ValueError(problem)
         return self
 
     def violation(self, value: float) -> float:
@@ -40,6 +38,15 @@ class Constraint(BaseModel):
         if self.max is not None and value > self.max:
             return (value - self.max) / _scale(self.max)
         return 0.0
+
+
+def bounds_problem(measure: str, low: float | None, high: float | None) -> str | None:
+    """What is wrong with the bounds of a constraint on `measure`, or None: it needs one, and min ≤ max."""
+    if low is None and high is None:
+        return f"a constraint on {measure} needs a min or a max"
+    if low is not None and high is not None and low > high:
+        return f"a constraint on {measure}: min {low:g} exceeds max {high:g}"
+    return None
 
 
 def _scale(bound: float) -> float:
