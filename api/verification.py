@@ -4,7 +4,9 @@ A verification runs one candidate (by default the recommended one: the last fini
 defaults on `seeds` fresh seeds, in noisy closed-loop runs (setup 3: a fresh seed is fresh odometry and sensor
 noise), on the study's world and any others named; each seed runs both, so every seed gives one paired
 difference (api.comparison). The seeds are the study's held-out stream with every seed any run of the study
-recorded skipped (ga.seeds.held_out_seeds): no verification run replays noise the search has seen.
+recorded skipped (ga.seeds.held_out_seeds): no verification run replays noise the search has seen. Hence a
+study is verified once it has stopped (finished or cancelled): a running one would still draw seeds that could
+not be excluded.
 
 Runs go through the workers like evaluations: each is one job, a failed one is recorded with its reason and
 tried again up to the study's retries, and the verification finishes when every run has succeeded or used its
@@ -24,6 +26,7 @@ from api.baseline import BASELINE_CANDIDATE
 from api.comparison import ALPHA, PairedComparison, compare_paired
 from api.schemas import StudyCreate
 from api.store import EvaluationRecord, InFlight, StudyStore
+from api.validation import ValidationStore
 from ga import EvaluationRequest
 from ga.numbers import JsonInt, json_int
 from ga.seeds import held_out_seeds, repeat_seed
@@ -202,8 +205,6 @@ class VerificationStore:
         recorded: set[int] = set()
         for key in (keys.study_evaluations(study), keys.study_failures(study), keys.study_baseline(study)):
             recorded |= {json.loads(raw)["evaluation"]["seed"] for raw in self.redis.hvals(key)}
-        from api.validation import ValidationStore  # validation imports nothing of verification
-
         validations = ValidationStore(self.redis)
         for vid in validations.ids(study):
             recorded |= {r.seed for _, r in validations.requests(study, vid).values()}

@@ -124,6 +124,13 @@ def test_the_verdict_needs_the_signed_rank_test_and_tells_the_direction():
     assert few.verdict == "not distinguishable from the defaults"
 
 
+def test_a_running_study_is_not_verified_yet(processes):
+    _, url = processes.api()  # no worker: the study stays running
+    study = post(f"{url}/studies", json={"name": "running", "population": 2, "generations": 1}).json()["id"]
+    refused = post(f"{url}/studies/{study}/verifications", json={})
+    assert refused.status_code == 409 and "still running" in refused.json()["detail"]
+
+
 def test_a_verification_runs_on_held_out_seeds_and_leads_the_report(processes, clean_redis):
     _, url = processes.api()
     processes.workers(2, url)

@@ -21,7 +21,10 @@ RESPONSES = {404: PROBLEM_RESPONSES[404], 503: PROBLEM_RESPONSES[503]}
     status_code=status.HTTP_202_ACCEPTED,
     responses={
         **RESPONSES,
-        409: {"description": "No generation has finished, or no live worker offers the runner"},
+        409: {
+            "description": "The study is still running or has no finished generation, or no live worker offers "
+            "the runner"
+        },
         422: PROBLEM_RESPONSES[422],
     },
 )
@@ -30,6 +33,12 @@ def verify(study: str, spec: VerificationCreate, store: StoreDep, connection: Re
     seed, on the study's world and any others named; the verdict per measure comes with its interval and p."""
     if not store.exists(study):
         raise HTTPException(404, f"no study {study!r}")
+    if store.meta(study).get("status") == "running":
+        raise StateConflict(
+            "study",
+            f"study {study!r} is still running: verify it once it has finished or is cancelled (its later "
+            "generations would run on seeds a verification cannot hold out)",
+        )
     candidate = spec.candidate
     if candidate is None:
         done = int(store.meta(study).get("generations_done", 0))
