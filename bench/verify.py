@@ -91,7 +91,8 @@ class RunCache:
         folder.mkdir(parents=True, exist_ok=True)
         self.digests = {b: _digest(b) for b in ("mimic", "rtabmap")}
         self.cpu_s_now = 0.0
-        self.cpu_s_all = 0.0
+        self.cpu_s_by_run: dict[Path, float] = {}
+        """Each run read or made once, however many studies and verifications share it."""
 
     def _path(self, task: dict) -> Path:
         key = json.dumps({**task, "digest": self.digests[task["backend"]], "world": WORLD}, sort_keys=True)
@@ -113,7 +114,7 @@ class RunCache:
                 self._path(tasks[i]).write_text(json.dumps(result))
             self.cpu_s_now += result["cpu_s"]
             results[i] = result
-        self.cpu_s_all += sum(r["cpu_s"] for r in results if r)
+        self.cpu_s_by_run |= {self._path(t): r["cpu_s"] for t, r in zip(tasks, results, strict=True) if r}
         return [r for r in results if r is not None]
 
 
@@ -220,7 +221,8 @@ def main(argv: list[str] | None = None) -> int:
                 paired = verify(params, seeds, "rtabmap", cache, pool, f"verify grid {name}={value:g}")
                 rows.append(_row(f"grid {name}={value:g}", "–", "rtabmap", "–", params, paired))
     print_table(rows, len(seeds))
-    print(f"\nCPU-hours: {cache.cpu_s_now / 3600:.2f} this sitting, {cache.cpu_s_all / 3600:.2f} over every run read")
+    runs, total = len(cache.cpu_s_by_run), sum(cache.cpu_s_by_run.values())
+    print(f"\nCPU-hours: {cache.cpu_s_now / 3600:.2f} this sitting, {total / 3600:.2f} for the {runs} runs")
     args.out.write_text(json.dumps({"held_out_seeds": seeds, "rows": rows}, indent=1))
     print(f"wrote {args.out}")
     return 0
