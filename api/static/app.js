@@ -176,7 +176,7 @@ async function studyPage(id) {
     }
     const record = await api(`/studies/${id}/generations/${g}`);
     state.record = record;
-    showVerification(id, record);
+    await showVerification(id, record).catch(() => {}); // before the charts: the box's height never moves them
     renderPool(id);
     if (!state.pareto) state.pareto = new window.mogaslamCharts.ParetoView(document.getElementById("paretobox"), (cid, gen) => showCandidate(id, cid, gen));
     document.getElementById("paretotitle").textContent = `Objective space, generation ${record.generation} (the pool: red rank 0, blue dominated, grey infeasible)`;
