@@ -445,9 +445,20 @@ def _validate(args: argparse.Namespace) -> int:
     }
     validation = client.validate(args.id, spec)
     print(f"validation {validation['id']} of study {args.id}, generation {validation['generation']}", flush=True)
-    if args.wait:
-        print(watch_validation(client, args.id, validation["id"]))
-    return 0
+    if not args.wait:
+        return 0
+    print(watch_validation(client, args.id, validation["id"]))
+    failed = [r for r in client.validation(args.id, validation["id"])["runs"] if r["error"]]
+    return _report_failures([f"{r['role']} #{r['candidate']} run {r['repeat'] + 1}: {r['error']}" for r in failed])
+
+
+def _report_failures(lines: list[str], shown: int = 10) -> int:
+    """Failed runs on stderr (the first `shown`) and the exit code: 1 if any run failed."""
+    for line in lines[:shown]:
+        print(f"  failed: {line}", file=sys.stderr)
+    if len(lines) > shown:
+        print(f"  … and {len(lines) - shown} more failed runs", file=sys.stderr)
+    return 1 if lines else 0
 
 
 def add_validate(sub: argparse._SubParsersAction) -> None:
@@ -483,16 +494,14 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def print_verification(client, study: str, verification: dict) -> int:
-    """The verification's table and its verdict line; non-zero when a world got no verdict (every pair failed)."""
+    """The verification's table and its verdict line; 1 when a run failed for good or a world got no verdict."""
     from api.verification import VerificationPublic
 
     public = VerificationPublic.model_validate(verification)
     print(client.get_bytes(f"/studies/{study}/verifications/{public.id}?format=md").decode())
-    failed = [r for r in public.runs if r.error]
-    for run in failed[:10]:
-        print(f"  failed: {run.world} seed {run.seed} ({run.role}): {run.error}", file=sys.stderr)
     print(public.verdict_line())
-    return 1 if any(v.pairs == 0 for v in public.verdicts) else 0
+    failed = _report_failures([f"{r.world} seed {r.seed} ({r.role}): {r.error}" for r in public.runs if r.error])
+    return 1 if failed or any(v.pairs == 0 for v in public.verdicts) else 0
 
 
 def add_verify(sub: argparse._SubParsersAction) -> None:

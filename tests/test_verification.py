@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import httpx
 import pytest
-from conftest import finish, post, wait_until
+from conftest import API_TOKEN, finish, post, wait_until
 from rq import Queue
 from rq.serializers import JSONSerializer
 
@@ -18,6 +18,7 @@ from api.store import StudyStore
 from api.verification import VerificationStore
 from ga import Evaluation, MogaConfig, ParameterSpace, ask, start, tell
 from ga.seeds import held_out_seeds
+from mogaslam.cli import main
 from slam_runner.measures import TRUTH_MEASURES
 from worker import keys
 from worker.protocol import EvaluationBatch, EvaluationOutcome
@@ -131,7 +132,7 @@ def test_a_running_study_is_not_verified_yet(processes):
     assert refused.status_code == 409 and "still running" in refused.json()["detail"]
 
 
-def test_a_verification_runs_on_held_out_seeds_and_leads_the_report(processes, clean_redis):
+def test_a_verification_runs_on_held_out_seeds_and_leads_the_report(processes, clean_redis, capsys):
     _, url = processes.api()
     processes.workers(2, url)
     spec = {
@@ -173,14 +174,16 @@ def test_a_verification_runs_on_held_out_seeds_and_leads_the_report(processes, c
     missing = post(f"{url}/studies/{study}/verifications", json={"candidate": 999})
     assert missing.status_code == 422 and missing.json()["errors"][0]["field"] == "candidate"
 
-    # a world no worker has: its runs fail with the reason, each tried retries + 1 times, and it gets no verdict
-    second = post(f"{url}/studies/{study}/verifications", json={"seeds": 2, "worlds": ["nosuch"]}).json()["id"]
-    assert second == str(int(vid) + 1)
-    failed = wait_until(
-        lambda: (v := httpx.get(f"{url}/studies/{study}/verifications/{second}").json())["status"] == "finished" and v,
-        180,
-        "the second verification to finish",
-    )
+    # a world no worker has: its runs fail with the reason, each tried retries + 1 times, and it gets no verdict;
+    # the command line prints the failures and exits 1
+    capsys.readouterr()
+    cli = ["--api", url, "--token", API_TOKEN]
+    assert main(["verify", study, "--seeds", "2", "--world", "nosuch", *cli]) == 1
+    said = capsys.readouterr()
+    assert "verdict: roboticslab, 2 held-out seeds" in said.out and "nosuch: no verdict" in said.out
+    assert "failed: nosuch seed" in said.err
+    second = str(int(vid) + 1)
+    failed = httpx.get(f"{url}/studies/{study}/verifications/{second}").json()
     assert set(failed["seeds"]).isdisjoint(final["seeds"])  # verification 2 draws from its own stream
     here, nowhere = failed["verdicts"]
     assert (here["world"], here["pairs"]) == ("roboticslab", 2)
@@ -188,3 +191,5 @@ def test_a_verification_runs_on_held_out_seeds_and_leads_the_report(processes, c
     lost = [r for r in failed["runs"] if r["world"] == "nosuch"]
     assert len(lost) == 4 and all(r["attempt"] == 1 and "nosuch" in r["error"] for r in lost)
     assert "no verdict" in nowhere["headline"]
+    assert main(["validate", study, "--world", "nosuch", "--repeats", "1", "--wait", *cli]) == 1
+    assert "failed: default #-1 run 1: " in capsys.readouterr().err
