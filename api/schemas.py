@@ -9,7 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
 from ga.constraints import Constraint, bounds_problem
 from ga.numbers import JsonFloat, JsonInt, json_float
-from slam_runner.measures import TRUTH_MEASURES, missing_need
+from slam_runner import TRUTH_MEASURES, missing_need
 from slam_runner.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
 from slam_runner.rtabmap_params import NAMES as RTABMAP_NAMES
 from worker.protocol import RunnerChoice

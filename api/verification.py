@@ -30,8 +30,7 @@ from api.validation import ValidationStore
 from ga import EvaluationRequest
 from ga.numbers import JsonInt, json_int
 from ga.seeds import held_out_seeds, repeat_seed
-from slam_runner.measures import TRUTH_MEASURES
-from slam_runner.simulate import DETERMINISTIC_PHYSICAL_SEED
+from slam_runner import DETERMINISTIC_PHYSICAL_SEED, TRUTH_MEASURES
 from worker import keys
 from worker.protocol import RunnerChoice, WorldName
 

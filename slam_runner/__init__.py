@@ -1,8 +1,22 @@
 """Evaluate one candidate: a mapping run (simulated here; real RTAB-Map runs plug in as worker runners) and the
 map-quality metrics of the map it saves. Knows nothing of queues or studies."""
 
+from slam_runner.measures import TRUTH_MEASURES, missing_need, run_measures
 from slam_runner.metrics import OBJECTIVES, MapMetrics, map_metrics
 from slam_runner.recording import Recording
-from slam_runner.simulate import MODES, RunResult, make_recording, simulate
+from slam_runner.simulate import DETERMINISTIC_PHYSICAL_SEED, MODES, RunResult, make_recording, simulate
 
-__all__ = ["MODES", "OBJECTIVES", "MapMetrics", "Recording", "RunResult", "make_recording", "map_metrics", "simulate"]
+__all__ = [
+    "DETERMINISTIC_PHYSICAL_SEED",
+    "MODES",
+    "OBJECTIVES",
+    "TRUTH_MEASURES",
+    "MapMetrics",
+    "Recording",
+    "RunResult",
+    "make_recording",
+    "map_metrics",
+    "missing_need",
+    "run_measures",
+    "simulate",
+]
