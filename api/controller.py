@@ -397,8 +397,8 @@ class Controller:
         if outcome.objectives is not None and outcome.error is None:
             measures = {k: float(v) for k in MAP_MEASURES if isinstance(v := outcome.metrics.get(k), int | float)}
             measures |= outcome.measures
-            found = {name: outcome.measures[name] for name in objectives if name in outcome.measures}
-            evaluation = Evaluation.success(request, {**found, **outcome.objectives}, measures=measures, **info)
+            evaluation = Evaluation.success(request, outcome.objectives, measures=measures, **info)
+            evaluation = evaluation.with_objectives_from_measures(objectives)
         else:
             evaluation = Evaluation.failure(request, outcome.error or "no objectives returned", **info)
         collected.records[request.key] = EvaluationRecord(

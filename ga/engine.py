@@ -105,11 +105,8 @@ def _checked(result: Evaluation, request: EvaluationRequest, objectives: list[st
     """The result as recorded: its seed is the request's; an objective the run reported among its measures (a truth
     measure such as `ate`) joins its objectives; incomplete or non-finite objectives, or a constrained measure it
     does not report, fail it."""
-    found = {name: result.measures[name] for name in objectives if name in result.measures}
     kept = {m: result.measures[m] for m in measures if m in result.measures}  # what the constraints bound only
-    if result.ok:
-        assert result.objectives is not None
-        result = result.model_copy(update={"objectives": {**found, **result.objectives}})
+    result = result.with_objectives_from_measures(objectives)
     result = result.model_copy(update={"seed": request.seed, "measures": kept})
     if not result.ok:
         return result

@@ -107,6 +107,14 @@ class Evaluation(BaseModel):
     def ok(self) -> bool:
         return self.objectives is not None
 
+    def with_objectives_from_measures(self, names: list[str] | tuple[str, ...]) -> Evaluation:
+        """A success with each of `names` that the run reported among its measures (a truth measure such as `ate`)
+        joined to its objectives, so an objective may be any measure; a failure as it is."""
+        if self.objectives is None:
+            return self
+        found = {name: self.measures[name] for name in names if name in self.measures}
+        return self.model_copy(update={"objectives": {**found, **self.objectives}}) if found else self
+
     @classmethod
     def failure(cls, request: EvaluationRequest, error: str, **info: Any) -> Evaluation:
         return cls(**_request_fields(request), error=error, info=info)
