@@ -113,3 +113,46 @@ def _signed_rank(d: np.ndarray) -> tuple[float | None, int]:
     balance = float(ranks[nonzero > 0].sum() - ranks[nonzero < 0].sum())
     p = float(stats.wilcoxon(nonzero, alternative="two-sided").pvalue)
     return p, int(np.sign(balance))
+
+
+class UnpairedComparison(BaseModel):
+    """One measure of two candidates run on seeds of their own (a validation's repeats): is the difference of
+    their means more than the runs' noise? Welch's t-test, two-sided, because the seeds are not shared."""
+
+    measure: str
+    n_a: int
+    n_b: int
+    mean_a: float
+    mean_b: float
+    p_value: float | None
+    """None with fewer than 2 runs on a side; 1.0 when every run of both is the same value."""
+    more_than_noise: bool
+
+    def sentence(self, a: str, b: str) -> str:
+        if self.p_value is None:
+            return f"{self.measure}: too few runs to tell ({self.n_a} and {self.n_b}; at least 2 each)"
+        relative = f" ({(self.mean_a - self.mean_b) / self.mean_b:+.0%})" if self.mean_b != 0 else ""
+        verdict = "more than noise" if self.more_than_noise else "within noise"
+        return (
+            f"{self.measure}: {a} {self.mean_a:.4g} against {b} {self.mean_b:.4g}{relative} — {verdict} "
+            f"(Welch p = {self.p_value:.2g}, {self.n_a} and {self.n_b} runs)"
+        )
+
+
+def compare_unpaired(measure: str, a: list[float], b: list[float], alpha: float = ALPHA) -> UnpairedComparison:
+    """`a` against `b`, each a list of runs on seeds of its own."""
+    p: float | None = None
+    if len(a) >= 2 and len(b) >= 2:
+        if np.ptp(a) == 0 and np.ptp(b) == 0:
+            p = 1.0 if a[0] == b[0] else 0.0  # no spread at all: any difference is beyond the (absent) noise
+        else:
+            p = float(stats.ttest_ind(a, b, equal_var=False).pvalue)
+    return UnpairedComparison(
+        measure=measure,
+        n_a=len(a),
+        n_b=len(b),
+        mean_a=fmean(a) if a else math.nan,
+        mean_b=fmean(b) if b else math.nan,
+        p_value=p,
+        more_than_noise=p is not None and p < alpha,
+    )

@@ -219,6 +219,8 @@ class Controller:
             tries = [EvaluationRecord.model_validate_json(v) for v in pipe.hvals(keys.study_baseline(study))]
             tries += baseline.values()
             pending_baseline = baseline_request(spec, [r.evaluation.ok for r in tries], new_state.config.paired)
+            if new_state.stopped:  # a failed study compares nothing: its baseline run is no longer wanted
+                pending_baseline = None
             new_state, waiting = bound_by_baseline(spec, new_state, tries, pending_baseline)
             remaining = {j: e for j, e in inflight.items() if j not in collected.done_jobs}
             asked = [] if waiting else ask(new_state)
@@ -239,7 +241,8 @@ class Controller:
                 candidates=[c for cid, c in new_state.candidates.items() if cid not in state.candidates],
                 inflight_added={j: e.model_dump_json() for j, e in fresh.items()},
                 inflight_removed=[*collected.done_jobs, *stale],
-                status="finished" if finished else None,
+                status=("failed" if new_state.stopped else "finished") if finished else None,
+                reason=new_state.stopped if finished else None,
             )
             version = self.store.commit(study, pipe, change)
             try:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import itertools
 import threading
+from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -47,11 +48,48 @@ def _png(figure: Figure) -> bytes:
     return buffer.getvalue()
 
 
-def _empty(message: str) -> bytes:
+def _generation_axis(axis, records: list[GenerationRecord]) -> None:
+    """Whole generations on x, half a generation of room at each end (one generation is not drawn on −0.04…0.04)."""
+    axis.xaxis.set_major_locator(MaxNLocator(integer=True, min_n_ticks=1))
+    axis.set_xlim(records[0].generation - 0.5, records[-1].generation + 0.5)
+
+
+def _empty_figure(message: str) -> Figure:
     figure, axis = _subplots(figsize=(6, 1.5))
     axis.axis("off")
     axis.text(0.5, 0.5, message, ha="center", va="center")
-    return _png(figure)
+    return figure
+
+
+def _empty(message: str) -> bytes:
+    return _png(_empty_figure(message))
+
+
+@dataclass(frozen=True)
+class HeldOut:
+    """A verification's runs, per objective: (mean, standard deviation, runs) of the defaults and of the verified
+    candidate on the same held-out seeds — the like-with-like comparison a single default run is not."""
+
+    candidate: int
+    defaults: dict[str, tuple[float, float, int]]
+    verified: dict[str, tuple[float, float, int]]
+
+
+def held_out(runs: list[tuple[str, dict[str, float]]], candidate: int) -> HeldOut | None:
+    """`runs` as (role, values) of one world's successful verification runs; None without a run of each role."""
+    by_role: dict[str, dict[str, list[float]]] = {"candidate": {}, "default": {}}
+    for role, values in runs:
+        for name, value in values.items():
+            by_role[role].setdefault(name, []).append(value)
+    if not by_role["candidate"] or not by_role["default"]:
+        return None
+
+    def spread(values: dict[str, list[float]]) -> dict[str, tuple[float, float, int]]:
+        return {
+            k: (float(np.mean(v)), float(np.std(v, ddof=1)) if len(v) > 1 else 0.0, len(v)) for k, v in values.items()
+        }
+
+    return HeldOut(candidate, spread(by_role["default"]), spread(by_role["candidate"]))
 
 
 def fittest_plot(
@@ -60,27 +98,52 @@ def fittest_plot(
     title: str,
     default: dict[str, float] | None = None,
     noisy: bool = False,
+    verified: HeldOut | None = None,
 ) -> bytes:
-    """Figures 32–48: the fittest candidate's objectives over generations, one panel per objective, with the
-    default parameters' values as a dashed line (below it: better than the default)."""
+    return _png(fittest_figure(records, objectives, title, default, noisy, verified))
+
+
+def fittest_figure(
+    records: list[GenerationRecord],
+    objectives: list[str],
+    title: str,
+    default: dict[str, float] | None = None,
+    noisy: bool = False,
+    verified: HeldOut | None = None,
+) -> Figure:
+    """Figures 32–48: the fittest candidate's objectives over generations, one panel per objective. The fittest is
+    the best of a generation's draws, so it sits below what it would give again; beside it, once the study is
+    verified, the defaults' and the recommendation's mean ± standard deviation over the same held-out runs (else
+    the defaults' one run, labelled as such)."""
     if not records:
-        return _empty("no generation finished yet")
+        return _empty_figure("no generation finished yet")
+    if all(r.fittest is None for r in records):
+        return _empty_figure("no evaluation succeeded: nothing to draw")
     figure, axes = _subplots(len(objectives), 1, figsize=(7, 2.2 * len(objectives)), sharex=True, squeeze=False)
     generations = [r.generation for r in records]
+    last = generations[-1]
     for axis, name in zip(axes[:, 0], objectives, strict=True):
         values = [r.member(r.fittest).objectives[name] if r.fittest is not None else np.nan for r in records]
-        axis.plot(generations, values, marker="o", markersize=3, label="fittest")
-        if default and name in default:
-            label = "default parameters" + (" (one run, on generation 0's noise)" if noisy else "")
+        axis.plot(generations, values, marker="o", markersize=3, label="fittest (best draw of its generation)")
+        if verified is not None and name in verified.defaults and name in verified.verified:
+            mean, sd, n = verified.defaults[name]
+            axis.axhspan(mean - sd, mean + sd, color="#999", alpha=0.25, linewidth=0)
+            label = f"defaults: mean ± sd, {n} held-out runs"
+            axis.axhline(mean, color="#555", linestyle="--", linewidth=1, label=label)
+            mean, sd, n = verified.verified[name]
+            label = f"#{verified.candidate} verified: mean ± sd, {n} held-out runs"
+            axis.errorbar([last], [mean], yerr=[sd], fmt="s", color="#c0392b", capsize=4, markersize=5, label=label)
+        elif default and name in default:
+            label = "defaults: one run" + (" (generation 0's noise; verify for mean ± sd)" if noisy else "")
             axis.axhline(default[name], color="#777", linestyle="--", linewidth=1, label=label)
         axis.set_ylabel(LABELS.get(name, name))
         axis.grid(alpha=0.3)
-    if default:
-        axes[0, 0].legend(loc="best", fontsize=8)
+    if default or verified:
+        axes[0, 0].legend(loc="best", fontsize=7)
     axes[-1, 0].set_xlabel("generation" + (f"\n{NOISY_NOTE}" if noisy else ""))
-    axes[-1, 0].xaxis.set_major_locator(MaxNLocator(integer=True))
+    _generation_axis(axes[-1, 0], records)
     axes[0, 0].set_title(f"{title}: evolution of the fittest candidate (lower is better)", **USER_TEXT)
-    return _png(figure)
+    return figure
 
 
 def pareto_plot(record: GenerationRecord | None, objectives: list[str]) -> bytes:
@@ -88,6 +151,8 @@ def pareto_plot(record: GenerationRecord | None, objectives: list[str]) -> bytes
     if record is None:
         return _empty("no generation finished yet")
     members = [m for m in record.members if m.objectives is not None]
+    if not members:
+        return _empty(f"no member of generation {record.generation} succeeded: nothing to draw")
     pairs = list(itertools.combinations(objectives, 2)) or [(objectives[0], objectives[0])]
     figure, axes = _subplots(1, len(pairs), figsize=(4.6 * len(pairs), 3.8), squeeze=False)
     for axis, (a, b) in zip(axes[0], pairs, strict=True):
@@ -113,30 +178,51 @@ def pareto_plot(record: GenerationRecord | None, objectives: list[str]) -> bytes
 def hypervolume_plot(
     records: list[GenerationRecord],
     reference: list[float] | None,
+    fittest_volumes: list[float | None] | None = None,
     default_volume: float | None = None,
     noisy: bool = False,
 ) -> bytes:
-    """Each generation's front's hypervolume (higher is better), the default parameters' own as a dashed line."""
+    return _png(hypervolume_figure(records, reference, fittest_volumes, default_volume, noisy))
+
+
+def hypervolume_figure(
+    records: list[GenerationRecord],
+    reference: list[float] | None,
+    fittest_volumes: list[float | None] | None = None,
+    default_volume: float | None = None,
+    noisy: bool = False,
+) -> Figure:
+    """Each generation's front's hypervolume (higher is better). A front's volume grows with its size, so the
+    defaults (one point) are compared with one point too: each generation's fittest alone (a line) against the
+    defaults alone (a marker at generation 0, where their run was made)."""
     if not records:
-        return _empty("no generation finished yet")
+        return _empty_figure("no generation finished yet")
+    if all(r.hypervolume is None for r in records):
+        return _empty_figure("no evaluation succeeded: no hypervolume")
     figure, axis = _subplots(figsize=(7, 3.2))
-    axis.plot([r.generation for r in records], [r.hypervolume or 0 for r in records], marker="o", markersize=3)
+    generations = [r.generation for r in records]
+    axis.plot(generations, [r.hypervolume or 0 for r in records], marker="o", markersize=3, label="front")
+    if fittest_volumes is not None:
+        volumes = [np.nan if v is None else v for v in fittest_volumes]
+        axis.plot(generations, volumes, color="#3c9d5d", linewidth=1, label="fittest alone (one point)")
     if default_volume is not None:
-        axis.axhline(default_volume, color="#777", linestyle="--", linewidth=1, label="the default alone")
-        axis.legend(loc="lower right", fontsize=8)
+        axis.plot([records[0].generation], [default_volume], "D", color="#555", label="defaults alone (one point)")
+    axis.legend(loc="lower right", fontsize=8)
     axis.set_xlabel("generation" + (f"\n{NOISY_NOTE}" if noisy else ""))
-    axis.xaxis.set_major_locator(MaxNLocator(integer=True))
+    _generation_axis(axis, records)
     axis.set_ylabel("hypervolume")
     ref = ", ".join(f"{v:.3g}" for v in reference) if reference else "–"
     axis.set_title(f"hypervolume of each generation's front, higher is better (reference {ref})")
     axis.grid(alpha=0.3)
-    return _png(figure)
+    return figure
 
 
 def parameters_plot(store: StudyStore, study: str, records: list[GenerationRecord]) -> bytes:
     """Every surviving parameter value per generation (dots) and the fittest's (line)."""
     if not records:
         return _empty("no generation finished yet")
+    if all(r.fittest is None for r in records):
+        return _empty("no evaluation succeeded: nothing to draw")
     ids = sorted({m.candidate for r in records for m in r.members if m.survived})
     candidates = store.candidates(study, ids)
     names = list(store.spec(study).parameter_space().names)
@@ -155,7 +241,7 @@ def parameters_plot(store: StudyStore, study: str, records: list[GenerationRecor
         axis.grid(alpha=0.3)
     axes[0, 0].legend(loc="upper right", fontsize=8)
     axes[-1, 0].set_xlabel("generation")
-    axes[-1, 0].xaxis.set_major_locator(MaxNLocator(integer=True))
+    _generation_axis(axes[-1, 0], records)
     axes[0, 0].set_title("parameter values over generations")
     return _png(figure)
 

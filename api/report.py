@@ -14,6 +14,7 @@ from scipy.stats import spearmanr
 from api.store import EvaluationRecord, StudyStore
 from api.verification import VerificationPublic, VerificationStore
 from ga import GenerationRecord
+from slam_runner import TRUTH_RUNNERS
 
 PROXIES = ("n_c", "n_e", "eta")
 TRUTHS = {"ate_m": ("ATE", +1), "occupied_precision": ("occupied precision", -1)}
@@ -73,6 +74,11 @@ class Report(BaseModel):
     """Members of the table's generation that broke the constraint."""
     verification: VerificationPublic | None = None
     """The newest finished verification of the recommended candidate (its runs left out), if any."""
+    status: str = "finished"
+    reason: str | None = None
+    """Why a failed study stopped (its status `failed`), in one line."""
+    runner_knows_truth: bool = True
+    """Whether the study's runner reports ground truth at all (a command runner does not)."""
 
     def markdown(self) -> str:
         return render_markdown(self)
@@ -237,7 +243,8 @@ def truth_warnings(table: list[ReportRow]) -> list[str]:
 
 def build_report(store: StudyStore, study: str) -> Report:
     spec = store.spec(study)
-    count = int(store.meta(study).get("generations_done", 0))
+    meta = store.meta(study)
+    count = int(meta.get("generations_done", 0))
     generations = store.generations(study, count)
     records = store.records(study)
     table = []
@@ -294,6 +301,9 @@ def build_report(store: StudyStore, study: str) -> Report:
         min_coverage_fraction=spec.min_coverage_fraction,
         infeasible=last.infeasible if last else 0,
         verification=verification.model_copy(update={"runs": []}) if verification else None,
+        status=meta["status"],
+        reason=meta.get("reason"),
+        runner_knows_truth=spec.runner.name in TRUTH_RUNNERS,
     )
 
 
@@ -342,8 +352,18 @@ def _recommendation(report: Report, roles: dict[str, ReportRow]) -> list[str]:
     """What to put on the robot: the best set beside the default, how it was chosen, what convergence means,
     and any warning in plain words."""
     best, default = roles.get("best"), roles.get("default")
-    if best is None:
+    if report.status == "failed":
+        return [
+            "",
+            "## This study failed",
+            "",
+            f"This study failed: {(report.reason or 'it stopped early').rstrip('.')}. Nothing to recommend. Every "
+            f"failed attempt and its reason: `GET /studies/{report.study}/failures`.",
+        ]
+    if best is None and report.generation is None:
         return ["", "No generation has finished yet: nothing to recommend."]
+    if best is None:
+        return ["", f"No candidate of generation {report.generation} succeeded: nothing to recommend."]
     lines = ["", "## Recommended parameters", "", *_verified(report), "", "| parameter | recommended | default |"]
     lines.append("|---|---|---|")
     for name, value in best.params.items():
@@ -445,8 +465,13 @@ def render_markdown(report: Report) -> str:
                 f"| {label} | " + " | ".join(_cell((roles[c].ground_truth or {}).get(key), key) for c in columns) + " |"
             )
     lines += ["", "## Do the proxies track the truth?", ""]
-    if report.evaluations_with_truth < 3:
+    if not report.runner_knows_truth:
         lines.append("No ground truth: this study's runner reports none (only simulated runs know the truth).")
+    elif report.evaluations_with_truth < 3:
+        lines.append(
+            f"Too few evaluations to tell: {report.evaluations_with_truth} succeeded with ground truth "
+            "(a correlation needs at least 3)."
+        )
     else:
         lines.append(
             f"Spearman correlation over all {report.evaluations_with_truth} evaluations of this study "

@@ -35,7 +35,8 @@ MEASURE_DOC = "; ".join(
     f"{m.name} ({m.unit}{', needs a derived world' if m.needs == 'source_map' else ''}): {m.description}"
     for m in TRUTH_MEASURES.values()
 )
-StudyStatus = Literal["running", "finished", "cancelled"]
+StudyStatus = Literal["running", "finished", "failed", "cancelled"]
+"""`failed`: it stopped because every evaluation of a generation failed (`reason` says why); nothing to recommend."""
 SETUP_POLICY = {1: EvaluationPolicy.ONCE, 2: EvaluationPolicy.ONCE, 3: EvaluationPolicy.EVERY_GENERATION}
 MAX_EVALUATIONS = 2_000_000
 
@@ -250,6 +251,8 @@ class StudyPublic(BaseModel):
     id: str
     name: str
     status: StudyStatus
+    reason: str | None = None
+    """Why a `failed` study stopped, in one line (the commonest error of its last generation); None otherwise."""
     created_at: float
     finished_at: float | None
     generation: int
@@ -268,6 +271,7 @@ class StudySummary(BaseModel):
     id: str
     name: str
     status: StudyStatus
+    reason: str | None = None
     generation: int
     generations: int
     links: dict[str, str]

@@ -67,6 +67,8 @@ class Commit:
     inflight_added: dict[str, str] = field(default_factory=dict)
     inflight_removed: list[str] = field(default_factory=list)
     status: StudyStatus | None = None
+    reason: str | None = None
+    """Why the study stopped early (with status `failed`)."""
 
 
 VALIDATIONS_RUNNING = f"{keys.PREFIX}:validations:running"
@@ -290,5 +292,6 @@ class StudyStore:
         if change.inflight_added:
             pipe.hset(keys.study_inflight(study), mapping=change.inflight_added)
         if change.status is not None:
-            pipe.hset(keys.study_meta(study), mapping={"status": change.status, "finished_at": time.time()})
+            ended = {"status": change.status, "finished_at": time.time()}
+            pipe.hset(keys.study_meta(study), mapping={**ended, **({"reason": change.reason} if change.reason else {})})
         return version

@@ -12,6 +12,7 @@ import redis
 from pydantic import BaseModel, ConfigDict, Field
 
 from api.baseline import BASELINE_CANDIDATE
+from api.comparison import UnpairedComparison, compare_unpaired
 from api.schemas import StudyCreate
 from api.store import VALIDATIONS_RUNNING, EvaluationRecord, InFlight, StudyStore
 from ga import EvaluationRequest, evaluation_seed
@@ -64,6 +65,8 @@ class ValidationPublic(BaseModel):
     spec: ValidationCreate
     rows: list[ValidationRow]
     runs: list[ValidationRun]
+    best_vs_default: list[UnpairedComparison] = []
+    """Per measure: is the best's difference from the defaults more than the runs' noise (Welch, α = 0.05)?"""
 
     def markdown(self) -> str:
         cols = [r.role for r in self.rows]
@@ -88,6 +91,12 @@ class ValidationPublic(BaseModel):
                 row = by_role[c]
                 cells.append("–" if name not in row.mean else f"{row.mean[name]:.4g} ± {row.std[name]:.2g}")
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        if self.best_vs_default:
+            lines += ["", "Best against default — is the difference more than the noise of the repeats?", ""]
+            lines += [f"- {c.sentence('best', 'default')}" for c in self.best_vs_default]
+        failed = sum(r.failed for r in self.rows)
+        if failed:
+            lines += ["", f"**{failed} run(s) failed** (their reasons: `runs` in this validation's JSON)."]
         return "\n".join(lines) + "\n"
 
 
@@ -200,8 +209,34 @@ class ValidationStore:
                 )
             )
         return ValidationPublic(
-            id=vid, study=study, status=meta.status, generation=meta.generation, spec=meta.spec, rows=rows, runs=runs
+            id=vid,
+            study=study,
+            status=meta.status,
+            generation=meta.generation,
+            spec=meta.spec,
+            rows=rows,
+            runs=runs,
+            best_vs_default=_best_vs_default(runs),
         )
+
+
+def _best_vs_default(runs: list[ValidationRun]) -> list[UnpairedComparison]:
+    """Each objective and truth figure the best's and the defaults' successful runs both have, compared."""
+
+    def values(role: Role) -> dict[str, list[float]]:
+        found: dict[str, list[float]] = {}
+        for run in runs:
+            if run.role == role and run.objectives is not None:
+                for name, value in {**run.objectives, **_truth_of(run)}.items():
+                    found.setdefault(name, []).append(value)
+        return found
+
+    best, default = values("best"), values("default")
+    return [compare_unpaired(name, best[name], default[name]) for name in best if name in default]
+
+
+def _truth_of(run: ValidationRun) -> dict[str, float]:
+    return {k: v for k, v in (run.ground_truth or {}).items() if k in ("ate_m", "occupied_precision")}
 
 
 class ValidationMeta(BaseModel):

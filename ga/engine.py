@@ -12,6 +12,7 @@ later copies and results for past generations are ignored, and every seed is a f
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Iterable
 
 import numpy as np
@@ -144,9 +145,27 @@ def _advance(state: StudyState) -> StudyState:
             "hv_reference": hv_reference,
         }
     )
+    if record.failed == len(record.members):
+        return state.model_copy(update={"pool": [], "finished": True, "stopped": _all_failed(state)})
     if state.generation + 1 >= config.generations:
         return state.model_copy(update={"pool": [], "finished": True})
     return _breed(state.model_copy(update={"generation": state.generation + 1}))
+
+
+def _all_failed(state: StudyState) -> str:
+    """One line for a generation in which no member succeeded: breeding from it would only repeat the failure
+    (a world no worker has, a runner that crashes), so the study stops and says the commonest reason."""
+    errors = [
+        e.error or ""
+        for cid in state.pool
+        for e in state.evaluations_for(cid, state.generation)
+        if e.generation == state.generation
+    ]
+    reason, count = Counter(errors).most_common(1)[0] if errors else ("no evaluation was made", 0)
+    return (
+        f"every evaluation of generation {state.generation} failed ({len(state.pool)} candidates, "
+        f"{len(errors)} attempts); commonest reason ({count}×): {reason}"
+    )
 
 
 def _breed(state: StudyState) -> StudyState:

@@ -203,6 +203,9 @@ class StudyState(BaseModel):
     next_id: int
     """The id the next bred candidate gets."""
     finished: bool = False
+    stopped: str | None = None
+    """Why the study finished before its last generation (every evaluation of a generation failed), in one line;
+    None when it ran to the end. A finished state with a reason is a failed study, not a result."""
 
     def evaluations_for(self, candidate: int, generation: int) -> list[Evaluation]:
         """The evaluations that decide `candidate`'s objectives in `generation` under the study's policy."""

@@ -13,6 +13,8 @@ import yaml
 from tqdm import tqdm
 
 DEFAULT_API = "http://127.0.0.1:8000"
+API_WAIT_S = 60.0
+"""How long `submit` waits for an API that does not answer yet (one that is starting takes a few seconds)."""
 
 
 class ApiError(RuntimeError):
@@ -27,8 +29,37 @@ class Client:
     def _request(self, method: str, path: str, **kwargs: Any) -> httpx.Response:
         try:
             return self.http.request(method, path, **kwargs)
+        except httpx.ConnectError:
+            raise ApiError(self._nobody_answers()) from None
         except httpx.HTTPError as exc:
             raise ApiError(f"cannot reach the API at {self.http.base_url} ({exc})") from None
+
+    def _nobody_answers(self) -> str:
+        return (
+            f"no mogaslam API answers at {self.http.base_url}: start one with `mogaslam up` "
+            "(or name another with --api / $MOGASLAM_API)"
+        )
+
+    def wait_until_up(self, limit_s: float = API_WAIT_S, out=sys.stderr) -> None:
+        """Until the API answers /healthz, at most `limit_s`: `mogaslam up & mogaslam submit …` starts both at
+        once, and the API takes seconds to come up. A spinner shows the wait (on a terminal)."""
+        deadline = time.monotonic() + limit_s
+        with tqdm(
+            desc=f"waiting for the API at {self.http.base_url}",
+            bar_format="{desc} {elapsed}",
+            file=out,
+            disable=not out.isatty(),
+            leave=False,
+        ) as spinner:
+            while True:
+                try:
+                    self.http.get("/healthz", timeout=2.0)
+                    return
+                except httpx.HTTPError:
+                    if time.monotonic() >= deadline:
+                        raise ApiError(f"{self._nobody_answers()} (waited {limit_s:.0f} s)") from None
+                spinner.refresh()
+                time.sleep(0.25)
 
     def _json(self, response: httpx.Response) -> Any:
         if response.is_success:
@@ -159,6 +190,17 @@ def print_status(status: dict, out=sys.stdout) -> None:
         f"({status['generations_done']}/{status['generations']} done)  evaluations {e['done']}/{e['expected']} "
         f"ok, {e['failed']} failed, {e['running']} in flight  {status['throughput_per_s']:.1f} eval/s  "
         f"ETA {_eta(status['eta_s'])}",
+        file=out,
+    )
+    if status.get("reason"):
+        print(f"  {status['status']}: {status['reason']}", file=out)
+
+
+def still_running(study: str, out=sys.stderr) -> None:
+    """What Ctrl-C in a watch means: the study is the stack's, not this terminal's."""
+    print(
+        f"\nstopped watching; study {study} goes on running. Watch it again with `mogaslam status {study} --watch`, "
+        f"stop it with `mogaslam cancel {study}`.",
         file=out,
     )
 

@@ -191,12 +191,17 @@ def _wait_for_signal() -> None:
 def _up(args: argparse.Namespace) -> int:
     from mogaslam.embedded import Stack
 
+    worlds = Path(args.worlds).expanduser().resolve() if args.worlds else None
+    if worlds is not None and not worlds.is_dir():
+        print(f"mogaslam up: --worlds {args.worlds}: no such directory", file=sys.stderr)
+        return 2
     stack = Stack(
         home=Path(args.home),
         api_port=args.port,
         workers=args.workers,
         valkey_port=args.valkey_port,
         valkey_listen=tuple(args.valkey_listen),
+        worlds=worlds,
     )
     try:
         stack.start()
@@ -207,7 +212,8 @@ def _up(args: argparse.Namespace) -> int:
     where = "the server of $REDIS_URL" if os.environ.get("REDIS_URL") else f"Valkey (data in {stack.home}/valkey)"
     print(
         f"mogaslam is up: API {stack.api_url} (docs at {stack.api_url}/docs), {where}, "
-        f"{stack.workers} worker(s); logs in {stack.home}/logs. Ctrl-C stops it.\n"
+        f"{stack.workers} worker(s){f' with the worlds in {worlds}' if worlds else ''}; logs in {stack.home}/logs. "
+        "Ctrl-C stops it.\n"
         f"  credentials (API token, Valkey users) in {stack.home}/credentials.json (0600); this machine's CLI "
         "uses them by itself.",
         flush=True,
@@ -246,6 +252,11 @@ def add_up(sub: argparse._SubParsersAction) -> None:
         "machines (password-protected users only); repeatable",
     )
     p.add_argument("--valkey-port", type=int, help="the embedded Valkey's port (default: the first free from 16379)")
+    p.add_argument(
+        "--worlds",
+        metavar="DIR",
+        help="a directory of world files (NAME.yaml, e.g. from `mogaslam world from-map`) the workers offer by name",
+    )
     p.set_defaults(handler=_up)
 
 
@@ -270,18 +281,37 @@ def _api_argument(p: argparse.ArgumentParser) -> None:
 
 
 def _submit(args: argparse.Namespace) -> int:
-    from mogaslam.client import load_spec, print_front, print_status, watch
+    from mogaslam.client import load_spec
 
     client = _client(args)
     spec = load_spec(Path(args.spec))
     if args.world_file:
         spec = with_inline_world(spec, Path(args.world_file))
     _print_size(spec)
+    client.wait_until_up(args.wait_for_api)
     study = client.submit(spec)
-    print(f"submitted study {study}", flush=True)
-    if args.watch:
-        print_status(watch(client, study))
-        print_front(client, study)
+    if not args.watch:
+        print(f"submitted study {study}", flush=True)
+        return 0
+    return _watch_to_end(client, study, f"submitted study {study}")
+
+
+def _watch_to_end(client, study: str, first_line: str | None = None) -> int:
+    """Follow a study until it stops: 0 when it finished, 1 when it failed or was cancelled, 130 on Ctrl-C
+    (which leaves it running, and says so)."""
+    from mogaslam.client import print_front, print_status, still_running, watch
+
+    try:
+        if first_line:
+            print(first_line, flush=True)
+        final = watch(client, study)
+    except KeyboardInterrupt:
+        still_running(study)
+        return 130
+    print_status(final)
+    if final["status"] != "finished":
+        return 1
+    print_front(client, study)
     return 0
 
 
@@ -323,9 +353,18 @@ def _print_size(spec: dict) -> None:
 
 
 def add_submit(sub: argparse._SubParsersAction) -> None:
+    from mogaslam.client import API_WAIT_S
+
     p = sub.add_parser("submit", help="POST a study spec (YAML) to the API")
     p.add_argument("spec", help="the study spec, a YAML file (see examples/)")
-    p.add_argument("--watch", action="store_true", help="follow it to the end")
+    p.add_argument("--watch", action="store_true", help="follow it to the end (Ctrl-C leaves it running)")
+    p.add_argument(
+        "--wait-for-api",
+        type=float,
+        default=API_WAIT_S,
+        metavar="SECONDS",
+        help=f"how long to wait for an API that is starting (default {API_WAIT_S:.0f}; 0: do not wait)",
+    )
     p.add_argument(
         "--world-file",
         metavar="WORLD.yaml",
@@ -340,6 +379,10 @@ def _status(args: argparse.Namespace) -> int:
     from mogaslam.client import print_status
 
     client = _client(args)
+    if args.watch:
+        if not args.id:
+            raise SystemExit("mogaslam status: --watch follows one study: name its id")
+        return _watch_to_end(client, args.id)
     for study in [args.id] if args.id else [s["id"] for s in client.studies()]:
         print_status(client.study(study))
     return 0
@@ -348,6 +391,7 @@ def _status(args: argparse.Namespace) -> int:
 def add_status(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("status", help="one study's progress, or every study's")
     p.add_argument("id", nargs="?", help="the study's id (default: every study)")
+    p.add_argument("--watch", action="store_true", help="follow the study to its end (Ctrl-C leaves it running)")
     _api_argument(p)
     p.set_defaults(handler=_status)
 
@@ -583,6 +627,10 @@ def _demo(args: argparse.Namespace) -> int:
         )
         final = watch(client, study)
         print_status(final)
+        if final["status"] != "finished":
+            print(f"mogaslam demo: the study {final['status']}; its workers' logs stay in {home}/logs", file=sys.stderr)
+            keep_logs = True
+            return 1
         print_front(client, study)
         verdict = _verify_demo(client, study, args.verify_seeds)
         out = Path(args.report_dir)

@@ -128,6 +128,8 @@ class Stack:
     valkey_port: int | None = None
     valkey_listen: tuple[str, ...] = ()
     """Addresses besides loopback the embedded Valkey listens on, so workers on other machines reach it."""
+    worlds: Path | None = None
+    """A directory of world files (NAME.yaml) the stack's workers offer besides the built-in worlds."""
     quiet: bool = False
     _valkey: object | None = None
     _children: list[Child] = field(default_factory=list)
@@ -187,6 +189,7 @@ class Stack:
         self._children.append(Child("controller", controller, env, logs / "controller.log").start())
         for i in range(self.workers):
             worker = [sys.executable, "-m", "mogaslam.cli", "worker", "--url", worker_url, "--nice", str(WORKER_NICE)]
+            worker += ["--worlds", str(self.worlds)] if self.worlds is not None else []
             worker_env = {**env, "REDIS_URL": worker_url, "MOGASLAM_API_TOKEN": ""}
             self._children.append(Child(f"worker-{i}", worker, worker_env, logs / f"worker-{i}.log").start())
         self._wait_healthy(timeout_s)

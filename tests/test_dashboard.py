@@ -158,26 +158,39 @@ def test_figures_enlarge_failures_are_listed_and_cancel_needs_the_token(processe
         f"{url}/studies",
         json={"name": "broken", "setup": 2, "population": 2, "generations": 1, "retries": 0, "runner": nowhere},
     ).json()["id"]
-    assert finish(url, broken)["status"] == "finished"
-    page = browser.new_page(viewport={"width": 1300, "height": 900})
+    assert finish(url, broken)["status"] == "failed"
+    page = browser.new_page(viewport={"width": 1280, "height": 900})
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.goto(f"{url}/#/studies/{broken}")
     page.wait_for_selector("#failures tbody tr", timeout=30_000)
-    assert page.locator("#failures tbody tr").count() == 5  # four pool members and the defaults, one attempt each
+    # four pool members, one attempt each (a failed study's defaults are no longer wanted, or failed too)
+    assert page.locator("#failures tbody tr").count() in (4, 5)
     assert "'not_here' is neither built in" in page.inner_text("#failures")
-    for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):  # a study with no map still draws
+    assert page.inner_text("#facts .status") == "failed"
+    assert "This study failed: every evaluation of generation 0 failed" in page.inner_text("#failedreason")
+    assert "not_here" in page.inner_text("#failedreason")
+    assert "this generation" not in page.inner_text("#facts")  # no progress bar beside a study that has stopped
+    assert page.locator("#plots, #paretobox, #verifybox, #poolbox").count() == 0  # nothing drawn from nothing
+    for name in ("fittest", "pareto", "hypervolume", "parameters", "maps"):  # asked anyway, each still answers
         figure = httpx.get(f"{url}/studies/{broken}/plots/{name}.png", timeout=RENDER_TIMEOUT_S)
         assert figure.headers["content-type"] == "image/png", name
-    page.wait_for_function(FIGURES_LOADED, timeout=30_000)
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SCREENSHOTS / "dashboard-failures.png"), full_page=True)
+    page.screenshot(path=str(SCREENSHOTS / "dashboard-failed-study.png"), full_page=True)
 
     spec = {"name": "long", "setup": 3, "population": 6, "generations": 50, "seed": 2}
     running = post(f"{url}/studies", json=spec).json()["id"]
     page.goto(f"{url}/#/studies/{running}")  # the same page: the hash changes, the study's page is rebuilt
     page.wait_for_selector("h1:has-text('long')", timeout=15_000)
     page.wait_for_function(FIGURES_LOADED + " && document.querySelectorAll('#plots img').length === 5", timeout=60_000)
+    page.wait_for_selector("#pool tbody tr", timeout=60_000)
+    # at 1,280 px everything fits: the pool's every column (η last) and no sideways scrolling of the page
+    fits = page.evaluate(
+        """(() => { const box = document.getElementById('poolbox'), page = document.documentElement;
+            return [box.scrollWidth - box.clientWidth, page.scrollWidth - window.innerWidth]; })()"""
+    )
+    page.screenshot(path=str(SCREENSHOTS / "dashboard-1280.png"), full_page=True)
+    assert fits == [0, 0], fits
     page.click("#plot-maps")
     page.wait_for_function(
         "(() => { const i = document.querySelector('#lightbox:not([hidden]) img');"

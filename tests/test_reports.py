@@ -137,6 +137,7 @@ def _the_cli_acts_on_it(url: str, study: str, capsys, tmp_path) -> None:
     assert finish(url, running)["status"] == "cancelled"
     code, out, _ = cli("validate", study, "--repeats", "1", "--wait")
     assert code == 0 and "qbot2_room" in out and "± " in out
+    assert "Best against default" in out and "too few runs to tell (1 and 1; at least 2 each)" in out
 
     reader_gone = subprocess.Popen(
         [sys.executable, "-m", "mogaslam.cli", "report", study, "--api", url],

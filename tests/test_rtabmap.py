@@ -22,7 +22,14 @@ from slam_runner.mapio import read_rtabmap_g2_pgm
 from slam_runner.process import RunFailed
 from slam_runner.rtabmap.bridge import Bridge, BridgeFailed
 from slam_runner.rtabmap.install import install
-from slam_runner.rtabmap.locate import BRIDGE, RtabmapInstall, find_rtabmap
+from slam_runner.rtabmap.locate import (
+    BRIDGE,
+    MACHINE_PREFIX,
+    RtabmapInstall,
+    RtabmapMissing,
+    find_rtabmap,
+    require_rtabmap,
+)
 from slam_runner.rtabmap.params import bridge_parameters, check_names
 from slam_runner.rtabmap.run import reprocess_argv
 
@@ -126,6 +133,23 @@ def test_g2_map_is_read_by_its_raw_grey_values(tmp_path):
 
 
 # --- failures: a crashed or hung bridge is a failed evaluation, never a dead worker --------------------------
+
+
+def test_a_stack_with_a_home_of_its_own_finds_the_machines_build(rtabmap, monkeypatch, tmp_path):
+    if rtabmap.prefix != MACHINE_PREFIX.expanduser():
+        pytest.skip(f"RTAB-Map is installed in {rtabmap.prefix}, not the machine's place {MACHINE_PREFIX}")
+    monkeypatch.setenv("MOGASLAM_HOME", str(tmp_path / "another-home"))  # a stack's data, not its builds
+    found = find_rtabmap()
+    assert found is not None and found.prefix == rtabmap.prefix
+
+
+def test_a_missing_build_says_where_it_looked_and_names_the_variable(monkeypatch, tmp_path):
+    monkeypatch.setenv("MOGASLAM_RTABMAP_PREFIX", str(tmp_path / "empty"))
+    assert find_rtabmap() is None
+    with pytest.raises(RtabmapMissing) as missing:
+        require_rtabmap()
+    said = str(missing.value)
+    assert str(tmp_path / "empty") in said and "MOGASLAM_RTABMAP_PREFIX" in said and "mogaslam rtabmap install" in said
 
 
 def _fake_prefix(tmp_path: Path, real: RtabmapInstall, script: str) -> RtabmapInstall:

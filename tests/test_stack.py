@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import signal
 import threading
+from pathlib import Path
 
 import httpx
 from conftest import free_port, wait_until
 
+import slam_runner.worlds
+from mogaslam.cli import main
 from mogaslam.embedded import Stack
 
 
@@ -48,3 +51,23 @@ def test_the_stack_restarts_whatever_dies(tmp_path):
         finally:
             stop.set()
             supervisor.join(10)
+
+
+def test_up_offers_the_worlds_of_its_worlds_directory(tmp_path, capsys):
+    worlds = tmp_path / "worlds"
+    worlds.mkdir()
+    room = (Path(slam_runner.worlds.__file__).parent / "qbot2_room.yaml").read_text()
+    (worlds / "my_room.yaml").write_text(room.replace("name: qbot2_room", "name: my_room"))
+    assert main(["up", "--worlds", str(tmp_path / "nowhere"), "--home", str(tmp_path / "home")]) == 2
+    assert "--worlds" in capsys.readouterr().err and not (tmp_path / "home").exists()
+    with Stack(
+        home=tmp_path / "home", api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port(), worlds=worlds
+    ) as stack:
+        wait_until(lambda: _workers(stack.api_url) == 1, 90, "the stack's worker")
+        auth = {"Authorization": f"Bearer {stack.api_token}"}
+        runner = {"name": "simulator", "simulator": {"world": "my_room"}}
+        body = {"name": "my room", "setup": 2, "population": 2, "generations": 1, "runner": runner}
+        study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
+        ended = lambda: httpx.get(f"{stack.api_url}/studies/{study}", timeout=10).json()  # noqa: E731
+        status = wait_until(lambda: ended() if ended()["status"] != "running" else None, 120, "the study")
+        assert status["status"] == "finished" and status["evaluations"]["failed"] == 0

@@ -10,7 +10,7 @@ from rq import Queue
 from rq.serializers import JSONSerializer
 
 from api.baseline import BASELINE_CANDIDATE
-from api.comparison import compare_paired
+from api.comparison import compare_paired, compare_unpaired
 from api.controller import Controller
 from api.schemas import StudyCreate, TruthMeasure
 from api.settings import Settings
@@ -123,6 +123,16 @@ def test_the_verdict_needs_the_signed_rank_test_and_tells_the_direction():
     assert tied.p_value == 1.0 and tied.verdict == "not distinguishable from the defaults"
     few = compare_paired("ate", [0.01] * 4, [0.02] * 4)  # 4 pairs cannot reach p < 0.05 two-sided (min 0.125)
     assert few.verdict == "not distinguishable from the defaults"
+
+
+def test_a_validation_says_whether_best_and_default_differ_by_more_than_their_noise():
+    apart = compare_unpaired("n_c", [40.0, 41.0, 39.0, 40.5], [60.0, 61.0, 59.0, 62.0])
+    assert apart.more_than_noise and apart.p_value < 0.001
+    assert "more than noise" in apart.sentence("best", "default") and "-34%" in apart.sentence("best", "default")
+    overlapping = compare_unpaired("n_c", [40.0, 55.0, 47.0], [45.0, 52.0, 41.0])
+    assert not overlapping.more_than_noise and "within noise" in overlapping.sentence("best", "default")
+    assert compare_unpaired("n_c", [40.0], [60.0]).p_value is None  # one run a side: no noise to compare with
+    assert compare_unpaired("n_c", [3.0, 3.0], [3.0, 3.0]).p_value == 1.0
 
 
 def test_a_running_study_is_not_verified_yet(processes):

@@ -35,7 +35,9 @@ class WorldDirectory:
             path = self.directory / f"{name}.yaml"
             if path.is_file():
                 return str(path)
-        where = f"in {self.directory}" if self.directory is not None else "(this worker has no --worlds directory)"
+        where = (
+            f"in {self.directory}" if self.directory is not None else "in a --worlds directory (this worker has none)"
+        )
         raise UnknownWorld(f"world {name!r} is neither built in ({', '.join(BUILTIN_WORLDS)}) nor {where}")
 
     def names(self) -> list[str]:

@@ -14,6 +14,7 @@ from api.deps import StoreDep
 from api.problems import PROBLEM_RESPONSES
 from api.report import Report, build_report
 from api.store import StudyStore
+from api.verification import VerificationPublic, VerificationStore
 from api.views import map_key
 from ga import EvaluationPolicy, hypervolume
 
@@ -106,7 +107,16 @@ def get_plot(
     generations) or maps (default / best / worst)."""
     _require(store, study)
     meta = store.meta(study)
-    key = (study, name, generation, meta.get("generations_done"), meta.get("status"), store.baseline_count(study))
+    verified = VerificationStore(store.redis).latest(study) if name == "fittest" else None
+    key = (
+        study,
+        name,
+        generation,
+        meta.get("generations_done"),
+        meta.get("status"),
+        store.baseline_count(study),
+        verified.id if verified else None,
+    )
     return Response(FIGURES.get(key, lambda: _draw(store, study, name, generation)), media_type="image/png")
 
 
@@ -116,18 +126,35 @@ def _draw(store: StudyStore, study: str, name: str, generation: int | None) -> b
     baseline = store.baseline(study)
     default = baseline.evaluation.objectives if baseline is not None and baseline.evaluation.ok else None
     if name == "fittest":
-        png = plots.fittest_plot(records, list(spec.objectives), spec.name, default, noisy=spec.setup == 3)
+        verified = _held_out(VerificationStore(store.redis).latest(study))
+        png = plots.fittest_plot(records, list(spec.objectives), spec.name, default, spec.setup == 3, verified)
     elif name == "pareto":
         record = store.generation(study, generation) if generation is not None else (records[-1] if records else None)
         png = plots.pareto_plot(record, list(spec.objectives))
     elif name == "hypervolume":
         reference = store.state(study).hv_reference
-        default_volume = (
-            hypervolume(np.array([[default[o] for o in spec.objectives]]), reference) if default and reference else None
-        )
-        png = plots.hypervolume_plot(records, reference, default_volume, noisy=spec.setup == 3)
+        fittest = [r.member(r.fittest).objectives if r.fittest is not None else None for r in records]
+        alone = [_volume_of(objectives, spec.objectives, reference) for objectives in fittest]
+        default_volume = _volume_of(default, spec.objectives, reference)
+        png = plots.hypervolume_plot(records, reference, alone, default_volume, noisy=spec.setup == 3)
     elif name == "parameters":
         png = plots.parameters_plot(store, study, records)
     else:
         png = plots.maps_plot(study_maps(store, study, generation))
     return png
+
+
+def _volume_of(objectives: dict[str, float] | None, names: list[str], reference: list[float] | None) -> float | None:
+    """One point's hypervolume (the box it dominates below the reference), or None without point or reference."""
+    if objectives is None or reference is None:
+        return None
+    return hypervolume(np.array([[objectives[o] for o in names]]), reference)
+
+
+def _held_out(verification: VerificationPublic | None) -> plots.HeldOut | None:
+    """The latest verification's runs on its first world (the study's own unless it named others)."""
+    if verification is None or not verification.runs:
+        return None
+    world = verification.runs[0].world
+    runs = [(r.role, r.values) for r in verification.runs if r.world == world and r.values is not None]
+    return plots.held_out(runs, verification.candidate)

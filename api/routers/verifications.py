@@ -43,8 +43,12 @@ def verify(study: str, spec: VerificationCreate, store: StoreDep, connection: Re
     if candidate is None:
         done = int(store.meta(study).get("generations_done", 0))
         record = store.generation(study, done - 1) if done else None
-        if record is None or record.best is None:
+        if record is None:
             raise StateConflict("candidate", f"study {study!r} has no finished generation to recommend from yet")
+        if record.best is None:
+            raise StateConflict(
+                "candidate", f"no candidate of generation {record.generation} succeeded: nothing to verify"
+            )
         candidate = record.best
     found = store.candidate(study, candidate)
     if found is None:

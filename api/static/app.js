@@ -101,7 +101,8 @@ function poolTable(record) {
     return (x < y ? -1 : 1) * (asc ? 1 : -1);
   });
   const cols = ["place", "candidate", "score", ...names, ...objectives, ...(objectives.includes("ate") ? [] : ["ate"]), "survived"];
-  const head = cols.map((c) => `<th data-key="${esc(c)}" class="${c === key ? "sorted" + (asc ? " asc" : "") : ""}">${esc(c)}</th>`).join("");
+  // a parameter's name may break after its group ("Mem/ RehearsalSimilarity"): the table fits 1,280 px
+  const head = cols.map((c) => `<th data-key="${esc(c)}" class="${c === key ? "sorted" + (asc ? " asc" : "") : ""}">${esc(c).replace("/", "/<wbr>")}</th>`).join("");
   const body = members.map((m) => `<tr data-cid="${m.candidate}" class="${m.nondominated ? "front" : ""} ${m.violation > 0 ? "infeasible" : ""} ${m.candidate === state.selected ? "selected" : ""}"` +
     (m.violation > 0 ? ` title="infeasible: its map misses the coverage constraint by ${Math.round(m.violation * 100)} %"` : "") + ">" +
     cols.map((c) => `<td>${c === "survived" ? (m.survived ? "yes" : "") : c === "ate" ? fmt(value(m, c) === null ? null : value(m, c) * 100) + (value(m, c) === null ? "" : " cm")
@@ -125,26 +126,30 @@ function showCandidate(id, cid, generation) {
 async function studyPage(id) {
   const s = await api(`/studies/${id}`);
   const p = s.generation_progress;
-  const pct = s.status === "running" && p.total ? Math.round(100 * p.evaluated / p.total) : 100;
+  const pct = p.total ? Math.round(100 * p.evaluated / p.total) : 0;
+  const bar = s.status === "running"
+    ? `<span><span class="bar"><span style="width:${pct}%"></span></span> ${p.evaluated}/${p.total} this generation</span>` : "";
   const facts = `<div class="facts" id="facts"><span><span class="status ${s.status}">${s.status}</span></span>
     <span>generation <b id="generation">${s.generation}</b> (${s.generations_done}/${s.generations} done)</span>
-    <span><span class="bar"><span style="width:${pct}%"></span></span> ${p.evaluated}/${p.total} this generation</span>
+    ${bar}
     <span>evaluations <b>${s.evaluations.done}</b>/${s.evaluations.expected}, ${s.evaluations.failed} failed, ${s.evaluations.running} in flight</span>
     <span>${s.throughput_per_s.toFixed(1)} eval/s, ETA ${eta(s.eta_s)}</span>
     <span>setup ${s.spec.setup}, ${s.spec.ranking.toUpperCase()}, population ${s.spec.population}</span>
     <span><a href="/studies/${id}/report?format=md">report</a></span>
-    ${s.status === "running" ? `<span><button id="cancel" data-id="${id}">cancel study</button></span>` : ""}</div>`;
+    ${s.status === "running" ? `<span><button id="cancel" data-id="${id}">cancel study</button></span>` : ""}</div>
+    ${s.status === "failed" ? `<p class="failedbox" id="failedreason"><b>This study failed:</b> ${esc((s.reason || "it stopped early").replace(/\.$/, ""))}.
+      Nothing to recommend; every failed attempt is listed below.</p>` : ""}`;
   const changed = s.generations_done !== state.lastDone;
   if (!document.getElementById("facts") || state.id !== id) {
     dropCharts();
     state = { sort: { key: "place", asc: true }, selected: null, lastDone: -1, failed: null, id, compare: state.compare };
     app.innerHTML = `<p><a href="#/">← studies</a></p><h1>${esc(s.name)} <span class="muted">${id}</span></h1><div id="factsbox"></div>
-      <p id="notice" class="muted"></p>
+      <p id="notice" class="muted"></p><div id="studybody">
       <h2>Recommended parameters</h2><div id="verifybox"><p class="muted">no generation finished yet</p></div>
       <h2 id="paretotitle">Objective space</h2><div id="paretobox"><p class="muted">no generation finished yet</p></div>
       <h2>Figures <span class="muted">(click one to enlarge)</span></h2><div class="plots" id="plots"></div>
       <h2 id="pooltitle">Pool</h2><div class="split"><div class="pool" id="poolbox"><p class="muted">no generation finished yet</p></div>
-      <div id="candidate" class="muted">Click a candidate to see its map.</div></div>
+      <div id="candidate" class="muted">Click a candidate to see its map.</div></div></div>
       <div id="failuresbox"></div>`;
   }
   if (s.evaluations.failed !== state.failed) {
@@ -152,6 +157,10 @@ async function studyPage(id) {
     showFailures(id, s.evaluations.failed);
   }
   document.getElementById("factsbox").innerHTML = facts;
+  if (s.status === "failed") {
+    document.getElementById("studybody").innerHTML = "";  // no recommendation, chart or figure drawn from nothing
+    return;
+  }
   if (changed && s.generations_done > 0) {
     state.lastDone = s.generations_done;
     const g = s.generations_done - 1;

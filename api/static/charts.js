@@ -14,6 +14,13 @@ const WHOLE_STEPS = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000];  // 
 const cell = (v) => v === null || v === undefined ? "–" : typeof v === "number" && !Number.isInteger(v) ? v.toPrecision(4) : String(v);
 const escape = (s) => String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" }[c]));
 
+/** A scale's range with a margin on both sides, so no point sits on an axis (uPlot's own x range is min..max). */
+function padded(u, min, max) {
+  if (min === null || max === null) return [min, max];
+  const margin = max > min ? 0.06 * (max - min) : Math.abs(min) * 0.1 || 1;
+  return [min - margin, max + margin];
+}
+
 /** A chart that keeps the user's zoom across refreshes: setData resets the scales only while not zoomed. */
 class ZoomableChart {
   constructor(box, options) {
@@ -43,6 +50,7 @@ class ParetoView {
   show(record) {
     this.record = record;
     const names = record.members.find((m) => m.objectives) ? Object.keys(record.members.find((m) => m.objectives).objectives) : [];
+    if (!names.length) { this.box.innerHTML = `<p class="muted">no member of generation ${record.generation} succeeded: nothing to draw</p>`; return; }
     if (names.length < 2) { this.box.innerHTML = `<p class="muted">one objective: no trade-off to draw</p>`; return; }
     if (!this.axes || !names.includes(this.axes[0]) || !names.includes(this.axes[1])) this.axes = [names[0], names[1]];
     if (!this.chart) this.build(names);
@@ -62,7 +70,8 @@ class ParetoView {
     const whole = (name) => this.record.members.every((m) => !m.objectives || Number.isInteger(m.objectives[name]));
     const axis = (name) => whole(name) ? { label: name, incrs: WHOLE_STEPS } : { label: name };
     this.chart = new ZoomableChart(area, {
-      height: 340, data: [[], ...POINT_CLASSES.map(() => [])], scales: { x: { time: false } },
+      height: 340, data: [[], ...POINT_CLASSES.map(() => [])],
+      scales: { x: { time: false, range: padded }, y: { range: padded } },
       axes: [axis(x), axis(y)],
       series: [{ label: x }, ...POINT_CLASSES.map((c) => ({ label: c.label, stroke: c.colour, paths: () => null,
         points: { show: true, size: 9, fill: c.colour, stroke: c.colour } }))],

@@ -28,7 +28,7 @@ from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
-from slam_runner.rtabmap.locate import RTABMAP_VERSION, RtabmapInstall, default_prefix, mogaslam_home
+from slam_runner.rtabmap.locate import RTABMAP_VERSION, RtabmapInstall, default_prefix
 
 RELEASE_URL = f"https://github.com/introlab/rtabmap/archive/refs/tags/{RTABMAP_VERSION}.tar.gz"
 APT_PACKAGES = ("cmake", "g++", "make", "libopencv-dev", "libpcl-dev", "libsqlite3-dev", "zlib1g-dev")
@@ -205,8 +205,7 @@ def build_bridge(build: Path, prefix: Path, jobs: int, say: Say, logs: Path) -> 
 def install(src: Path | None = None, prefix: Path | None = None, jobs: int | None = None, say: Say = print) -> Path:
     """Install RTAB-Map and the bridge (each only if needed); returns the prefix."""
     prefix = (prefix or default_prefix()).expanduser().resolve()
-    home = mogaslam_home()
-    build_root = home / "rtabmap-build"
+    build_root = prefix.parent / f"{prefix.name}-build"  # beside the prefix: the machine's build, not a stack's
     logs = build_root / "logs"
     logs.mkdir(parents=True, exist_ok=True)
     jobs = jobs or os.cpu_count() or 2
@@ -232,7 +231,7 @@ def install(src: Path | None = None, prefix: Path | None = None, jobs: int | Non
         started = time.monotonic()
         source, source_sha = _extracted(build_root) if src is None else (None, None)
         if source is None:
-            tarball = fetch_source(src, home / "downloads", say)
+            tarball = fetch_source(src, build_root / "downloads", say)
             source_sha = _sha256(tarball)
             source = extract(tarball, source_sha, build_root, say)
         build_rtabmap(source, build_root / "build", prefix, jobs, say, logs)

@@ -1,7 +1,9 @@
 """Where RTAB-Map is installed, so that a worker, `mogaslam run --backend rtabmap` and the tests find it alone.
 
-The prefix is `$MOGASLAM_RTABMAP_PREFIX`, else `$MOGASLAM_HOME/rtabmap` (default `~/.mogaslam/rtabmap`), the
-place `mogaslam rtabmap install` puts it. Programs are run with the prefix's lib/ on LD_LIBRARY_PATH.
+The prefix is `$MOGASLAM_RTABMAP_PREFIX`, else `~/.mogaslam/rtabmap`, the place `mogaslam rtabmap install` puts
+it: one build per machine, whatever `$MOGASLAM_HOME` a stack uses (a stack's home holds its data, not builds; an
+install an older version made in `$MOGASLAM_HOME/rtabmap` is still found). Programs are run with the prefix's
+lib/ on LD_LIBRARY_PATH.
 """
 
 from __future__ import annotations
@@ -19,9 +21,23 @@ def mogaslam_home() -> Path:
     return Path(os.environ.get("MOGASLAM_HOME", Path.home() / ".mogaslam")).expanduser()
 
 
+MACHINE_PREFIX = Path("~/.mogaslam/rtabmap")
+"""Where the machine's one build goes by default, independent of any stack's home."""
+
+
 def default_prefix() -> Path:
+    """Where `mogaslam rtabmap install` puts RTAB-Map: `$MOGASLAM_RTABMAP_PREFIX`, else the machine's place."""
     explicit = os.environ.get("MOGASLAM_RTABMAP_PREFIX")
-    return Path(explicit).expanduser() if explicit else mogaslam_home() / "rtabmap"
+    return Path(explicit).expanduser() if explicit else MACHINE_PREFIX.expanduser()
+
+
+def searched_prefixes() -> list[Path]:
+    """Where an install is looked for, in order: the explicit prefix alone, else the machine's place and then
+    `$MOGASLAM_HOME/rtabmap` (where older versions installed it)."""
+    if os.environ.get("MOGASLAM_RTABMAP_PREFIX"):
+        return [default_prefix()]
+    legacy = mogaslam_home() / "rtabmap"
+    return [default_prefix(), *([legacy] if legacy != default_prefix() else [])]
 
 
 class RtabmapMissing(RuntimeError):
@@ -47,13 +63,13 @@ class RtabmapInstall:
         current = os.environ.get("LD_LIBRARY_PATH")
         return {**os.environ, "LD_LIBRARY_PATH": os.pathsep.join([*libs, *([current] if current else [])])}
 
+    def complete(self) -> bool:
+        return self.has_rtabmap() and self.has_bridge()
+
     def check(self) -> str:
         """'RTAB-Map 0.23.8 (PREFIX)' if the tools and the bridge run; RtabmapMissing otherwise."""
-        if not (self.has_rtabmap() and self.has_bridge()):
-            raise RtabmapMissing(
-                f"RTAB-Map {RTABMAP_VERSION} is not installed in {self.prefix}: run "
-                "`mogaslam rtabmap install --src rtabmap-0.23.8-src.tar.gz` (or without --src, to download it)"
-            )
+        if not self.complete():
+            raise RtabmapMissing(missing_message())
         probe = subprocess.run(
             [str(self.binary("rtabmap-reprocess")), "--version"], capture_output=True, text=True, env=self.env()
         )
@@ -63,13 +79,22 @@ class RtabmapInstall:
         return f"RTAB-Map {RTABMAP_VERSION} ({self.prefix})"
 
 
+def missing_message() -> str:
+    """Where mogaslam looked, how to install it there, and how to point it at an install elsewhere."""
+    looked = " nor in ".join(str(p) for p in searched_prefixes())
+    return (
+        f"RTAB-Map {RTABMAP_VERSION} and mogaslam's bridge are not installed in {looked}: run "
+        "`mogaslam rtabmap install --src rtabmap-0.23.8-src.tar.gz` (or without --src, to download it), or set "
+        "MOGASLAM_RTABMAP_PREFIX to the prefix of an existing install"
+    )
+
+
 def find_rtabmap() -> RtabmapInstall | None:
     """The installation mogaslam would use, or None if there is none."""
-    found = RtabmapInstall(default_prefix())
-    return found if found.has_rtabmap() and found.has_bridge() else None
+    return next((i for i in map(RtabmapInstall, searched_prefixes()) if i.complete()), None)
 
 
 def require_rtabmap() -> RtabmapInstall:
-    found = RtabmapInstall(default_prefix())
+    found = find_rtabmap() or RtabmapInstall(default_prefix())
     found.check()
     return found

@@ -1,0 +1,58 @@
+"""422s in plain words: the field a user wrote and what it takes, never pydantic's internals (union members,
+validator names, "Input should be …")."""
+
+from __future__ import annotations
+
+import pytest
+from conftest import post
+
+from api.plain_errors import plain, reworded
+
+INTERNALS = ("function-", "constrained-str", "literal[", "Value error", "Input should", "dictionary or object",
+             "Extra inputs", "Field required")  # fmt: skip
+
+BAD_SPECS = [
+    ({"runner": {"name": "simulator", "simulator": {"world": "/home/me/office.yaml"}}}, "runner.simulator.world",
+     "a world is a name or an inline world, never a path"),
+    ({"runner": {"name": "simulator", "simulator": {"world": "office.yaml"}}}, "runner.simulator.world",
+     "never a path"),
+    ({"runner": {"name": "simulator", "simulator": {"world": "my office"}}}, "runner.simulator.world",
+     "a world's name has 1–64 letters, digits"),
+    ({"runner": {"name": "simulator", "simulator": {"world": {"size_m": [4, 4]}}}}, "runner.simulator.world",
+     "name: required"),
+    ({"space": {"Vis/MinInliers": {"low": 1}}}, "space.genes", "required"),
+    ({"space": "rtabmapp"}, "space", "a space is 'rtabmap', 'gmapping' or a mapping with genes"),
+    ({"population": 1}, "population", "should be at least 2"),
+    ({"paired": "maybe"}, "paired", "should be true or false"),
+    ({"setup": 7}, "setup", "should be 1, 2 or 3"),
+    ({"runner": "simulator"}, "runner", "should be a mapping of fields"),
+    ({"surprise": 1}, "surprise", "not a field here"),
+    ({"constraints": [{"measure": "ate"}]}, "constraints.0", "a constraint on ate needs a min or a max"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("change", "field", "says"), BAD_SPECS)
+def test_a_bad_spec_gets_one_plain_error_per_field(spec_checking_api, change, field, says):
+    response = post(f"{spec_checking_api}/studies", json={"name": "plain", **change})
+    assert response.status_code == 422
+    problem = response.json()
+    fields = [e["field"] for e in problem["errors"]]
+    assert field in fields and len(fields) == len(set(fields)), problem
+    assert says in next(e["message"] for e in problem["errors"] if e["field"] == field)
+    text = str(problem)
+    assert not [word for word in INTERNALS if word in text], text
+
+
+def test_a_union_reports_only_the_member_the_value_was_meant_for():
+    errors = [
+        {"loc": ("body", "space", "literal['rtabmap','gmapping']"), "msg": "Input should be 'rtabmap'", "input": {}},
+        {"loc": ("body", "space", "function-after[_unique_names(), ParameterSpace]", "genes"), "msg": "Field required",
+         "input": {}},
+    ]  # fmt: skip
+    assert plain(errors) == [{"field": "space.genes", "message": "required"}]
+
+
+def test_a_joined_message_is_reworded_part_by_part():
+    said = reworded("Value error, name: Field required; objects.0.at: Input should be a valid list; x: Input should "
+                    "be greater than or equal to 0")  # fmt: skip
+    assert said == "name: required; objects.0.at: should be a list; x: should be at least 0"
