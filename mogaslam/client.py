@@ -6,12 +6,14 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import httpx
 import yaml
 from tqdm import tqdm
 
+# Every printer takes `out=None` and reads sys.stdout (or stderr) when called, not when imported, so a redirected
+# or captured stream is the one written to.
 DEFAULT_API = "http://127.0.0.1:8000"
 API_WAIT_S = 60.0
 """How long `submit` waits for an API that does not answer yet (one that is starting takes a few seconds)."""
@@ -40,9 +42,10 @@ class Client:
             "(or name another with --api / $MOGASLAM_API)"
         )
 
-    def wait_until_up(self, limit_s: float = API_WAIT_S, out=sys.stderr) -> None:
+    def wait_until_up(self, limit_s: float = API_WAIT_S, out: TextIO | None = None) -> None:
         """Until the API answers /healthz, at most `limit_s`: `mogaslam up & mogaslam submit …` starts both at
         once, and the API takes seconds to come up. A spinner shows the wait (on a terminal)."""
+        out = out or sys.stderr
         deadline = time.monotonic() + limit_s
         with tqdm(
             desc=f"waiting for the API at {self.http.base_url}",
@@ -139,8 +142,9 @@ def generation_line(summary: dict) -> str:
     )
 
 
-def watch(client: Client, study: str, poll_s: float = 0.5, out=sys.stdout) -> dict:
+def watch(client: Client, study: str, poll_s: float = 0.5, out: TextIO | None = None) -> dict:
     """A progress bar for the current generation and a line per finished generation, until the study ends."""
+    out = out or sys.stdout
     printed = 0
     bar: tqdm | None = None
     bar_generation = -1
@@ -183,7 +187,8 @@ def _eta(seconds: float | None) -> str:
     return f"{int(seconds // 60)}m{int(seconds % 60):02d}s"
 
 
-def print_status(status: dict, out=sys.stdout) -> None:
+def print_status(status: dict, out: TextIO | None = None) -> None:
+    out = out or sys.stdout
     e = status["evaluations"]
     print(
         f"{status['id']}  {status['name']}  [{status['status']}]  generation {status['generation']} "
@@ -196,8 +201,9 @@ def print_status(status: dict, out=sys.stdout) -> None:
         print(f"  {status['status']}: {status['reason']}", file=out)
 
 
-def still_running(study: str, out=sys.stderr) -> None:
+def still_running(study: str, out: TextIO | None = None) -> None:
     """What Ctrl-C in a watch means: the study is the stack's, not this terminal's."""
+    out = out or sys.stderr
     print(
         f"\nstopped watching; study {study} goes on running. Watch it again with `mogaslam status {study} --watch`, "
         f"stop it with `mogaslam cancel {study}`.",
@@ -205,7 +211,8 @@ def still_running(study: str, out=sys.stderr) -> None:
     )
 
 
-def print_generation(record: dict, out=sys.stdout, limit: int | None = None) -> None:
+def print_generation(record: dict, out: TextIO | None = None, limit: int | None = None) -> None:
+    out = out or sys.stdout
     objective = f", SF objective {record['current_objective']}" if record["current_objective"] else ""
     hv = record["hypervolume"]
     hv_text = f"hypervolume {hv:.4g}" if hv is not None else "no hypervolume"
@@ -226,7 +233,8 @@ def print_generation(record: dict, out=sys.stdout, limit: int | None = None) -> 
         )
 
 
-def print_front(client: Client, study: str, out=sys.stdout) -> None:
+def print_front(client: Client, study: str, out: TextIO | None = None) -> None:
+    out = out or sys.stdout
     status = client.study(study)
     last = status["generations_done"] - 1
     if last < 0:
@@ -263,8 +271,11 @@ def watch_validation(client: Client, study: str, validation: str, poll_s: float 
     return client.get_bytes(f"/studies/{study}/validations/{validation}?format=md").decode()
 
 
-def watch_verification(client: Client, study: str, verification: str, poll_s: float = 0.5, out=sys.stdout) -> dict:
+def watch_verification(
+    client: Client, study: str, verification: str, poll_s: float = 0.5, out: TextIO | None = None
+) -> dict:
     """Wait for a verification's runs, showing how many are done; the finished verification."""
+    out = out or sys.stdout
     shown = -1
     while True:
         current = client.verification(study, verification)

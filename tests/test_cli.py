@@ -73,9 +73,9 @@ def test_metrics_refuses_a_colour_picture_and_a_resolution_of_zero(tmp_path, cap
 
 def test_submit_says_how_big_a_study_is_before_it_sends_it(capsys):
     unreachable = "http://127.0.0.1:9"  # nothing listens: the size is printed first, then one line of error
-    assert main(["submit", str(EXAMPLES / "setup3_dr.yaml"), "--api", unreachable]) == 2
+    assert main(["submit", str(EXAMPLES / "setup3_dr.yaml"), "--api", unreachable, "--wait-for-api", "0"]) == 2
     captured = capsys.readouterr()
     assert "35,000 evaluations" in captured.out and "a long study" in captured.out
-    assert "cannot reach the API" in captured.err and "Traceback" not in captured.err
+    assert "no mogaslam API answers" in captured.err and "Traceback" not in captured.err
     main(["submit", str(EXAMPLES / "demo.yaml"), "--api", unreachable])
     assert "1,200 evaluations" in capsys.readouterr().out

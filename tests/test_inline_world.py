@@ -70,8 +70,8 @@ def test_a_study_runs_on_an_inline_world_no_worker_has_a_file_of(processes, tmp_
 @pytest.mark.parametrize(
     ("world", "field", "says"),
     [
-        (with_change("start.1", "1.5"), "runner.simulator.world", "start.1: Input should be a valid number"),
-        (with_change("start.0", True), "runner.simulator.world", "start.0: Input should be a valid number"),
+        (with_change("start.1", "1.5"), "runner.simulator.world", "start.1: should be a number"),
+        (with_change("start.0", True), "runner.simulator.world", "start.0: should be a number"),
         (with_change("objects.0.texture", "marble"), "runner.simulator.world", "marble"),
         (with_change("start", [9.0, 1.0, 0.0]), "runner.simulator.world", "outside the interior"),
         ({**SMALL_ROOM, "source_map": "/etc/passwd.yaml"}, "runner.simulator.world", "source_map"),

@@ -220,7 +220,8 @@ def test_a_bridge_crash_in_a_study_is_recorded_and_the_worker_lives(rtabmap, pro
     wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "the worker")
     study = post(f"{url}/studies", json=_study()).json()["id"]
     status = finish(url, study, timeout_s=300)
-    assert status["status"] == "finished" and worker.poll() is None
+    assert status["status"] == "failed" and worker.poll() is None  # every run crashed: nothing to recommend
+    assert "RTAB-Map bridge exited with signal SIGSEGV" in status["reason"]
     record = httpx.get(f"{url}/studies/{study}/generations/0").json()
     errors = [m["error"] for m in record["members"]]
     assert all(m["objectives"] is None for m in record["members"])

@@ -133,7 +133,8 @@ def test_a_study_runs_on_a_world_from_the_workers_directory(processes, tmp_path)
 
     elsewhere = {"name": "simulator", "simulator": {"world": "not_on_this_machine"}}
     missing = post(f"{url}/studies", json={**small, "runner": elsewhere})
-    assert finish(url, missing.json()["id"], timeout_s=180)["status"] == "finished"
+    ended = finish(url, missing.json()["id"], timeout_s=180)
+    assert ended["status"] == "failed" and "'not_on_this_machine' is neither built in" in ended["reason"]
     record = httpx.get(f"{url}/studies/{missing.json()['id']}/generations/0").json()
     assert all("'not_on_this_machine' is neither built in" in m["error"] for m in record["members"])
 

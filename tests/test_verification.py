@@ -92,7 +92,7 @@ def test_the_schemas_truth_measures_are_slam_runners():
         ({"constraints": [{"measure": "wrong_closures", "max": 0}], "runner": {"name": "x"}}, "constraints", "truth"),
         ({"objectives": ["source_error"]}, "objectives", "world 'roboticslab' has none"),
         ({"constraints": [{"measure": "ate"}]}, "constraints.0", "needs a min or a max"),
-        ({"constraints": [{"measure": "volume", "max": 1}]}, "constraints.0.measure", "Input should be"),
+        ({"constraints": [{"measure": "volume", "max": 1}]}, "constraints.0.measure", "should be 'n_c'"),
     ],
 )
 def test_a_measure_the_runner_cannot_give_is_a_422_naming_the_field(spec_checking_api, change, field, says):

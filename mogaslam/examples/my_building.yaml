@@ -4,7 +4,7 @@
 # knows less than 80 % of the area the defaults' map knows is infeasible, so a robot that gets stuck never wins.
 #
 #   mkdir -p worlds && mogaslam world from-map my_map.yaml --out worlds/my_building.yaml
-#   MOGASLAM_WORLDS=$PWD/worlds mogaslam up         # the workers find worlds/my_building.yaml
+#   mogaslam up --worlds worlds                      # the workers find worlds/my_building.yaml
 #   mogaslam submit examples/my_building.yaml --watch && mogaslam verify STUDY_ID
 #
 # (e.g. my_map.yaml: the raw TurtleBot3 office map in ../shared/data/real-maps/tb3_office_raw.yaml.) A building's

@@ -5,7 +5,7 @@
 # ground truth includes the agreement with the real map (ground_truth.source_map). Setup 2 (deterministic runs,
 # only children evaluated) with Kobuki odometry: 20 + 10 x 20 = 220 evaluations, about 1 h on 2 workers.
 # For your own building, derive a world from your map into a worlds directory, start workers with
-# `mogaslam worker --worlds DIR` (or MOGASLAM_WORLDS=DIR mogaslam up) and name it here: world: <file name>.
+# `mogaslam worker --worlds DIR` (or `mogaslam up --worlds DIR`) and name it here: world: <file name>.
 name: office DC (tb3_office, Kobuki)
 setup: 2
 ranking: dc
