@@ -646,7 +646,7 @@ def _demo(args: argparse.Namespace) -> int:
             "  mogaslam up   (keeps the stack running), then in another shell:\n"
             "      mogaslam submit examples/setup3_dr.yaml --watch   (a thesis run at Table 12's size)\n"
             f"      the dashboard: {stack.api_url}/   the API: {stack.api_url}/docs\n"
-            "  README.md: the three setups, the metrics, adding workers on other machines"
+            "  README.md: your building, real RTAB-Map, more machines; docs/design.md: every detail"
         )
         if verdict:
             print(f"\n{verdict}")

@@ -30,8 +30,11 @@ VALKEY_CONFIG = {
 
 
 def _require_free_port(host: str, port: int) -> None:
-    """Refuse a taken port up front: a health check would otherwise reach whatever already listens there."""
+    """Refuse a taken port up front: a health check would otherwise reach whatever already listens there. The probe
+    binds as uvicorn does (SO_REUSEADDR), so the last stack's connections in TIME_WAIT do not count as taken
+    (`mogaslam demo` then `mogaslam up` on the same port); a listening socket still does."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             probe.bind((host, port))
         except OSError:

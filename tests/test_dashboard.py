@@ -267,6 +267,14 @@ def test_the_pareto_view_hovers_zooms_and_opens_maps_and_studies_compare_side_by
     )
     assert page.inner_text("#candidate b") == f"candidate #{member['candidate']}"
 
+    # no point sits on an axis: both scales reach past the extreme members
+    margins = page.evaluate(
+        """(() => { const v = state.pareto, s = v.chart.plot.scales, [x, y] = v.axes;
+            const at = (k) => v.members.map((m) => m.objectives[k]);
+            return [Math.min(...at(x)) - s.x.min, s.x.max - Math.max(...at(x)),
+                    Math.min(...at(y)) - s.y.min, s.y.max - Math.max(...at(y))]; })()"""
+    )
+    assert all(m > 0 for m in margins), margins
     # zoom: drag a rectangle; a refresh keeps it; a double-click zooms out
     full = page.evaluate("[state.pareto.chart.plot.scales.x.min, state.pareto.chart.plot.scales.x.max]")
     box = page.locator("#pareto-chart .u-over").bounding_box()

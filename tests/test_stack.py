@@ -3,15 +3,17 @@
 from __future__ import annotations
 
 import signal
+import socket
 import threading
 from pathlib import Path
 
 import httpx
+import pytest
 from conftest import free_port, wait_until
 
 import slam_runner.worlds
 from mogaslam.cli import main
-from mogaslam.embedded import Stack
+from mogaslam.embedded import Stack, _require_free_port
 
 
 def _workers(url: str) -> int:
@@ -71,3 +73,16 @@ def test_up_offers_the_worlds_of_its_worlds_directory(tmp_path, capsys):
         ended = lambda: httpx.get(f"{stack.api_url}/studies/{study}", timeout=10).json()  # noqa: E731
         status = wait_until(lambda: ended() if ended()["status"] != "running" else None, 120, "the study")
         assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
+
+
+def test_a_port_with_connections_in_time_wait_is_free_and_a_listening_one_is_not():
+    port = free_port()
+    server = socket.create_server(("127.0.0.1", port))
+    client = socket.create_connection(("127.0.0.1", port))
+    accepted, _ = server.accept()
+    accepted.close()  # the server side closes first, so its end waits in TIME_WAIT, as a stopped API's do
+    client.close()
+    with pytest.raises(RuntimeError, match=f"port {port} on 127.0.0.1 is in use"):
+        _require_free_port("127.0.0.1", port)  # still listening
+    server.close()
+    _require_free_port("127.0.0.1", port)  # only TIME_WAIT left: uvicorn would bind it, so may we
