@@ -25,8 +25,15 @@ class ApiError(RuntimeError):
 
 class Client:
     def __init__(self, base_url: str = DEFAULT_API, timeout_s: float = 30.0, token: str | None = None) -> None:
-        headers = {"Authorization": f"Bearer {token}"} if token else {}
-        self.http = httpx.Client(base_url=base_url, timeout=timeout_s, headers=headers)
+        self.http = httpx.Client(base_url=base_url, timeout=timeout_s)
+        self.token: str | None = None
+        self.authorize(token)
+
+    def authorize(self, token: str | None) -> None:
+        """Send `token` as the bearer from now on (None: no token)."""
+        self.token = token or None
+        if self.token:
+            self.http.headers["Authorization"] = f"Bearer {self.token}"
 
     def _request(self, method: str, path: str, **kwargs: Any) -> httpx.Response:
         try:

@@ -262,10 +262,17 @@ def add_up(sub: argparse._SubParsersAction) -> None:
 
 def _client(args: argparse.Namespace):
     from mogaslam.client import Client
+
+    return Client(args.api, token=_token(args))
+
+
+def _token(args: argparse.Namespace) -> str | None:
+    """--token, else $MOGASLAM_TOKEN, else the one `mogaslam up` keeps in its home (read when asked: a stack
+    started beside this command writes it only once it is up)."""
     from mogaslam.credentials import api_token_from_home
     from mogaslam.embedded import DEFAULT_HOME
 
-    return Client(args.api, token=args.token or os.environ.get("MOGASLAM_TOKEN") or api_token_from_home(DEFAULT_HOME))
+    return args.token or os.environ.get("MOGASLAM_TOKEN") or api_token_from_home(DEFAULT_HOME)
 
 
 def _api_argument(p: argparse.ArgumentParser) -> None:
@@ -289,6 +296,8 @@ def _submit(args: argparse.Namespace) -> int:
         spec = with_inline_world(spec, Path(args.world_file))
     _print_size(spec)
     client.wait_until_up(args.wait_for_api)
+    if client.token is None:  # `mogaslam up & mogaslam submit …` on a new home: the token exists now
+        client.authorize(_token(args))
     study = client.submit(spec)
     if not args.watch:
         print(f"submitted study {study}", flush=True)

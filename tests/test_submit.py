@@ -3,6 +3,7 @@ answers, and Ctrl-C in --watch leaves the study running and says so."""
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -36,6 +37,28 @@ def test_submit_waits_for_an_api_that_is_still_starting(processes, tmp_path):
     assert submit.returncode == 0, err
     study = out.split("submitted study ")[1].split()[0]
     assert httpx.get(f"{url}/studies/{study}").status_code == 200
+
+
+def test_up_and_submit_started_together_on_a_new_home_just_work(tmp_path):
+    """The README's `mogaslam up & mogaslam submit …`: the API is not up yet and its token not yet made."""
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(yaml.safe_dump(SPEC))
+    port, env = free_port(), {**os.environ, "MOGASLAM_HOME": str(tmp_path / "new-home")}
+    env.pop("MOGASLAM_TOKEN", None)
+    env.pop("REDIS_URL", None)  # the stack's own Valkey, as for a new user
+    up_argv = [sys.executable, "-m", "mogaslam.cli", "up", "--port", str(port), "--workers", "1"]
+    up = subprocess.Popen([*up_argv, "--valkey-port", str(free_port())], env=env, start_new_session=True,
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    try:
+        submit = subprocess.run(
+            [sys.executable, "-m", "mogaslam.cli", "submit", str(spec), "--api", f"http://127.0.0.1:{port}", "--watch"],
+            env=env, capture_output=True, text=True, timeout=240,
+        )  # fmt: skip
+        assert submit.returncode == 0, submit.stderr
+        assert "submitted study" in submit.stdout and "[finished]" in submit.stdout
+    finally:
+        os.killpg(up.pid, signal.SIGINT)
+        up.wait(timeout=60)
 
 
 def test_with_no_api_it_says_how_to_start_one(tmp_path, capsys):
