@@ -459,7 +459,7 @@ def _report(args: argparse.Namespace) -> int:
         print(dump(client.get_json(f"/studies/{args.id}/report")))
     elif args.out:
         print(_write_report(client, args.id, Path(args.out)))
-        print(f"wrote {args.out}/report.md and {', '.join(FIGURES)} (.png)")
+        print(f"wrote {Path(args.out) / 'report.md'} and {', '.join(FIGURES)} (.png)")
     else:
         print(client.get_bytes(f"/studies/{args.id}/report?format=md").decode())
     return 0
@@ -475,8 +475,8 @@ def add_report(sub: argparse._SubParsersAction) -> None:
 
 
 def _cancel(args: argparse.Namespace) -> int:
-    status = _client(args).cancel(args.id)
-    print(f"study {args.id}: {status.get('status', 'cancelling')} (its running jobs finish, nothing new starts)")
+    _client(args).cancel(args.id)
+    print(f"study {args.id}: cancelling (its running jobs finish, nothing new starts; what it recorded stays)")
     return 0
 
 

@@ -8,7 +8,8 @@
 #   mogaslam submit examples/my_building.yaml --watch && mogaslam verify STUDY_ID
 #
 # (e.g. my_map.yaml: the raw TurtleBot3 office map in ../shared/data/real-maps/tb3_office_raw.yaml.) A building's
-# run explores until no frontier is left: tens of seconds of wall time each, so keep the study small.
+# run explores until no frontier is left (12 s wall for the raw office's, at d39631b on the 2-core development
+# machine): this study of 36 runs took 175 s on two workers, so keep it small.
 name: my building (setup 3, DR, agreement with my map)
 setup: 3
 ranking: dr
