@@ -10,7 +10,7 @@ import zlib
 from pathlib import Path
 
 import pytest
-from rq import Callback, Queue
+from rq import Callback, Queue, RateLimit, Repeat, Retry, Webhook
 from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
@@ -92,3 +92,60 @@ def test_a_pickled_job_is_refused_unread(clean_redis, queue):
     (_, result), *_ = clean_redis.xrevrange(f"rq:results:{bomb.id}")  # read raw: the job itself is unreadable
     assert b"unreadable payload" in zlib.decompress(base64.b64decode(result[b"exc_string"]))  # rq compresses it
     assert honest.get_status(refresh=True) == JobStatus.FINISHED
+
+
+class _Listener:
+    """An HTTP server that counts the requests it gets: where an attacker's webhook would point."""
+
+    def __init__(self) -> None:
+        import http.server
+        import threading
+
+        self.requests: list[str] = []
+        listener = self
+
+        class Handler(http.server.BaseHTTPRequestHandler):
+            def do_GET(self) -> None:
+                listener.requests.append(self.path)
+                self.send_response(200)
+                self.end_headers()
+
+            do_POST = do_GET
+
+            def log_message(self, *args) -> None:
+                pass
+
+        self.server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.url = f"http://127.0.0.1:{self.server.server_address[1]}/hook"
+        threading.Thread(target=self.server.serve_forever, daemon=True).start()
+
+    def close(self) -> None:
+        self.server.shutdown()
+
+
+@pytest.mark.parametrize("status", ["finished", "failed"])
+def test_a_job_with_webhooks_is_refused_and_no_request_is_sent(clean_redis, queue, status):
+    listener = _Listener()
+    try:
+        hook = Webhook(listener.url, status, method="POST", headers={"X-Attacker": "yes"})
+        job = queue.enqueue(EVALUATE, _valid("hooked"), webhooks=[hook])
+        _work(clean_redis)
+        assert "webhooks are not allowed" in _refused(clean_redis, job.id)
+        assert listener.requests == []  # rq sends webhooks synchronously as a job ends: none went out
+    finally:
+        listener.close()
+
+
+@pytest.mark.parametrize(
+    ("option", "reason"),
+    [
+        ({"repeat": Repeat(times=3)}, "repeats and retries are not allowed"),
+        ({"retry": Retry(max=3)}, "repeats and retries are not allowed"),
+        ({"rate_limit": RateLimit("everyone", 1)}, "rate limits are not allowed"),
+    ],
+)
+def test_rq_repeats_retries_and_rate_limits_are_refused(clean_redis, queue, option, reason):
+    job = queue.enqueue(EVALUATE, _valid("scheduled"), **option)
+    _work(clean_redis)
+    assert reason in _refused(clean_redis, job.id)
+    assert clean_redis.get(keys.job_outcome(_valid("scheduled")["job_id"])) is None  # it never ran

@@ -3,8 +3,9 @@
 Two classes, chosen by measurement (bench/queue_overhead.py): `simple` runs jobs in the worker process (no fork, a few
 ms per job), `fork` runs each in a forked work horse (isolation, ~20 ms per job). Both refuse, before rq runs or
 imports anything for it, a job that is not exactly the protocol: another function (rq would import and run any
-dotted path a job names), success/failure/stopped callbacks (rq would import and call those too), dependencies,
-or a payload that is not one EvaluationBatch. A refused job is marked failed with the reason; the worker goes on.
+dotted path a job names), success/failure/stopped callbacks (rq would import and call those too), webhooks (rq
+would send HTTP requests to the job's URLs), dependencies, rq's own repeats, retries and rate limits, or a payload
+that is not one EvaluationBatch. A refused job is marked failed with the reason; the worker goes on.
 """
 
 from __future__ import annotations
@@ -42,6 +43,12 @@ def refusal(job: Job) -> str | None:
         return f"callbacks are not allowed ({', '.join(c for c in callbacks if c)})"
     if job._dependency_ids:
         return "dependencies are not allowed"
+    if job.webhooks:  # rq would send requests, with the job's headers, to the job's URLs (SSRF)
+        return f"webhooks are not allowed ({len(job.webhooks)})"
+    if job.repeats_left or job.retries_left:  # rq would run it again: the controller alone decides retries
+        return "rq repeats and retries are not allowed (the controller retries evaluations)"
+    if job.rate_limit_key:
+        return "rate limits are not allowed"
     try:
         function, args, kwargs = job.func_name, job.args, job.kwargs
     except Exception as exc:  # an unreadable payload (pickle, garbage) is a refusal, whatever rq raises
