@@ -23,6 +23,12 @@ from slam_runner.mapio import MapFileError, read_map_yaml
 from slam_runner.occupancy import OccupancyMap
 
 Vec2 = tuple[float, float]
+MAX_OBJECT_M = 20.0
+"""An object's largest footprint side: furniture, not a building (a wall is a wall line)."""
+Size2 = tuple[Annotated[float, Field(gt=0, le=MAX_OBJECT_M)], Annotated[float, Field(gt=0, le=MAX_OBJECT_M)]]
+"""A footprint (along the object's x, along its y), metres: both sides positive and bounded."""
+OBJECT_MARGIN_M = 1.0
+"""How far outside the walls' extent an object may stand (a plant in a doorway, a map's ragged edge)."""
 
 
 class Texture(BaseModel):
@@ -47,7 +53,7 @@ class _Object(BaseModel):
     """A label for people."""
     at: Vec2
     """Where the object stands: its centre (x, y), metres, in the world frame."""
-    yaw_deg: float = 0.0
+    yaw_deg: float = Field(default=0.0, ge=-3600, le=3600)
     """Its heading, degrees counter-clockwise from +x."""
     texture: str
     """A name under the world's `textures`."""
@@ -58,7 +64,7 @@ class Box(_Object):
 
     kind: Literal["box"]
     """The object kind."""
-    size_m: Vec2
+    size_m: Size2
     """Its footprint (along its x, along its y), metres."""
     height_m: float = Field(gt=0, le=10)
     """Its height above the floor, metres."""
@@ -80,7 +86,7 @@ class Table(_Object):
 
     kind: Literal["table"]
     """The object kind."""
-    size_m: Vec2
+    size_m: Size2
     """The top (along its x, along its y), metres."""
     height_m: float = Field(default=0.75, gt=0.05, le=3)
     """The top surface above the floor, metres."""
@@ -110,7 +116,7 @@ class Chair(_Object):
 
     kind: Literal["chair"]
     """The object kind."""
-    size_m: Vec2 = (0.45, 0.45)
+    size_m: Size2 = (0.45, 0.45)
     """The seat (along its x, along its y), metres."""
     seat_height_m: float = Field(default=0.45, gt=0.05, le=2)
     """The seat above the floor, metres."""
@@ -224,7 +230,29 @@ class WorldSpec(BaseModel):
         if unknown:
             raise ValueError(f"texture(s) {', '.join(unknown)} used but not defined under 'textures'")
         self._check_start()
+        self._check_objects()
         return self
+
+    def _extent(self) -> tuple[float, float, float, float]:
+        """(x_min, y_min, x_max, y_max) of the walls: the interior, or the wall lines' points."""
+        if self.interior_m is not None:
+            return 0.0, 0.0, *self.interior_m
+        xs = [p[0] for line in self.wall_lines for p in line.points]
+        ys = [p[1] for line in self.wall_lines for p in line.points]
+        return min(xs), min(ys), max(xs), max(ys)
+
+    def _check_objects(self) -> None:
+        """Every object stands within the walls' extent (plus OBJECT_MARGIN_M): one far away would make every
+        map canvas span the distance (a box at 1 km asks a worker for gigabytes)."""
+        x0, y0, x1, y1 = self._extent()
+        m = OBJECT_MARGIN_M
+        for i, obj in enumerate(self.objects):
+            x, y = obj.at
+            if not (x0 - m <= x <= x1 + m and y0 - m <= y <= y1 + m):
+                raise ValueError(
+                    f"objects.{i}.at ({x:g}, {y:g}) lies more than {m:g} m outside the walls' extent "
+                    f"(x {x0:g}…{x1:g}, y {y0:g}…{y1:g})"
+                )
 
     def _check_start(self) -> None:
         x, y, _ = self.start

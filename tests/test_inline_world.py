@@ -74,6 +74,13 @@ def test_a_study_runs_on_an_inline_world_no_worker_has_a_file_of(processes, tmp_
         (with_change("start.0", True), "runner.simulator.world", "start.0: should be a number"),
         (with_change("objects.0.texture", "marble"), "runner.simulator.world", "marble"),
         (with_change("start", [9.0, 1.0, 0.0]), "runner.simulator.world", "outside the interior"),
+        # objects far away, huge, flat or spun: each would have cost a worker gigabytes or a NaN
+        (with_change("objects.0.at", [1000.0, 1000.0]), "runner.simulator.world", "objects.0.at (1000, 1000) lies"),
+        (with_change("objects.0.at", [1e300, 0.0]), "runner.simulator.world", "outside the walls' extent"),
+        (with_change("objects.0.size_m", [1e6, 0.4]), "runner.simulator.world", "size_m.0: should be at most 20"),
+        (with_change("objects.0.size_m", [0.0, 0.4]), "runner.simulator.world", "size_m.0: should be more than 0"),
+        (with_change("objects.0.size_m", [0.6, -1.0]), "runner.simulator.world", "size_m.1: should be more than 0"),
+        (with_change("objects.0.yaw_deg", 1e300), "runner.simulator.world", "yaw_deg: should be at most 3600"),
         ({**SMALL_ROOM, "source_map": "/etc/passwd.yaml"}, "runner.simulator.world", "source_map"),
         ({**SMALL_ROOM, "shell": "rm -rf /"}, "runner.simulator.world", "shell"),
         (
