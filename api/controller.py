@@ -29,6 +29,7 @@ from rq.serializers import JSONSerializer
 from api import batching, validation, verification
 from api.baseline import BASELINE_CANDIDATE, baseline_request, bound_by_baseline
 from api.batching import EvaluationTimes
+from api.outcome_check import checked
 from api.schemas import StudyCreate
 from api.settings import Settings
 from api.store import Commit, EvaluationRecord, InFlight, StudyStore
@@ -377,9 +378,8 @@ class Controller:
         outcomes = self.redis.mget([keys.job_outcome(m) for m, _, _ in settle])
         for (member, reason, worker), raw in zip(settle, outcomes, strict=True):
             request = inflight[member].request
-            if raw is not None:
-                outcome = EvaluationOutcome.model_validate_json(raw)
-                self._record(collected, member, request, outcome, now, objectives)
+            if raw is not None:  # checked first: a worker's word is data (api.outcome_check)
+                self._record(collected, member, request, checked(raw, worker), now, objectives)
             elif reason is not None:
                 self._record(collected, member, request, EvaluationOutcome(error=reason, worker=worker), now, ())
             else:

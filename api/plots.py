@@ -13,7 +13,7 @@ from matplotlib.ticker import MaxNLocator
 
 from api.store import StudyStore
 from ga import GenerationRecord
-from slam_runner.mapcodec import occupancy_from_zlib
+from slam_runner.mapcodec import MapRefused, occupancy_from_zlib
 
 LABELS = {
     "n_c": "corners n_c",
@@ -259,7 +259,11 @@ def maps_plot(maps: list[tuple[str, str | None]]) -> bytes:
         if encoded is None:
             axis.text(0.5, 0.5, "no map", ha="center", va="center", transform=axis.transAxes)
             continue
-        occupancy = occupancy_from_zlib(encoded)
+        try:
+            occupancy = occupancy_from_zlib(encoded)
+        except MapRefused as exc:  # stored before outcomes were checked: said, not drawn
+            axis.text(0.5, 0.5, f"map refused:\n{exc}", ha="center", va="center", transform=axis.transAxes, wrap=True)
+            continue
         image = occupancy.to_image()
         rows, cols = np.nonzero(image != 205)
         if rows.size:

@@ -14,6 +14,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from api.plain_errors import plain
 from api.schemas import Problem
+from slam_runner.mapcodec import MapRefused
 
 log = logging.getLogger("mogaslam.api")
 MEDIA_TYPE = "application/problem+json"
@@ -65,6 +66,10 @@ def install(app: FastAPI) -> None:
     async def field_error(_: Request, exc: FieldError) -> JSONResponse:
         errors = [{"field": exc.field, "message": exc.message}]
         return problem(exc.status, exc.title, f"{exc.field}: {exc.message}", errors)
+
+    @app.exception_handler(MapRefused)  # a map stored before outcomes were checked (api.outcome_check)
+    async def map_refused(_: Request, exc: MapRefused) -> JSONResponse:
+        return problem(409, "Conflict", f"the stored map cannot be shown: {exc}")
 
     @app.exception_handler(redis.ConnectionError)
     async def storage_down(_: Request, exc: redis.ConnectionError) -> JSONResponse:

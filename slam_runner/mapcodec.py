@@ -22,8 +22,25 @@ def zlib_from_pgm(pgm: bytes) -> str:
     return base64.b64encode(zlib.compress(pgm, ZLIB_LEVEL)).decode("ascii")
 
 
-def pgm_from_zlib(encoded: str) -> bytes:
-    return zlib.decompress(base64.b64decode(encoded))
+MAX_PGM_BYTES = 4096 * 4096 + 64
+"""The largest map a run may bring back: 4,096 cells a side (205 m at 5 cm; a world spans at most 100 m) and
+its header. A map is decompressed only up to this, so a forged outcome's small zlib bomb never inflates."""
+
+
+class MapRefused(ValueError):
+    """A map in transit that is not one: not base64 zlib, or larger than MAX_PGM_BYTES once inflated."""
+
+
+def pgm_from_zlib(encoded: str, limit: int = MAX_PGM_BYTES) -> bytes:
+    """The PGM's bytes, inflated at most to `limit` (MapRefused beyond it, before any more is allocated)."""
+    try:
+        inflater = zlib.decompressobj()
+        pgm = inflater.decompress(base64.b64decode(encoded, validate=True), limit + 1)
+    except (ValueError, zlib.error) as exc:
+        raise MapRefused(f"the map is not base64 zlib ({exc})") from None
+    if len(pgm) > limit or inflater.unconsumed_tail:
+        raise MapRefused(f"the map inflates beyond {limit:,} bytes")
+    return pgm
 
 
 def occupancy_from_zlib(
