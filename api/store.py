@@ -202,11 +202,11 @@ class StudyStore:
         return sorted(records, key=lambda r: r.evaluation.attempt)
 
     def delete(self, study: str) -> int:
-        """Remove every key of the study (its state, records, maps, generations, validations, verifications); returns
-        how many.
-        Outcome keys of its jobs expire by themselves (worker.keys.OUTCOME_TTL_S)."""
-        pattern = f"{keys.PREFIX}:study:{_glob_escape(study)}:*"
-        doomed = list(self.redis.scan_iter(match=pattern, count=1000))
+        """Remove every key of the study (its state, records, maps, generations, validations, verifications and
+        their leases); returns how many. Its jobs and their outcome keys: api.purge, first."""
+        own = f"{keys.PREFIX}:study:{_glob_escape(study)}:*"
+        leases = f"{keys.PREFIX}:study:*:{_glob_escape(study)}:*:lease"  # its validations' and verifications'
+        doomed = [k for pattern in (own, leases) for k in self.redis.scan_iter(match=pattern, count=1000)]
         with self.redis.pipeline() as pipe:
             for first in range(0, len(doomed), 500):
                 pipe.unlink(*doomed[first : first + 500])

@@ -10,6 +10,7 @@ from fastapi import APIRouter, Header, HTTPException, Query, Response, status
 from api import views
 from api.deps import GenerationCacheDep, RedisDep, StoreDep
 from api.problems import PROBLEM_RESPONSES, StateConflict
+from api.purge import purge_jobs
 from api.routers.workers import offered_runners
 from api.schemas import (
     CandidatePublic,
@@ -103,6 +104,7 @@ def delete_study(study: str, store: StoreDep) -> Response:
     _require(store, study)
     if store.meta(study)["status"] == "running":
         raise HTTPException(409, f"study {study!r} is running: cancel it first (POST /studies/{study}/cancel)")
+    purge_jobs(store.redis, study)  # its validations' and verifications' queued jobs too: no work left behind
     store.delete(study)
     return Response(status_code=status.HTTP_204_NO_CONTENT)
 
