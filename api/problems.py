@@ -72,9 +72,17 @@ def install(app: FastAPI) -> None:
         return problem(409, "Conflict", f"the stored map cannot be shown: {exc}")
 
     @app.exception_handler(redis.ConnectionError)
-    async def storage_down(_: Request, exc: redis.ConnectionError) -> JSONResponse:
+    @app.exception_handler(redis.TimeoutError)
+    async def storage_down(_: Request, exc: redis.RedisError) -> JSONResponse:
         log.warning("redis unavailable: %s", exc)
         return problem(503, "Storage unavailable", "the Redis/Valkey server cannot be reached; retry shortly")
+
+    @app.exception_handler(redis.ResponseError)
+    async def storage_busy(request: Request, exc: redis.ResponseError) -> JSONResponse:
+        if str(exc).startswith("BUSY"):  # a script runs (Valkey answers nothing else meanwhile)
+            log.warning("redis busy: %s", exc)
+            return problem(503, "Storage busy", "the Redis/Valkey server is busy (running a script); retry shortly")
+        return await unexpected(request, exc)
 
     @app.exception_handler(Exception)
     async def unexpected(_: Request, exc: Exception) -> JSONResponse:

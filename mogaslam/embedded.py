@@ -115,6 +115,9 @@ class Child:
         return f"{self.name} restarted (pid {self.process.pid}; see {self.log})"
 
 
+VALKEY_BUSY_LIMIT_S = 60.0
+"""How long a Valkey that lives but does not answer (a script running, a stall) is waited for before it is
+killed and restarted: a second one on its port and data would only fail."""
 WORKER_NICE = 5
 """The embedded stack's workers yield the CPU to its API and controller: on a machine whose cores the runs keep
 busy, a dashboard's reads then wait for a core far less (`python bench/poll.py`: p99 of `/studies/{id}` 98 → 56 ms,
@@ -215,20 +218,48 @@ class Stack:
 
     def supervise(self, stop: threading.Event, report: Callable[[str], None], every_s: float = 0.5) -> None:
         """Until `stop`: restart whatever died — Valkey on its own port and data, the API, each worker — after a
-        backoff per child (1, 2, 4 … 60 s; back to 1 s once it has run for a minute), each restart reported."""
+        backoff per child (1, 2, 4 … 60 s; back to 1 s once it has run for a minute), each restart reported. No
+        error ends the loop: each is reported in one line and the next round tries again."""
+        busy_since: float | None = None
         while not stop.wait(every_s):
-            if self._valkey is not None and not self._valkey.is_running():  # type: ignore[attr-defined]
-                port = int(self.redis_url.rsplit(":", 1)[1].split("/")[0])  # type: ignore[union-attr]
-                report(f"Valkey exited; restarting it on port {port} (data in {self.home}/valkey)")
-                acl = self.home / "valkey" / "users.acl"
-                try:
-                    self._valkey = start_valkey(self.home / "valkey", port, acl, self.valkey_listen)
-                except RuntimeError as exc:  # its port taken meanwhile, say: said, and tried again next round
-                    report(str(exc))
-            for child in self._children:
-                message = child.restart_if_dead(time.monotonic())
-                if message:
-                    report(message)
+            try:
+                busy_since = self._watch_valkey(report, busy_since)
+                for child in self._children:
+                    message = child.restart_if_dead(time.monotonic())
+                    if message:
+                        report(message)
+            except Exception as exc:  # supervision must outlive anything it meets
+                report(f"supervisor: {type(exc).__name__}: {exc}".splitlines()[0][:300])
+
+    def _watch_valkey(self, report: Callable[[str], None], busy_since: float | None) -> float | None:
+        """Restart Valkey if its process has died. One that lives but does not answer (a long script, a stall)
+        is waited for, up to VALKEY_BUSY_LIMIT_S, rather than doubled on its own port; past that it is killed and
+        restarted on its data. Returns since when it has not answered (None: it answers)."""
+        process = getattr(self._valkey, "_process", None)
+        if self._valkey is None or process is None:
+            return None
+        if process.poll() is None:
+            if self._valkey.is_running():  # type: ignore[attr-defined]
+                if busy_since is not None:
+                    report("Valkey answers again")
+                return None
+            now = time.monotonic()
+            if busy_since is None:
+                report(f"Valkey does not answer (busy?); waiting up to {VALKEY_BUSY_LIMIT_S:.0f} s before a restart")
+                return now
+            if now - busy_since < VALKEY_BUSY_LIMIT_S:
+                return busy_since
+            report(f"Valkey has not answered for {VALKEY_BUSY_LIMIT_S:.0f} s; killing it")
+            process.kill()
+            process.wait(timeout=30)
+        port = int(self.redis_url.rsplit(":", 1)[1].split("/")[0])  # type: ignore[union-attr]
+        report(f"Valkey exited; restarting it on port {port} (data in {self.home}/valkey)")
+        acl = self.home / "valkey" / "users.acl"
+        try:
+            self._valkey = start_valkey(self.home / "valkey", port, acl, self.valkey_listen)
+        except (RuntimeError, OSError) as exc:  # its port taken meanwhile, say: said, and tried again next round
+            report(f"Valkey did not start: {exc}".splitlines()[0])
+        return None
 
     def _wait_healthy(self, timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s

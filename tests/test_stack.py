@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import socket
 import threading
@@ -9,6 +10,7 @@ from pathlib import Path
 
 import httpx
 import pytest
+import redis
 from conftest import free_port, wait_until
 
 import slam_runner.worlds
@@ -86,3 +88,38 @@ def test_a_port_with_connections_in_time_wait_is_free_and_a_listening_one_is_not
         _require_free_port("127.0.0.1", port)  # still listening
     server.close()
     _require_free_port("127.0.0.1", port)  # only TIME_WAIT left: uvicorn would bind it, so may we
+
+
+def test_a_busy_valkey_is_waited_for_not_doubled_and_the_api_says_503(tmp_path):
+    """The attack: `EVAL "while true do end" 0` for a while, then SCRIPT KILL (issue: a worker credential is
+    not a key to the house). Supervision must neither start a second Valkey on the port nor die."""
+    reports: list[str] = []
+    stop = threading.Event()
+    with Stack(
+        home=tmp_path / "home", api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port()
+    ) as stack:
+        supervisor = threading.Thread(target=stack.supervise, args=(stop, reports.append, 0.2), daemon=True)
+        supervisor.start()
+        try:
+            wait_until(lambda: _workers(stack.api_url) == 1, 90, "a healthy stack")
+            spinner = redis.Redis.from_url(stack.redis_url)
+            busy = threading.Thread(target=lambda: _quietly(spinner.eval, "while true do end", 0), daemon=True)
+            busy.start()
+            wait_until(lambda: any("does not answer" in r for r in reports), 60, "the supervisor to notice")
+            answer = httpx.get(f"{stack.api_url}/studies", timeout=60)
+            assert answer.status_code == 503 and answer.headers["content-type"] == "application/problem+json"
+            redis.Redis.from_url(stack.redis_url).script_kill()
+            wait_until(lambda: any(r == "Valkey answers again" for r in reports), 60, "Valkey to answer again")
+            assert not [r for r in reports if "exited" in r or "supervisor:" in r], reports
+            assert supervisor.is_alive()
+            worker = next(c for c in stack._children if c.name == "worker-0")
+            worker.process.send_signal(signal.SIGKILL)  # supervision still works afterwards
+            wait_until(lambda: any(r.startswith("worker-0 restarted") for r in reports), 60, "the worker back")
+        finally:
+            stop.set()
+            supervisor.join(10)
+
+
+def _quietly(call, *args) -> None:
+    with contextlib.suppress(redis.RedisError):  # the script killed: its caller gets an error, as an attacker's
+        call(*args)
