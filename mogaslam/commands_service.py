@@ -32,7 +32,7 @@ def _worker(args: argparse.Namespace) -> int:
         print(f"mogaslam worker: --nice {args.nice}: expected 0 to 19", file=sys.stderr)
         return 2
     os.nice(args.nice)
-    url = args.url or os.environ.get("REDIS_URL") or "redis://127.0.0.1:6379/0"
+    url = args.url or _url_from_file(args.url_file) or os.environ.get("REDIS_URL") or "redis://127.0.0.1:6379/0"
     if args.confirm and not sys.stdin.isatty():
         print("mogaslam worker: --confirm needs a terminal to ask at", file=sys.stderr)
         return 2
@@ -74,6 +74,16 @@ def _worker(args: argparse.Namespace) -> int:
     return 0
 
 
+def _url_from_file(path: str | None) -> str | None:
+    """The URL a file holds (its first line); None without a file. An unreadable one ends the worker in one line."""
+    if path is None:
+        return None
+    try:
+        return Path(path).read_text().strip().splitlines()[0]
+    except (OSError, IndexError) as exc:
+        raise SystemExit(f"mogaslam worker: --url-file {path}: {getattr(exc, 'strerror', None) or 'empty'}") from None
+
+
 def _refused_by_server(connection) -> str | None:
     """Why the server turns this worker away for good (wrong user or password, no permission), or None. A server
     that is merely unreachable is not a refusal: the worker waits for it (serve's backoff)."""
@@ -103,6 +113,11 @@ def _without_password(url: str) -> str:
 def add_worker(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("worker", help="run an rq worker that evaluates candidates")
     p.add_argument("--url", help="Redis/Valkey URL (default: $REDIS_URL, else redis://127.0.0.1:6379/0)")
+    p.add_argument(
+        "--url-file",
+        metavar="FILE",
+        help="read the URL from this file (as `mogaslam up` writes it, 0600), so no password is on a command line",
+    )
     p.add_argument(
         "--runners",
         metavar="FILE",
@@ -218,10 +233,8 @@ def _up(args: argparse.Namespace) -> int:
         "uses them by itself.",
         flush=True,
     )
-    if stack.worker_url:
-        print(f"  workers: mogaslam worker --url {stack.worker_url}  (the worker user: queues only)", flush=True)
-    for url in stack.remote_worker_urls:
-        print(f"  workers on other machines: mogaslam worker --url {url}", flush=True)
+    for path in stack.worker_url_files:  # the files hold the password; this output (often a log) never does
+        print(f"  workers elsewhere: copy {path} (0600) and run `mogaslam worker --url-file FILE`", flush=True)
     stop = threading.Event()
     supervisor = threading.Thread(
         target=stack.supervise, args=(stop, lambda line: print(f"mogaslam up: {line}", flush=True)), daemon=True

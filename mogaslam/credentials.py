@@ -46,7 +46,7 @@ class Credentials:
         return f"redis://worker:{self.worker_password}@{host}:{port}/0"
 
 
-def _write_private(path: Path, text: str) -> None:
+def write_private_file(path: Path, text: str) -> Path:
     """Create or replace `path` readable by its owner only (never world-readable, not even for a moment)."""
     temporary = path.with_suffix(path.suffix + ".tmp")
     temporary.unlink(missing_ok=True)
@@ -54,6 +54,7 @@ def _write_private(path: Path, text: str) -> None:
     with os.fdopen(descriptor, "w") as out:
         out.write(text)
     os.replace(temporary, path)
+    return path
 
 
 def load_or_create(home: Path) -> Credentials:
@@ -63,13 +64,13 @@ def load_or_create(home: Path) -> Credentials:
         return Credentials(**json.loads(path.read_text()))
     home.mkdir(parents=True, exist_ok=True)
     made = Credentials(*(secrets.token_urlsafe(32) for _ in range(3)))
-    _write_private(path, json.dumps(asdict(made), indent=2))
+    write_private_file(path, json.dumps(asdict(made), indent=2))
     return made
 
 
 def write_acl(credentials: Credentials, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
-    _write_private(path, credentials.acl())
+    write_private_file(path, credentials.acl())
     return path
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import httpx
 
-from mogaslam.credentials import Credentials, load_or_create, write_acl
+from mogaslam.credentials import Credentials, load_or_create, write_acl, write_private_file
 
 DEFAULT_HOME = Path(os.environ.get("MOGASLAM_HOME", Path.home() / ".mogaslam"))
 VALKEY_CONFIG = {
@@ -144,6 +144,8 @@ class Stack:
     """What workers on this machine connect with: the `worker` Valkey user."""
     remote_worker_urls: list[str] = field(default_factory=list)
     """The same for workers on other machines, one per `valkey_listen` address."""
+    worker_url_files: list[Path] = field(default_factory=list)
+    """Files (0600) holding those URLs, for `mogaslam worker --url-file`: a password never goes to a log."""
 
     @property
     def credentials(self) -> Credentials:
@@ -172,6 +174,10 @@ class Stack:
             self.redis_url = credentials.controller_url("127.0.0.1", port)
             self.worker_url = credentials.worker_url("127.0.0.1", port)
             self.remote_worker_urls = [credentials.worker_url(address, port) for address in self.valkey_listen]
+            self.worker_url_files = [
+                write_private_file(self.home / f"worker-url-{address}.txt", url + "\n")
+                for address, url in zip(self.valkey_listen, self.remote_worker_urls, strict=True)
+            ]
         worker_url = self.worker_url or self.redis_url
         env = {**os.environ, "REDIS_URL": self.redis_url, "MOGASLAM_API_TOKEN": credentials.api_token}
         logs = self.home / "logs"
@@ -194,7 +200,7 @@ class Stack:
         controller = [sys.executable, "-m", "mogaslam.cli", "controller"]
         self._children.append(Child("controller", controller, env, logs / "controller.log").start())
         for i in range(self.workers):
-            worker = [sys.executable, "-m", "mogaslam.cli", "worker", "--url", worker_url, "--nice", str(WORKER_NICE)]
+            worker = [sys.executable, "-m", "mogaslam.cli", "worker", "--nice", str(WORKER_NICE)]  # URL: REDIS_URL
             worker += ["--worlds", str(self.worlds)] if self.worlds is not None else []
             worker_env = {**env, "REDIS_URL": worker_url, "MOGASLAM_API_TOKEN": ""}
             self._children.append(Child(f"worker-{i}", worker, worker_env, logs / f"worker-{i}.log").start())

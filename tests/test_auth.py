@@ -3,10 +3,13 @@ used on study state, an anonymous Valkey client. Real API processes, a real Valk
 
 from __future__ import annotations
 
+import json
 import os
+import signal
 import stat
 import subprocess
 import sys
+from pathlib import Path
 
 import httpx
 import pytest
@@ -141,3 +144,50 @@ def test_valkey_listens_beyond_loopback_only_with_passwords(tmp_path):
     run = subprocess.run([*up, "--valkey-listen", absent], capture_output=True, text=True, timeout=120)
     assert run.returncode == 2 and "Traceback" not in run.stderr and len(run.stderr.strip().splitlines()) == 1
     assert f"Valkey did not start: Warning: Could not create server TCP listening socket {absent}" in run.stderr
+
+
+def test_no_secret_is_on_a_command_line_or_in_ups_output_or_logs(tmp_path):
+    """`ps` shows every local user every command line; `up`'s output often goes to a log."""
+    home, port = tmp_path / "home", free_port()
+    argv = [sys.executable, "-m", "mogaslam.cli", "up", "--home", str(home), "--port", str(port), "--workers", "1"]
+    argv += ["--valkey-port", str(free_port()), "--valkey-listen", "127.0.0.2"]
+    env = {k: v for k, v in os.environ.items() if k not in ("REDIS_URL", "MOGASLAM_TOKEN")}
+    with (tmp_path / "up.out").open("w") as out:
+        up = subprocess.Popen(argv, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        wait_until(lambda: _healthy(f"http://127.0.0.1:{port}"), 90, "the stack")
+        secrets = list(json.loads((home / "credentials.json").read_text()).values())
+        url_file = home / "worker-url-127.0.0.2.txt"
+        assert stat.S_IMODE(url_file.stat().st_mode) == 0o600 and secrets[2] in url_file.read_text()
+        extra = subprocess.Popen(
+            [sys.executable, "-m", "mogaslam.cli", "worker", "--url-file", str(url_file)],
+            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+        )  # fmt: skip
+        try:
+            wait_until(lambda: httpx.get(f"http://127.0.0.1:{port}/healthz").json()["workers"] == 2, 90, "2 workers")
+            lines = [p.read_bytes() for p in Path("/proc").glob("[0-9]*/cmdline") if _readable(p)]
+            assert not [line for line in lines for s in secrets if s.encode() in line]
+        finally:
+            os.killpg(extra.pid, signal.SIGKILL)
+    finally:
+        os.killpg(up.pid, signal.SIGINT)
+        up.wait(timeout=60)
+    said = (tmp_path / "up.out").read_text()
+    assert "--url-file" in said and str(url_file) in said
+    for text in [said, *(p.read_text(errors="replace") for p in (home / "logs").glob("*.log"))]:
+        assert not [s for s in secrets if s in text]
+
+
+def _readable(path: Path) -> bool:
+    try:
+        path.read_bytes()
+        return True
+    except OSError:  # a process that ended meanwhile
+        return False
+
+
+def _healthy(url: str) -> bool:
+    try:
+        return httpx.get(f"{url}/healthz", timeout=2).status_code == 200
+    except httpx.HTTPError:
+        return False
