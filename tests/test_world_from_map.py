@@ -132,7 +132,9 @@ def test_every_real_map_derives_a_world_that_loads_and_explores(tmp_path, name):
     summary = derive_world_file(REAL_MAPS / f"{name}.yaml", out)
     world = load_world(out)
     assert summary["wall_lines"] > 0 and len(world.parts) > 4
-    assert world.source_map_path is not None and world.source_map_path.resolve() == (REAL_MAPS / f"{name}.yaml").resolve()
+    assert (
+        world.source_map_path is not None and world.source_map_path.resolve() == (REAL_MAPS / f"{name}.yaml").resolve()
+    )
     result = simulate({}, world=str(out), mode="noisy", odometry="kobuki", seed=0, time_cap_s=40)
     assert result.stats["nodes"] > 10 and result.ground_truth.coverage > 0.05
     source = result.ground_truth.source_map
