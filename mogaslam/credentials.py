@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import secrets
+import stat
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -61,6 +62,12 @@ def load_or_create(home: Path) -> Credentials:
     """The home's credentials, made (random, 256 bits each) on first use."""
     path = home / FILE_NAME
     if path.is_file():
+        mode = stat.S_IMODE(path.lstat().st_mode)
+        if mode & 0o077 or path.is_symlink():
+            raise RuntimeError(
+                f"{path} is open to other users (mode {mode:04o}{', a symlink' if path.is_symlink() else ''}): "
+                f"`chmod 600 {path}` if nobody else could have read it, else delete it for new secrets"
+            )
         return Credentials(**json.loads(path.read_text()))
     home.mkdir(parents=True, exist_ok=True)
     made = Credentials(*(secrets.token_urlsafe(32) for _ in range(3)))

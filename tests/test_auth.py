@@ -191,3 +191,42 @@ def _healthy(url: str) -> bool:
         return httpx.get(f"{url}/healthz", timeout=2).status_code == 200
     except httpx.HTTPError:
         return False
+
+
+def test_a_stacks_files_are_its_owners_only(tmp_path):
+    """Another user on the machine reads nothing of a stack: home 0700, every file in it 0600 (data, AOF, logs,
+    secrets, a study's inline world)."""
+    home = tmp_path / "home"
+    with Stack(home=home, api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port()) as stack:
+        client = Client(stack.api_url, token=stack.api_token)
+        room = {"name": "tiny", "interior_m": [4.0, 3.0], "start": [1.0, 1.5, 0.0],
+                "textures": {"brick": {"features_per_m2": 20.0}}}  # fmt: skip
+        spec = {**SPEC, "runner": {"name": "simulator", "simulator": {"world": room}}}
+        study = client.submit(spec)
+        wait_until(lambda: client.study(study)["status"] == "finished", 120, "the study")
+        assert list((home / "inline-worlds").glob("inline-*.yaml"))  # under the stack's home, not ~/.mogaslam
+    assert stat.S_IMODE(home.stat().st_mode) == 0o700
+    opened = [p for p in home.rglob("*") if p.is_file() and stat.S_IMODE(p.stat().st_mode) & 0o077]
+    assert opened == [], [(str(p), oct(p.stat().st_mode)) for p in opened]
+
+
+def test_planted_files_are_refused_not_used(tmp_path):
+    home = tmp_path / "home"
+    home.mkdir()
+    target = tmp_path / "precious.txt"
+    target.write_text("keep me")
+    (home / "stack.lock").symlink_to(target)  # a symlinked lock must not truncate its target
+    stack = Stack(home=home, api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port())
+    with pytest.raises(RuntimeError, match=r"stack\.lock"):
+        stack.start()
+    stack.stop()
+    assert target.read_text() == "keep me"
+    (home / "stack.lock").unlink()
+    planted = home / "credentials.json"  # a 0644 credentials file somebody else could have written or read
+    planted.write_text(json.dumps({"api_token": "a" * 43, "controller_password": "b" * 43, "worker_password": "c"}))
+    planted.chmod(0o644)
+    stack = Stack(home=home, api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port())
+    with pytest.raises(RuntimeError, match=r"open to other users \(mode 0644\).*chmod 600"):
+        stack.start()
+    stack.stop()
+    assert stat.S_IMODE(planted.stat().st_mode) == 0o644  # left as it was, for its owner to judge
