@@ -40,7 +40,8 @@ USER_TEXT = {"parse_math": False}
 mathtext (which raises on unbalanced or unknown commands)."""
 
 
-def _png(figure: Figure) -> bytes:
+def png(figure: Figure) -> bytes:
+    """A figure as PNG bytes (the figure functions return figures, so a test can read what they drew)."""
     buffer = io.BytesIO()
     with RENDERING:
         figure.tight_layout()
@@ -62,7 +63,7 @@ def _empty_figure(message: str) -> Figure:
 
 
 def _empty(message: str) -> bytes:
-    return _png(_empty_figure(message))
+    return png(_empty_figure(message))
 
 
 @dataclass(frozen=True)
@@ -90,17 +91,6 @@ def held_out(runs: list[tuple[str, dict[str, float]]], candidate: int) -> HeldOu
         }
 
     return HeldOut(candidate, spread(by_role["default"]), spread(by_role["candidate"]))
-
-
-def fittest_plot(
-    records: list[GenerationRecord],
-    objectives: list[str],
-    title: str,
-    default: dict[str, float] | None = None,
-    noisy: bool = False,
-    verified: HeldOut | None = None,
-) -> bytes:
-    return _png(fittest_figure(records, objectives, title, default, noisy, verified))
 
 
 def fittest_figure(
@@ -172,17 +162,7 @@ def pareto_plot(record: GenerationRecord | None, objectives: list[str]) -> bytes
     handles, labels = axes[0, 0].get_legend_handles_labels()
     figure.legend(handles, labels, loc="lower center", ncol=2, fontsize=9, bbox_to_anchor=(0.5, -0.06))
     figure.suptitle(f"generation {record.generation}: pool of {len(record.members)}, Pareto front in red")
-    return _png(figure)
-
-
-def hypervolume_plot(
-    records: list[GenerationRecord],
-    reference: list[float] | None,
-    fittest_volumes: list[float | None] | None = None,
-    default_volume: float | None = None,
-    noisy: bool = False,
-) -> bytes:
-    return _png(hypervolume_figure(records, reference, fittest_volumes, default_volume, noisy))
+    return png(figure)
 
 
 def hypervolume_figure(
@@ -243,7 +223,7 @@ def parameters_plot(store: StudyStore, study: str, records: list[GenerationRecor
     axes[-1, 0].set_xlabel("generation")
     _generation_axis(axes[-1, 0], records)
     axes[0, 0].set_title("parameter values over generations")
-    return _png(figure)
+    return png(figure)
 
 
 def maps_plot(maps: list[tuple[str, str | None]]) -> bytes:
@@ -288,4 +268,4 @@ def maps_plot(maps: list[tuple[str, str | None]]) -> bytes:
             f"known {metrics.coverage_m2:.1f} m² at {occupancy.resolution_m * 100:g} cm/cell",
             fontsize=9,
         )
-    return _png(figure)
+    return png(figure)

@@ -24,7 +24,7 @@ def _records():
 def test_a_study_name_with_dollars_is_drawn_not_parsed_as_mathtext():
     records = _records()
     for name in ("price $5 $x^{", "a $\\frac{1}{0}$ b", "$", "$$", "50% \\$ _^"):
-        assert plots.fittest_plot(records, OBJECTIVES, name).startswith(PNG)
+        assert plots.png(plots.fittest_figure(records, OBJECTIVES, name)).startswith(PNG)
     assert plots.maps_plot([("best $#1 (unclosed", None)]).startswith(PNG)
 
 
@@ -32,9 +32,9 @@ def test_concurrent_plot_requests_all_succeed():
     """pyplot's state machine is global: from threads it raised or mixed figures about 1 request in 8."""
     records = _records()
     jobs = [
-        lambda: plots.fittest_plot(records, OBJECTIVES, "study"),
+        lambda: plots.png(plots.fittest_figure(records, OBJECTIVES, "study")),
         lambda: plots.pareto_plot(records[-1], OBJECTIVES),
-        lambda: plots.hypervolume_plot(records, [100.0, 100.0, 1.0]),
+        lambda: plots.png(plots.hypervolume_figure(records, [100.0, 100.0, 1.0])),
     ] * 8
     with ThreadPoolExecutor(max_workers=8) as pool:
         images = list(pool.map(lambda job: job(), jobs))

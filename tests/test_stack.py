@@ -25,7 +25,9 @@ def _workers(url: str) -> int:
         return -1
 
 
-def test_the_stack_restarts_whatever_dies(tmp_path):
+@contextlib.contextmanager
+def _supervised(tmp_path):
+    """A one-worker stack on free ports with its supervisor running (every 0.2 s): (stack, reports, thread)."""
     reports: list[str] = []
     stop = threading.Event()
     with Stack(
@@ -34,27 +36,32 @@ def test_the_stack_restarts_whatever_dies(tmp_path):
         supervisor = threading.Thread(target=stack.supervise, args=(stop, reports.append, 0.2), daemon=True)
         supervisor.start()
         try:
-            for name in ("worker-0", "api", "controller"):
-                child = next(c for c in stack._children if c.name == name)
-                old_pid = child.process.pid
-                child.process.send_signal(signal.SIGKILL)
-                wait_until(lambda n=name: any(r.startswith(f"{n} restarted") for r in reports), 60, f"{name} back")
-                assert child.process.pid != old_pid
-                assert any(r.startswith(f"{name} exited with -9; restarting in 1 s") for r in reports)
-                # one, not two: the killed worker stays registered in rq for a while, but it no longer beats
-                wait_until(lambda: _workers(stack.api_url) == 1, 90, "a healthy stack with one live worker")
-            stack._valkey.terminate()  # SIGKILL Valkey too
-            wait_until(lambda: any(r.startswith("Valkey exited") for r in reports), 30, "Valkey to be noticed")
-            wait_until(lambda: _workers(stack.api_url) == 1, 90, "the stack healthy again on the same Valkey")
-            # the restarted controller (its own process) still advances studies
-            auth = {"Authorization": f"Bearer {stack.api_token}"}
-            body = {"name": "after the restarts", "setup": 2, "population": 2, "generations": 2}
-            study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
-            status = lambda: httpx.get(f"{stack.api_url}/studies/{study}", timeout=10).json()["status"]  # noqa: E731
-            wait_until(lambda: status() == "finished", 120, "a study to finish")
+            yield stack, reports, supervisor
         finally:
             stop.set()
             supervisor.join(10)
+
+
+def test_the_stack_restarts_whatever_dies(tmp_path):
+    with _supervised(tmp_path) as (stack, reports, _):
+        for name in ("worker-0", "api", "controller"):
+            child = next(c for c in stack._children if c.name == name)
+            old_pid = child.process.pid
+            child.process.send_signal(signal.SIGKILL)
+            wait_until(lambda n=name: any(r.startswith(f"{n} restarted") for r in reports), 60, f"{name} back")
+            assert child.process.pid != old_pid
+            assert any(r.startswith(f"{name} exited with -9; restarting in 1 s") for r in reports)
+            # one, not two: the killed worker stays registered in rq for a while, but it no longer beats
+            wait_until(lambda: _workers(stack.api_url) == 1, 90, "a healthy stack with one live worker")
+        stack._valkey.terminate()  # SIGKILL Valkey too
+        wait_until(lambda: any(r.startswith("Valkey exited") for r in reports), 30, "Valkey to be noticed")
+        wait_until(lambda: _workers(stack.api_url) == 1, 90, "the stack healthy again on the same Valkey")
+        # the restarted controller (its own process) still advances studies
+        auth = {"Authorization": f"Bearer {stack.api_token}"}
+        body = {"name": "after the restarts", "setup": 2, "population": 2, "generations": 2}
+        study = httpx.post(f"{stack.api_url}/studies", json=body, headers=auth, timeout=30).json()["id"]
+        status = lambda: httpx.get(f"{stack.api_url}/studies/{study}", timeout=10).json()["status"]  # noqa: E731
+        wait_until(lambda: status() == "finished", 120, "a study to finish")
 
 
 def test_up_offers_the_worlds_of_its_worlds_directory(tmp_path, capsys):
@@ -93,31 +100,21 @@ def test_a_port_with_connections_in_time_wait_is_free_and_a_listening_one_is_not
 def test_a_busy_valkey_is_waited_for_not_doubled_and_the_api_says_503(tmp_path):
     """The attack: `EVAL "while true do end" 0` for a while, then SCRIPT KILL (issue: a worker credential is
     not a key to the house). Supervision must neither start a second Valkey on the port nor die."""
-    reports: list[str] = []
-    stop = threading.Event()
-    with Stack(
-        home=tmp_path / "home", api_port=free_port(), workers=1, redis_url=None, valkey_port=free_port()
-    ) as stack:
-        supervisor = threading.Thread(target=stack.supervise, args=(stop, reports.append, 0.2), daemon=True)
-        supervisor.start()
-        try:
-            wait_until(lambda: _workers(stack.api_url) == 1, 90, "a healthy stack")
-            spinner = redis.Redis.from_url(stack.redis_url)
-            busy = threading.Thread(target=lambda: _quietly(spinner.eval, "while true do end", 0), daemon=True)
-            busy.start()
-            wait_until(lambda: any("does not answer" in r for r in reports), 60, "the supervisor to notice")
-            answer = httpx.get(f"{stack.api_url}/studies", timeout=60)
-            assert answer.status_code == 503 and answer.headers["content-type"] == "application/problem+json"
-            redis.Redis.from_url(stack.redis_url).script_kill()
-            wait_until(lambda: any(r == "Valkey answers again" for r in reports), 60, "Valkey to answer again")
-            assert not [r for r in reports if "exited" in r or "supervisor:" in r], reports
-            assert supervisor.is_alive()
-            worker = next(c for c in stack._children if c.name == "worker-0")
-            worker.process.send_signal(signal.SIGKILL)  # supervision still works afterwards
-            wait_until(lambda: any(r.startswith("worker-0 restarted") for r in reports), 60, "the worker back")
-        finally:
-            stop.set()
-            supervisor.join(10)
+    with _supervised(tmp_path) as (stack, reports, supervisor):
+        wait_until(lambda: _workers(stack.api_url) == 1, 90, "a healthy stack")
+        spinner = redis.Redis.from_url(stack.redis_url)
+        busy = threading.Thread(target=lambda: _quietly(spinner.eval, "while true do end", 0), daemon=True)
+        busy.start()
+        wait_until(lambda: any("does not answer" in r for r in reports), 60, "the supervisor to notice")
+        answer = httpx.get(f"{stack.api_url}/studies", timeout=60)
+        assert answer.status_code == 503 and answer.headers["content-type"] == "application/problem+json"
+        redis.Redis.from_url(stack.redis_url).script_kill()
+        wait_until(lambda: any(r == "Valkey answers again" for r in reports), 60, "Valkey to answer again")
+        assert not [r for r in reports if "exited" in r or "supervisor:" in r], reports
+        assert supervisor.is_alive()
+        worker = next(c for c in stack._children if c.name == "worker-0")
+        worker.process.send_signal(signal.SIGKILL)  # supervision still works afterwards
+        wait_until(lambda: any(r.startswith("worker-0 restarted") for r in reports), 60, "the worker back")
 
 
 def _quietly(call, *args) -> None:

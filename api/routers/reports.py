@@ -127,7 +127,9 @@ def _draw(store: StudyStore, study: str, name: str, generation: int | None) -> b
     default = baseline.evaluation.objectives if baseline is not None and baseline.evaluation.ok else None
     if name == "fittest":
         verified = _held_out(VerificationStore(store.redis).latest(study))
-        png = plots.fittest_plot(records, list(spec.objectives), spec.name, default, spec.setup == 3, verified)
+        png = plots.png(
+            plots.fittest_figure(records, list(spec.objectives), spec.name, default, spec.setup == 3, verified)
+        )
     elif name == "pareto":
         record = store.generation(study, generation) if generation is not None else (records[-1] if records else None)
         png = plots.pareto_plot(record, list(spec.objectives))
@@ -136,7 +138,7 @@ def _draw(store: StudyStore, study: str, name: str, generation: int | None) -> b
         fittest = [r.member(r.fittest).objectives if r.fittest is not None else None for r in records]
         alone = [_volume_of(objectives, spec.objectives, reference) for objectives in fittest]
         default_volume = _volume_of(default, spec.objectives, reference)
-        png = plots.hypervolume_plot(records, reference, alone, default_volume, noisy=spec.setup == 3)
+        png = plots.png(plots.hypervolume_figure(records, reference, alone, default_volume, noisy=spec.setup == 3))
     elif name == "parameters":
         png = plots.parameters_plot(store, study, records)
     else:
