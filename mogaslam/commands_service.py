@@ -233,8 +233,13 @@ def _up(args: argparse.Namespace) -> int:
         "uses them by itself.",
         flush=True,
     )
-    for path in stack.worker_url_files:  # the files hold the password; this output (often a log) never does
-        print(f"  workers elsewhere: copy {path} (0600) and run `mogaslam worker --url-file FILE`", flush=True)
+    here, *elsewhere = stack.worker_url_files or [None]  # the files hold the password; this output never does
+    if here is not None:
+        print(f"  more workers on this machine: mogaslam worker --url-file {here}", flush=True)
+    for path in elsewhere:
+        print(
+            f"  workers on other machines: copy {path} (0600) there, then mogaslam worker --url-file FILE", flush=True
+        )
     stop = threading.Event()
     supervisor = threading.Thread(
         target=stack.supervise, args=(stop, lambda line: print(f"mogaslam up: {line}", flush=True)), daemon=True

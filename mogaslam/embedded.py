@@ -158,7 +158,8 @@ class Stack:
     remote_worker_urls: list[str] = field(default_factory=list)
     """The same for workers on other machines, one per `valkey_listen` address."""
     worker_url_files: list[Path] = field(default_factory=list)
-    """Files (0600) holding those URLs, for `mogaslam worker --url-file`: a password never goes to a log."""
+    """Files (0600) holding the worker URLs, this machine's first, for `mogaslam worker --url-file`: a password
+    never goes to a log or a command line."""
 
     @property
     def credentials(self) -> Credentials:
@@ -189,7 +190,9 @@ class Stack:
             self.remote_worker_urls = [credentials.worker_url(address, port) for address in self.valkey_listen]
             self.worker_url_files = [
                 write_private_file(self.home / f"worker-url-{address}.txt", url + "\n")
-                for address, url in zip(self.valkey_listen, self.remote_worker_urls, strict=True)
+                for address, url in zip(
+                    ("127.0.0.1", *self.valkey_listen), (self.worker_url, *self.remote_worker_urls), strict=True
+                )
             ]
         worker_url = self.worker_url or self.redis_url
         env = {**os.environ, "REDIS_URL": self.redis_url, "MOGASLAM_API_TOKEN": credentials.api_token}
