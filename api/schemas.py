@@ -84,6 +84,11 @@ class StudyCreate(BaseModel):
         frozen=True,
         use_attribute_docstrings=True,
         json_schema_extra={
+            # "min_coverage_m2 or min_coverage_fraction, not both", as JSON Schema says it (a fuzzer reads it)
+            "not": {
+                "required": ["min_coverage_m2", "min_coverage_fraction"],
+                "properties": {"min_coverage_m2": {"type": "number"}, "min_coverage_fraction": {"type": "number"}},
+            },
             "examples": [
                 {
                     "name": "setup 3, DR, RoboticsLab",

@@ -38,3 +38,11 @@ def test_every_spec_field_and_every_route_is_documented():
         f"{m.upper()} {p}" for p, ops in schema["paths"].items() for m, op in ops.items() if not op.get("description")
     ]
     assert undocumented == []
+
+
+def test_the_schema_says_the_coverage_bounds_are_one_or_the_other():
+    from api.schemas import StudyCreate
+
+    both = StudyCreate.model_json_schema()["not"]  # both given as numbers: invalid (null is absent)
+    assert both["required"] == ["min_coverage_m2", "min_coverage_fraction"]
+    assert all(both["properties"][name] == {"type": "number"} for name in both["required"])
