@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationInfo, field_validator, model_validator
 
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
 from ga.constraints import Constraint, bounds_problem
@@ -126,7 +126,7 @@ class StudyCreate(BaseModel):
     """Bounds on any objective or measure (also coverage_m2, the map's known area in m²), e.g. `{measure: ate,
     max: 0.05}`: a candidate breaking one is infeasible and ranks after every feasible one. Truth measures need
     a runner that knows the truth, as objectives do."""
-    paired: bool = True
+    paired: StrictBool = True
     """Common random numbers: every evaluation of a generation, and the defaults' baseline, runs on the same
     seed(s) (with `repeats: k`, the same k seeds), new ones each generation, so two candidates differ by their
     parameters and not by their routes. false: each candidate on a seed of its own (the thesis)."""

@@ -24,6 +24,7 @@ BAD_SPECS = [
     ({"space": "rtabmapp"}, "space", "a space is 'rtabmap', 'gmapping' or a mapping with genes"),
     ({"population": 1}, "population", "should be at least 2"),
     ({"paired": "maybe"}, "paired", "should be true or false"),
+    ({"paired": 0}, "paired", "should be true or false"),  # never coerced, as numbers are not
     ({"setup": 7}, "setup", "should be 1, 2 or 3"),
     ({"runner": "simulator"}, "runner", "should be a mapping of fields"),
     ({"surprise": 1}, "surprise", "not a field here"),

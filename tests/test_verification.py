@@ -181,8 +181,8 @@ def test_a_verification_runs_on_held_out_seeds_and_leads_the_report(processes, c
     lead = report.split("## Recommended parameters", 1)[1]
     assert lead.lstrip().startswith(f"**Verified** (verification {vid}") and "3 held-out seeds" in lead
     assert "Wilcoxon" in lead.split("| parameter |")[0]
-    missing = post(f"{url}/studies/{study}/verifications", json={"candidate": 999})
-    assert missing.status_code == 422 and missing.json()["errors"][0]["field"] == "candidate"
+    missing = post(f"{url}/studies/{study}/verifications", json={"candidate": 999})  # a valid body naming nothing
+    assert missing.status_code == 404 and "has no candidate 999" in missing.json()["detail"]
 
     # a world no worker has: its runs fail with the reason, each tried retries + 1 times, and it gets no verdict;
     # the command line prints the failures and exits 1

@@ -7,7 +7,7 @@ from typing import Literal
 from fastapi import APIRouter, HTTPException, Response, status
 
 from api.deps import RedisDep, StoreDep
-from api.problems import PROBLEM_RESPONSES, FieldError, StateConflict
+from api.problems import PROBLEM_RESPONSES, StateConflict
 from api.routers.workers import offered_runners
 from api.verification import VerificationCreate, VerificationPublic, VerificationStore
 
@@ -51,8 +51,8 @@ def verify(study: str, spec: VerificationCreate, store: StoreDep, connection: Re
             )
         candidate = record.best
     found = store.candidate(study, candidate)
-    if found is None:
-        raise FieldError("candidate", f"study {study!r} has no candidate {candidate}")
+    if found is None:  # a thing that does not exist, as a study id in the path would be
+        raise HTTPException(404, f"study {study!r} has no candidate {candidate}")
     runner = spec.runner or store.spec(study).runner.name
     if runner not in (offered := offered_runners(connection)):
         raise StateConflict(
