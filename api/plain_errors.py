@@ -16,8 +16,6 @@ from typing import Any
 WORLD_FIELD = "runner.simulator.world"
 NAME_RULE = "1–64 letters, digits, '_' or '-'"
 PHRASES: list[tuple[str, str]] = [
-    (r"^Value error, ", ""),
-    (r"^Assertion failed, ", ""),
     (r"\bField required\b", "required"),
     (r"\bExtra inputs are not permitted\b", "not a field here (misspelt, or in the wrong place?)"),
     (r"^Input should be a valid dictionary( or object to extract fields from)?$", "should be a mapping of fields"),
@@ -66,25 +64,18 @@ def _narrowed(errors: list[dict[str, Any]]) -> list[dict[str, Any]]:
     (or a keyword such as a space's 'rtabmap'), a mapping as an inline object."""
     out = []
     for error in errors:
-        tag = next((str(p) for p in error["loc"] if TAG.search(str(p))), None)
-        if tag is None:
+        loc = [str(p) for p in error["loc"]]
+        at = next((i for i, p in enumerate(loc) if TAG.search(p)), None)
+        if at is None:
             out.append(error)
             continue
-        union_value = _value_at_union(error)
-        meant_as_text = isinstance(union_value, str)
-        is_text_member = tag.startswith(("constrained-str", "str", "literal["))
-        if meant_as_text == is_text_member:
+        # pydantic reports the innermost input: an error below the member (an inline world's missing field) was
+        # about a mapping, whatever its own input
+        below = [p for p in loc[at + 1 :] if not TAG.search(p)]
+        meant_as_text = not below and isinstance(error.get("input"), str)
+        if meant_as_text == loc[at].startswith(("constrained-str", "str", "literal[")):
             out.append(error)
     return out
-
-
-def _value_at_union(error: dict[str, Any]) -> Any:
-    """The value the union was given: pydantic reports the innermost input, so for a member's nested error
-    (an inline world's missing field) the value is a mapping if the error sits below the member."""
-    loc = [str(p) for p in error["loc"]]
-    first_tag = next(i for i, p in enumerate(loc) if TAG.search(p))
-    below = [p for p in loc[first_tag + 1 :] if not TAG.search(p)]
-    return {} if below else error.get("input")
 
 
 def _message(field: str, error: dict[str, Any]) -> str:

@@ -99,7 +99,7 @@ class StudyCreate(BaseModel):
                     "seed": 7,
                     "runner": {"name": "simulator", "simulator": {"world": "roboticslab", "odometry": "kobuki"}},
                 }
-            ]
+            ],
         },
     )
 

@@ -172,6 +172,7 @@ class ValidationStore:
             for k, v in self.redis.hgetall(_results(study, vid)).items()
         }
         runs, rows = [], []
+        by_role: dict[Role, dict[str, list[float]]] = {}  # each role's successful runs' values, per measure
         requests = self.requests(study, vid)
         for role, cid in meta.candidates.items():
             mine = [(j, r) for j, (ro, r) in requests.items() if r.candidate == cid]
@@ -188,7 +189,7 @@ class ValidationStore:
                         ground_truth={k: float(v) for k, v in gt.items() if isinstance(v, int | float)} or None,
                     )
                 )
-            values: dict[str, list[float]] = {}
+            values = by_role[role] = {}
             for record in done:
                 if record.evaluation.ok:
                     for k, v in (record.evaluation.objectives or {}).items():
@@ -216,27 +217,13 @@ class ValidationStore:
             spec=meta.spec,
             rows=rows,
             runs=runs,
-            best_vs_default=_best_vs_default(runs),
+            best_vs_default=_best_vs_default(by_role.get("best", {}), by_role.get("default", {})),
         )
 
 
-def _best_vs_default(runs: list[ValidationRun]) -> list[UnpairedComparison]:
-    """Each objective and truth figure the best's and the defaults' successful runs both have, compared."""
-
-    def values(role: Role) -> dict[str, list[float]]:
-        found: dict[str, list[float]] = {}
-        for run in runs:
-            if run.role == role and run.objectives is not None:
-                for name, value in {**run.objectives, **_truth_of(run)}.items():
-                    found.setdefault(name, []).append(value)
-        return found
-
-    best, default = values("best"), values("default")
+def _best_vs_default(best: dict[str, list[float]], default: dict[str, list[float]]) -> list[UnpairedComparison]:
+    """Each measure both roles' successful runs have (the values the table's means are of), compared."""
     return [compare_unpaired(name, best[name], default[name]) for name in best if name in default]
-
-
-def _truth_of(run: ValidationRun) -> dict[str, float]:
-    return {k: v for k, v in (run.ground_truth or {}).items() if k in ("ate_m", "occupied_precision")}
 
 
 class ValidationMeta(BaseModel):

@@ -223,10 +223,15 @@ class VerificationStore:
 
     def latest(self, study: str, candidate: int | None = None) -> VerificationPublic | None:
         """The newest finished verification (of `candidate`, if given)."""
+        vid = self.latest_id(study, candidate)
+        return self.public(study, vid) if vid is not None else None
+
+    def latest_id(self, study: str, candidate: int | None = None) -> str | None:
+        """The newest finished verification's id, read from the metas alone (a figure's cache key needs no runs)."""
         for vid in reversed(self.ids(study)):
-            public = self.public(study, vid)
-            if public and public.status == "finished" and candidate in (None, public.candidate):
-                return public
+            meta = self.meta(study, vid)
+            if meta and meta.status == "finished" and candidate in (None, meta.candidate):
+                return vid
         return None
 
     def public(self, study: str, vid: str) -> VerificationPublic | None:

@@ -127,7 +127,7 @@ class Processes:
             **{"MOGASLAM_CONTROLLER_INTERVAL_S": "0.1", "MOGASLAM_API_TOKEN": API_TOKEN, **env},
         )
         url = f"http://127.0.0.1:{port}"
-        wait_until(lambda: _healthy(url), 30, f"API on {url}")
+        wait_until(lambda: healthy(url), 30, f"API on {url}")
         return process, url
 
     def worker(self, *args: str, **env: str) -> subprocess.Popen:
@@ -146,7 +146,7 @@ class Processes:
                 p.wait()
 
 
-def _healthy(url: str) -> bool:
+def healthy(url: str) -> bool:
     try:
         return httpx.get(f"{url}/healthz", timeout=1).status_code == 200
     except httpx.HTTPError:

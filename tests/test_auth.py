@@ -14,7 +14,7 @@ from pathlib import Path
 import httpx
 import pytest
 import redis
-from conftest import API_TOKEN, AUTH, free_port, post, wait_until
+from conftest import API_TOKEN, AUTH, free_port, healthy, post, wait_until
 
 from mogaslam.client import Client
 from mogaslam.embedded import Stack
@@ -155,7 +155,7 @@ def test_no_secret_is_on_a_command_line_or_in_ups_output_or_logs(tmp_path):
     with (tmp_path / "up.out").open("w") as out:
         up = subprocess.Popen(argv, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
     try:
-        wait_until(lambda: _healthy(f"http://127.0.0.1:{port}"), 90, "the stack")
+        wait_until(lambda: healthy(f"http://127.0.0.1:{port}"), 90, "the stack")
         secrets = list(json.loads((home / "credentials.json").read_text()).values())
         url_file = home / "worker-url-127.0.0.2.txt"
         assert stat.S_IMODE(url_file.stat().st_mode) == 0o600 and secrets[2] in url_file.read_text()
@@ -183,13 +183,6 @@ def _readable(path: Path) -> bool:
         path.read_bytes()
         return True
     except OSError:  # a process that ended meanwhile
-        return False
-
-
-def _healthy(url: str) -> bool:
-    try:
-        return httpx.get(f"{url}/healthz", timeout=2).status_code == 200
-    except httpx.HTTPError:
         return False
 
 

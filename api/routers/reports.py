@@ -107,7 +107,7 @@ def get_plot(
     generations) or maps (default / best / worst)."""
     _require(store, study)
     meta = store.meta(study)
-    verified = VerificationStore(store.redis).latest(study) if name == "fittest" else None
+    verified = VerificationStore(store.redis).latest_id(study) if name == "fittest" else None
     key = (
         study,
         name,
@@ -115,18 +115,18 @@ def get_plot(
         meta.get("generations_done"),
         meta.get("status"),
         store.baseline_count(study),
-        verified.id if verified else None,
+        verified,
     )
-    return Response(FIGURES.get(key, lambda: _draw(store, study, name, generation)), media_type="image/png")
+    return Response(FIGURES.get(key, lambda: _draw(store, study, name, generation, verified)), media_type="image/png")
 
 
-def _draw(store: StudyStore, study: str, name: str, generation: int | None) -> bytes:
+def _draw(store: StudyStore, study: str, name: str, generation: int | None, verification: str | None) -> bytes:
     spec = store.spec(study)
     records = _generations(store, study)
     baseline = store.baseline(study)
     default = baseline.evaluation.objectives if baseline is not None and baseline.evaluation.ok else None
     if name == "fittest":
-        verified = _held_out(VerificationStore(store.redis).latest(study))
+        verified = _held_out(VerificationStore(store.redis).public(study, verification) if verification else None)
         png = plots.png(
             plots.fittest_figure(records, list(spec.objectives), spec.name, default, spec.setup == 3, verified)
         )
