@@ -20,7 +20,7 @@ USER mogaslam
 WORKDIR /home/mogaslam
 ENV NUMBA_CACHE_DIR=/home/mogaslam/.numba-cache
 # the simulator's kernels compiled once, as the user that runs them (numba caches them beside the package)
-RUN python -c "from slam_runner.kernels import warm_up; warm_up()"
+RUN python -c "from slam_runner.sensors.kernels import warm_up; warm_up()"
 
 ENV PYTHONUNBUFFERED=1
 EXPOSE 8000

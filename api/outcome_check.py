@@ -16,7 +16,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from slam_runner import TRUTH_MEASURES
-from slam_runner.mapcodec import MapRefused, pgm_from_zlib
+from slam_runner.maps.codec import MapRefused, pgm_from_zlib
 from worker.protocol import EvaluationOutcome
 
 SHARES = ("eta", "eta_canvas", "eta_known")

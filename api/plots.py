@@ -13,7 +13,7 @@ from matplotlib.ticker import MaxNLocator
 
 from api.store import StudyStore
 from ga import GenerationRecord
-from slam_runner.mapcodec import MapRefused, occupancy_from_zlib
+from slam_runner.maps.codec import MapRefused, occupancy_from_zlib
 
 LABELS = {
     "n_c": "corners n_c",
@@ -229,7 +229,7 @@ def parameters_plot(store: StudyStore, study: str, records: list[GenerationRecor
 def maps_plot(maps: list[tuple[str, str | None]]) -> bytes:
     """Figures 51–52: maps side by side at one scale, each with a 1 m bar and its own metrics under it;
     `maps` holds (caption, zlib PGM or None)."""
-    from slam_runner.metrics import map_metrics
+    from slam_runner.maps.metrics import map_metrics
 
     figure, axes = _subplots(1, len(maps), figsize=(4 * len(maps), 4.8), squeeze=False)
     for axis, (caption, encoded) in zip(axes[0], maps, strict=True):

@@ -14,7 +14,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from api.plain_errors import plain
 from api.schemas import Problem
-from slam_runner.mapcodec import MapRefused
+from slam_runner.maps.codec import MapRefused
 
 log = logging.getLogger("mogaslam.api")
 MEDIA_TYPE = "application/problem+json"

@@ -22,7 +22,7 @@ TRUTHS = {"ate_m": ("ATE", +1), "occupied_precision": ("occupied precision", -1)
 TRUTH_COLUMNS = ("ate_m", "occupied_precision", "occupied_recall", "free_iou", "closures_accepted", "closures_wrong")
 SOURCE_COLUMNS = {"occupied_precision_vs_source": "occupied_precision", "occupied_recall_vs_source": "occupied_recall"}
 """On a world derived from a user's map: report key → the field of the run's agreement with that map (aligned
-on the run's path, slam_runner.groundtruth.SourceAgreement), what a user tuning for their building reads first."""
+on the run's path, slam_runner.truth.groundtruth.SourceAgreement), what a user tuning for their building reads first."""
 
 
 class ReportRow(BaseModel):

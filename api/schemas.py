@@ -10,8 +10,8 @@ from ga import EvaluationPolicy, MogaConfig, ParameterSpace
 from ga.constraints import Constraint, bounds_problem
 from ga.numbers import JsonFloat, JsonInt, json_float
 from slam_runner import TRUTH_MEASURES, missing_need
-from slam_runner.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
-from slam_runner.rtabmap_params import NAMES as RTABMAP_NAMES
+from slam_runner.backends.mimic.params import NAMES as RTABMAP_NAMES
+from slam_runner.backends.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
 from worker.protocol import RunnerChoice
 
 Proxy = Literal["n_c", "n_e", "eta", "eta_canvas"]
@@ -28,7 +28,7 @@ TruthMeasure = Literal[
     "source_error",
     "source_missed",
 ]
-"""slam_runner.measures.TRUTH_MEASURES by name (a test keeps the two equal)."""
+"""slam_runner.truth.measures.TRUTH_MEASURES by name (a test keeps the two equal)."""
 Objective = Literal[Proxy, TruthMeasure]  # nested Literals flatten: one list of names in the schema and in errors
 Measure = Literal[Objective, "coverage_m2"]
 MEASURE_DOC = "; ".join(

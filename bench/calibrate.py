@@ -33,7 +33,7 @@ from scipy import stats as scipy_stats
 from tqdm import tqdm
 
 from ga import dominance_rank
-from slam_runner.rtabmap.locate import mogaslam_home
+from slam_runner.backends.rtabmap.locate import mogaslam_home
 
 SPACE = {"Mem/RehearsalSimilarity": (0.0, 1.0), "Kp/MaxDepth": (0.0, 10.0), "Vis/MinInliers": (10, 20)}
 DEFAULT = {"Mem/RehearsalSimilarity": 0.3, "Kp/MaxDepth": 4.0, "Vis/MinInliers": 15}
@@ -294,7 +294,7 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("calibration"))
     args = parser.parse_args()
-    from slam_runner.rtabmap.locate import require_rtabmap
+    from slam_runner.backends.rtabmap.locate import require_rtabmap
 
     require_rtabmap()  # fail now, with the install command, rather than after the mimic's runs
     started = time.perf_counter()

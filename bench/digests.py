@@ -15,6 +15,7 @@ import hashlib
 import json
 import sys
 from itertools import product
+from pathlib import Path
 
 from slam_runner import simulate
 
@@ -41,8 +42,11 @@ def mimic_runs():
         ("roboticslab", "qbot2_room"), ("gazebo", "kobuki"), enumerate(PARAMETER_SETS), RUNS
     ):
         key = f"mimic {world} {odometry} set{index} {mode} s{seed}"
-        yield key, lambda p=params, w=world, m=mode, o=odometry, s=seed: simulate(
-            p, world=w, mode=m, odometry=o, seed=s, time_cap_s=120
+        yield (
+            key,
+            lambda p=params, w=world, m=mode, o=odometry, s=seed: simulate(
+                p, world=w, mode=m, odometry=o, seed=s, time_cap_s=120
+            ),
         )
 
 
@@ -53,8 +57,11 @@ def real_runs():
         ("replay", "gazebo", PARAMETER_SETS[2]),
     ):
         key = f"rtabmap roboticslab {odometry} {mode} s1"
-        yield key, lambda p=params, m=mode, o=odometry: simulate(
-            p, world="roboticslab", mode=m, odometry=o, seed=1, time_cap_s=60, backend="rtabmap"
+        yield (
+            key,
+            lambda p=params, m=mode, o=odometry: simulate(
+                p, world="roboticslab", mode=m, odometry=o, seed=1, time_cap_s=60, backend="rtabmap"
+            ),
         )
 
 
@@ -63,7 +70,7 @@ def main() -> int:
     parser.add_argument("--real", action="store_true", help="also three real RTAB-Map runs")
     parser.add_argument("--compare", metavar="FILE", help="digests printed by an earlier run of this script")
     args = parser.parse_args()
-    before = dict(line.rsplit(" ", 1) for line in open(args.compare).read().splitlines()) if args.compare else {}
+    before = dict(line.rsplit(" ", 1) for line in Path(args.compare).read_text().splitlines()) if args.compare else {}
     runs = [*mimic_runs(), *(real_runs() if args.real else [])]
     differ = 0
     for key, run in runs:

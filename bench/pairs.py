@@ -25,18 +25,18 @@ import numpy as np
 from scipy import stats as scipy_stats
 from tqdm import tqdm
 
-from slam_runner.backend import RtabmapMimic
-from slam_runner.closed_loop import Clearance, Sensors
-from slam_runner.platform import platform
-from slam_runner.recording import Frame
-from slam_runner.rtabmap.backend import RtabmapBackend
-from slam_runner.rtabmap.bridge import Bridge
-from slam_runner.rtabmap.locate import RtabmapInstall, require_rtabmap
-from slam_runner.rtabmap.params import bridge_parameters
-from slam_runner.rtabmap_params import RtabmapParams
+from slam_runner.backends.mimic.backend import RtabmapMimic
+from slam_runner.backends.mimic.params import RtabmapParams
+from slam_runner.backends.rtabmap.backend import RtabmapBackend
+from slam_runner.backends.rtabmap.bridge import Bridge
+from slam_runner.backends.rtabmap.locate import RtabmapInstall, require_rtabmap
+from slam_runner.backends.rtabmap.params import bridge_parameters
+from slam_runner.runs.closed_loop import Clearance, Sensors
+from slam_runner.runs.recording import Frame
+from slam_runner.runs.simulate import world_and_bank
 from slam_runner.se2 import between
-from slam_runner.simulate import world_and_bank
-from slam_runner.world import World
+from slam_runner.sensors.platform import platform
+from slam_runner.world.model import World
 
 GATE_INLIERS = 15  # the default Vis/MinInliers
 DISTANCE_M = (0.15, 1.0)

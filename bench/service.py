@@ -75,7 +75,7 @@ def _summed(a: dict[str, float], b: dict[str, float]) -> dict[str, float]:
 
 def _init(spec_json: str) -> None:
     global _runner, _spec
-    from slam_runner.kernels import warm_up
+    from slam_runner.sensors.kernels import warm_up
 
     warm_up()
     _runner, _spec = SimulatorRunner(), StudyCreate.model_validate_json(spec_json)

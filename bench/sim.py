@@ -18,7 +18,7 @@ import statistics
 import time
 
 from slam_runner import make_recording, simulate
-from slam_runner.kernels import warm_up
+from slam_runner.sensors.kernels import warm_up
 
 
 def building(world: str, runs: int, room_median_s: float) -> None:

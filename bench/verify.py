@@ -31,7 +31,7 @@ from tqdm import tqdm
 from api.comparison import PairedComparison, compare_paired
 from ga import Evaluation, MogaConfig, ParameterSpace, ask, start, tell
 from ga.seeds import held_out_seeds
-from slam_runner.rtabmap.locate import mogaslam_home
+from slam_runner.backends.rtabmap.locate import mogaslam_home
 
 WORLD, ODOMETRY, MODE = "roboticslab", "kobuki", "noisy"
 SPECS = {"proxies": ["n_c", "n_e", "eta"], "truth": ["ate", "occupied_error"]}
@@ -60,7 +60,7 @@ def _digest(backend: str) -> str:
 def run_one(task: dict) -> dict:
     """One run's objectives and truth measures (executed in a pool process); a failure is recorded, not raised."""
     from slam_runner import simulate
-    from slam_runner.measures import run_measures
+    from slam_runner.truth.measures import run_measures
 
     started = _cpu_s()
     try:

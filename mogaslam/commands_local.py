@@ -9,8 +9,8 @@ import sys
 
 
 def _metrics(args: argparse.Namespace) -> int:
-    from slam_runner.mapio import MapFileError, read_map
-    from slam_runner.metrics import map_metrics
+    from slam_runner.maps.files import MapFileError, read_map
+    from slam_runner.maps.metrics import map_metrics
 
     try:
         metrics = map_metrics(read_map(args.map, resolution_m=args.resolution))
@@ -68,10 +68,10 @@ def _run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from slam_runner import simulate
+    from slam_runner.backends.rtabmap.locate import RtabmapMissing
+    from slam_runner.maps.render import map_picture
     from slam_runner.process import RunFailed
-    from slam_runner.render import map_picture
-    from slam_runner.rtabmap.locate import RtabmapMissing
-    from slam_runner.world import WorldError
+    from slam_runner.world.model import WorldError
 
     try:
         params = _checked_params(dict(args.param))
@@ -148,7 +148,7 @@ def _checked_params(params: dict[str, float | int]) -> dict[str, float | int]:
     import math
 
     from ga.space import RTABMAP
-    from slam_runner.rtabmap_params import NAMES
+    from slam_runner.backends.mimic.params import NAMES
 
     thesis = RTABMAP.validate_params({k: v for k, v in params.items() if k in RTABMAP.names}, complete=False)
     others = {k: v for k, v in params.items() if k not in RTABMAP.names}
@@ -166,10 +166,10 @@ def _write_source_picture(result, out) -> None:
     """For a world derived from a real map: the source map and the run's map (aligned on its path) side by side."""
     import numpy as np
 
-    from slam_runner.groundtruth import on_source_cells
-    from slam_runner.occupancy import OccupancyMap
-    from slam_runner.render import agreement_picture
-    from slam_runner.simulate import world_and_bank
+    from slam_runner.maps.occupancy import OccupancyMap
+    from slam_runner.maps.render import agreement_picture
+    from slam_runner.runs.simulate import world_and_bank
+    from slam_runner.truth.groundtruth import on_source_cells
 
     agreement = result.ground_truth.source_map
     world = world_and_bank(result.world)[0]
@@ -188,8 +188,8 @@ def _write_source_picture(result, out) -> None:
 
 
 def add_run(sub: argparse._SubParsersAction) -> None:
-    from slam_runner.simulate import BACKENDS, DEFAULT_TIME_CAP_S, MODES
-    from slam_runner.world import BUILTIN_WORLDS
+    from slam_runner.runs.simulate import BACKENDS, DEFAULT_TIME_CAP_S, MODES
+    from slam_runner.world.model import BUILTIN_WORLDS
 
     p = sub.add_parser("run", help="one simulated mapping run; writes map.pgm, map.yaml, map.png, metrics.json")
     p.add_argument(
@@ -234,8 +234,8 @@ def add_run(sub: argparse._SubParsersAction) -> None:
 def _rtabmap_install(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from slam_runner.rtabmap.install import InstallError, install
-    from slam_runner.rtabmap.locate import RtabmapMissing
+    from slam_runner.backends.rtabmap.install import InstallError, install
+    from slam_runner.backends.rtabmap.locate import RtabmapMissing
 
     try:
         install(
@@ -250,7 +250,7 @@ def _rtabmap_install(args: argparse.Namespace) -> int:
 
 
 def add_rtabmap(sub: argparse._SubParsersAction) -> None:
-    from slam_runner.rtabmap.locate import RTABMAP_VERSION
+    from slam_runner.backends.rtabmap.locate import RTABMAP_VERSION
 
     p = sub.add_parser("rtabmap", help=f"real RTAB-Map {RTABMAP_VERSION}: install it and mogaslam's bridge")
     actions = p.add_subparsers(dest="action", required=True)

@@ -63,11 +63,11 @@ def _worker(args: argparse.Namespace) -> int:
         print(f"mogaslam worker: {_without_password(url)}: {refused}", file=sys.stderr)
         return 2
     jobs.configure({q: runners[q] for q in queues})
-    from slam_runner.kernels import warm_up
+    from slam_runner.sensors.kernels import warm_up
 
     warm_up()  # compile (or load) the numba kernels before the first job, not during it
     if RtabmapSimRunner.name in queues:
-        from slam_runner.kinect import warm_up as warm_up_renderer
+        from slam_runner.sensors.kinect import warm_up as warm_up_renderer
 
         warm_up_renderer()
     serve(connection, queues, args.worker_class, name=args.name, burst=args.burst)

@@ -9,9 +9,9 @@ import sys
 def _from_map(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from slam_runner.mapio import MapFileError
-    from slam_runner.world import WorldError, load_world
-    from slam_runner.world_from_map import FromMapOptions, derive_world_file
+    from slam_runner.maps.files import MapFileError
+    from slam_runner.world.from_map import FromMapOptions, derive_world_file
+    from slam_runner.world.model import WorldError, load_world
 
     try:
         options = FromMapOptions(
@@ -53,7 +53,7 @@ def _from_map(args: argparse.Namespace) -> int:
 
 
 def add_world(sub: argparse._SubParsersAction) -> None:
-    from slam_runner.world_from_map import FromMapOptions
+    from slam_runner.world.from_map import FromMapOptions
 
     d = FromMapOptions()
     world = sub.add_parser("world", help="make simulator worlds (from a real occupancy map)")

@@ -1,10 +1,10 @@
 """Evaluate one candidate: a mapping run (simulated here; real RTAB-Map runs plug in as worker runners) and the
 map-quality metrics of the map it saves. Knows nothing of queues or studies."""
 
-from slam_runner.measures import TRUTH_MEASURES, TRUTH_RUNNERS, missing_need, run_measures
-from slam_runner.metrics import OBJECTIVES, MapMetrics, map_metrics
-from slam_runner.recording import Recording
-from slam_runner.simulate import DETERMINISTIC_PHYSICAL_SEED, MODES, RunResult, make_recording, simulate
+from slam_runner.maps.metrics import OBJECTIVES, MapMetrics, map_metrics
+from slam_runner.runs.recording import Recording
+from slam_runner.runs.simulate import DETERMINISTIC_PHYSICAL_SEED, MODES, RunResult, make_recording, simulate
+from slam_runner.truth.measures import TRUTH_MEASURES, TRUTH_RUNNERS, missing_need, run_measures
 
 __all__ = [
     "DETERMINISTIC_PHYSICAL_SEED",

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from slam_runner.rtabmap.locate import find_rtabmap
+from slam_runner.backends.rtabmap.locate import find_rtabmap
 
 ROOT = Path(__file__).resolve().parent.parent
 INSTALLED = find_rtabmap()

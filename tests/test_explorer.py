@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from slam_runner.explorer import Explorer
-from slam_runner.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap
+from slam_runner.maps.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap
+from slam_runner.runs.explorer import Explorer
 
 RESOLUTION_M = 0.1
 

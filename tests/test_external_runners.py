@@ -13,7 +13,7 @@ import pytest
 from conftest import mogaslam_run_template
 
 from slam_runner import simulate
-from slam_runner.external import (
+from slam_runner.external.commands import (
     CommandRunnerConfig,
     LogEta,
     RtabmapRunnerConfig,
@@ -22,8 +22,8 @@ from slam_runner.external import (
     run_command,
     run_rtabmap,
 )
-from slam_runner.mapio import encode_pgm, read_map, read_rtabmap_g2_pgm
-from slam_runner.metrics import MAP_OBJECTIVES
+from slam_runner.maps.files import encode_pgm, read_map, read_rtabmap_g2_pgm
+from slam_runner.maps.metrics import MAP_OBJECTIVES
 from slam_runner.process import RunFailed, render
 from worker.runner_config import RunnerFileError, load_runner_file
 
@@ -191,8 +191,8 @@ def test_rtabmap_export_path_and_failures(tmp_path):
         import sys, pathlib
         sys.path.insert(0, {str(Path(__file__).resolve().parents[1])!r})
         import numpy as np
-        from slam_runner.mapio import write_map
-        from slam_runner.occupancy import OccupancyMap
+        from slam_runner.maps.files import write_map
+        from slam_runner.maps.occupancy import OccupancyMap
         out = pathlib.Path(sys.argv[sys.argv.index("--output_dir") + 1])
         grid = np.zeros((30, 30), np.int8); grid[5, 5:25] = 100
         write_map(OccupancyMap(grid, 0.05, (-1.0, -1.0, 0.0)), out, "map")

@@ -7,10 +7,10 @@ import math
 import cv2
 import numpy as np
 
-from slam_runner.features import FLOOR_WORDS, _face_points, build_feature_bank, observe
-from slam_runner.kinect import render_rgbd
-from slam_runner.platform import CAMERA_HEIGHT_M, platform
-from slam_runner.world import load_world
+from slam_runner.sensors.features import FLOOR_WORDS, _face_points, build_feature_bank, observe
+from slam_runner.sensors.kinect import render_rgbd
+from slam_runner.sensors.platform import CAMERA_HEIGHT_M, platform
+from slam_runner.world.model import load_world
 
 
 def test_a_texture_cell_is_the_four_corners_of_its_rectangle():

@@ -12,7 +12,7 @@ from conftest import finish, post
 from test_service import spec, submit
 
 from slam_runner import simulate
-from slam_runner.world import load_world
+from slam_runner.world.model import load_world
 from worker.inline_world import EXAMPLE, MAX_INLINE_FEATURES, InlineWorld, materialise, world_key
 
 SMALL_ROOM = EXAMPLE  # a 4 × 3 m room with one cupboard
@@ -42,7 +42,7 @@ def test_the_schemas_example_world_is_a_valid_one():
 
 
 def test_the_derived_office_travels_inline_and_loads_as_its_file_does(tmp_path):
-    text = resources.files("slam_runner.worlds").joinpath("tb3_office.yaml").read_text()
+    text = resources.files("slam_runner.world.builtin").joinpath("tb3_office.yaml").read_text()
     data = {k: v for k, v in yaml.safe_load(text).items() if k != "source_map"}
     world = InlineWorld.model_validate(data)
     path = materialise(world, tmp_path)

@@ -8,13 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from slam_runner.grid import LogOddsGrid, assemble, local_grid_counts, local_map_eta
-from slam_runner.kinect import render_rgbd, scan_from_depth
-from slam_runner.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, on_canvas, planning_window
-from slam_runner.platform import CAMERA_OFFSET_X_M, platform
-from slam_runner.rtabmap.backend import live_window_of
-from slam_runner.rtabmap.bridge import GridMap
-from slam_runner.world import load_world
+from slam_runner.backends.rtabmap.backend import live_window_of
+from slam_runner.backends.rtabmap.bridge import GridMap
+from slam_runner.maps.grid import LogOddsGrid, assemble, local_grid_counts, local_map_eta
+from slam_runner.maps.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, on_canvas, planning_window
+from slam_runner.sensors.kinect import render_rgbd, scan_from_depth
+from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, platform
+from slam_runner.world.model import load_world
 
 GAZEBO, KOBUKI = platform("gazebo").camera, platform("kobuki").camera
 

@@ -1,10 +1,10 @@
-"""Truth measures (slam_runner.measures): every one a loss, the source pair only where a source map is at hand,
+"""Truth measures (slam_runner.truth.measures): every one a loss, the source pair only where a source map is at hand,
 and the reason a study cannot have one."""
 
 from __future__ import annotations
 
-from slam_runner.groundtruth import GroundTruth, MapAgreement, SourceAgreement
-from slam_runner.measures import TRUTH_MEASURES, missing_need, run_measures
+from slam_runner.truth.groundtruth import GroundTruth, MapAgreement, SourceAgreement
+from slam_runner.truth.measures import TRUTH_MEASURES, missing_need, run_measures
 
 TRUTH = dict(
     ate_m=0.05, ate_aligned_m=0.02, final_error_m=0.1, occupied_precision=0.9, occupied_recall=0.8, free_iou=0.7,

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from conftest import REAL_MAPS, needs_real_maps
 
-from slam_runner.mapio import MapFileError, decode_pgm, encode_pgm, grid_from_image, read_map, write_map
-from slam_runner.metrics import contour_count, corner_count, map_metrics
-from slam_runner.occupancy import OccupancyMap
+from slam_runner.maps.files import MapFileError, decode_pgm, encode_pgm, grid_from_image, read_map, write_map
+from slam_runner.maps.metrics import contour_count, corner_count, map_metrics
+from slam_runner.maps.occupancy import OccupancyMap
 
 
 def free_map(size: int = 60) -> np.ndarray:

@@ -18,7 +18,7 @@ from api.outcome_check import checked
 from api.schemas import StudyCreate
 from api.settings import Settings
 from api.store import StudyStore
-from slam_runner.mapcodec import MAX_PGM_BYTES, MapRefused, pgm_from_zlib, zlib_from_pgm
+from slam_runner.maps.codec import MAX_PGM_BYTES, MapRefused, pgm_from_zlib, zlib_from_pgm
 from worker import keys
 from worker.protocol import EvaluationOutcome
 

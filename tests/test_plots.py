@@ -11,8 +11,8 @@ from test_engine import OBJECTIVES, config, synthetic
 
 from api import plots
 from ga import run_to_end, start
-from slam_runner import render
-from slam_runner.occupancy import OccupancyMap
+from slam_runner.maps import render
+from slam_runner.maps.occupancy import OccupancyMap
 
 PNG = b"\x89PNG"
 

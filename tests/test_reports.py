@@ -184,7 +184,7 @@ def test_a_study_on_a_derived_world_reports_the_agreement_with_your_map(tmp_path
     from api.store import EvaluationRecord
     from ga import Evaluation
     from slam_runner import simulate
-    from slam_runner.world_from_map import derive_world_file
+    from slam_runner.world.from_map import derive_world_file
     from worker.protocol import EvaluationOutcome
 
     world = tmp_path / "tb3_world.yaml"

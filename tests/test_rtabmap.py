@@ -18,11 +18,9 @@ import pytest
 from conftest import finish, post, wait_until
 
 from slam_runner import simulate
-from slam_runner.mapio import read_rtabmap_g2_pgm
-from slam_runner.process import RunFailed
-from slam_runner.rtabmap.bridge import Bridge, BridgeFailed
-from slam_runner.rtabmap.install import install
-from slam_runner.rtabmap.locate import (
+from slam_runner.backends.rtabmap.bridge import Bridge, BridgeFailed
+from slam_runner.backends.rtabmap.install import install
+from slam_runner.backends.rtabmap.locate import (
     BRIDGE,
     MACHINE_PREFIX,
     RtabmapInstall,
@@ -30,8 +28,10 @@ from slam_runner.rtabmap.locate import (
     find_rtabmap,
     require_rtabmap,
 )
-from slam_runner.rtabmap.params import bridge_parameters, check_names
-from slam_runner.rtabmap.run import reprocess_argv
+from slam_runner.backends.rtabmap.params import bridge_parameters, check_names
+from slam_runner.maps.files import read_rtabmap_g2_pgm
+from slam_runner.process import RunFailed
+from slam_runner.runs.rtabmap import reprocess_argv
 
 INSTALLED = find_rtabmap()
 SHORT_S = 12.0  # simulated seconds: a dozen keyframes, enough for a map
@@ -231,8 +231,8 @@ def test_a_bridge_crash_in_a_study_is_recorded_and_the_worker_lives(rtabmap, pro
 @pytest.mark.parametrize("map_source", ["g2", "export"])
 def test_the_configured_rtabmap_runner_works_with_the_real_binaries(rtabmap, map_source):
     """The worker-side `kind: rtabmap` runner (thesis setup 1 on any recorded database) against the real tools."""
-    from slam_runner.external import RtabmapRunnerConfig, run_rtabmap
-    from slam_runner.rtabmap.run import recording_database
+    from slam_runner.external.commands import RtabmapRunnerConfig, run_rtabmap
+    from slam_runner.runs.rtabmap import recording_database
 
     database = recording_database("qbot2_room", "gazebo", 0, SHORT_S, rtabmap)
     config = RtabmapRunnerConfig(
@@ -252,7 +252,7 @@ def test_an_exported_ini_is_what_rtabmap_loads(rtabmap, tmp_path):
     import subprocess
 
     from api.export import render
-    from slam_runner.rtabmap.run import recording_database
+    from slam_runner.runs.rtabmap import recording_database
 
     params = {"Vis/MinInliers": 17, "Kp/MaxDepth": 2.5, "Mem/RehearsalSimilarity": 0.42}
     ini = tmp_path / "rtabmap.ini"

@@ -117,7 +117,7 @@ def test_runners_no_worker_offers_and_commands_over_http_are_refused(processes):
 
 @needs_real_maps
 def test_a_study_runs_on_a_world_from_the_workers_directory(processes, tmp_path):
-    from slam_runner.world_from_map import derive_world_file
+    from slam_runner.world.from_map import derive_world_file
 
     worlds = tmp_path / "worlds"
     worlds.mkdir()

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from slam_runner import Recording, make_recording, simulate
-from slam_runner.backend import adjusted_likelihood
-from slam_runner.mapio import decode_pgm
-from slam_runner.world import WorldError, load_world
+from slam_runner.backends.mimic.backend import adjusted_likelihood
+from slam_runner.maps.files import decode_pgm
+from slam_runner.world.model import WorldError, load_world
 
 SEEDS = range(6)
 
@@ -128,7 +128,7 @@ def test_a_user_world_file_runs_and_a_bad_one_is_a_clear_error(tmp_path):
 
 
 def test_identical_objects_look_identical_and_tables_are_legs_at_the_scan_plane():
-    from slam_runner.features import build_feature_bank
+    from slam_runner.sensors.features import build_feature_bank
 
     world = load_world("roboticslab")
     bank = build_feature_bank(world)

@@ -112,8 +112,8 @@ def test_every_parameter_of_real_rtabmap_is_a_valid_gene_name():
     import re
 
     from ga.space import GENE_NAME_PATTERN
-    from slam_runner.rtabmap.locate import find_rtabmap
-    from slam_runner.rtabmap.params import known_parameters
+    from slam_runner.backends.rtabmap.locate import find_rtabmap
+    from slam_runner.backends.rtabmap.params import known_parameters
 
     install = find_rtabmap()
     if install is None:

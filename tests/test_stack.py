@@ -13,7 +13,7 @@ import pytest
 import redis
 from conftest import free_port, wait_until
 
-import slam_runner.worlds
+import slam_runner.world.builtin
 from mogaslam.cli import main
 from mogaslam.embedded import Stack, _require_free_port
 
@@ -67,7 +67,7 @@ def test_the_stack_restarts_whatever_dies(tmp_path):
 def test_up_offers_the_worlds_of_its_worlds_directory(tmp_path, capsys):
     worlds = tmp_path / "worlds"
     worlds.mkdir()
-    room = (Path(slam_runner.worlds.__file__).parent / "qbot2_room.yaml").read_text()
+    room = (Path(slam_runner.world.builtin.__file__).parent / "qbot2_room.yaml").read_text()
     (worlds / "my_room.yaml").write_text(room.replace("name: qbot2_room", "name: my_room"))
     assert main(["up", "--worlds", str(tmp_path / "nowhere"), "--home", str(tmp_path / "home")]) == 2
     assert "--worlds" in capsys.readouterr().err and not (tmp_path / "home").exists()

@@ -19,7 +19,7 @@ from api.verification import VerificationStore
 from ga import Evaluation, MogaConfig, ParameterSpace, ask, start, tell
 from ga.seeds import held_out_seeds
 from mogaslam.cli import main
-from slam_runner.measures import TRUTH_MEASURES
+from slam_runner.truth.measures import TRUTH_MEASURES
 from worker import keys
 from worker.protocol import EvaluationBatch, EvaluationOutcome
 

@@ -12,11 +12,11 @@ import yaml
 from conftest import REAL_MAPS, needs_real_maps
 
 from slam_runner import simulate
-from slam_runner.groundtruth import agreement, path_alignment
-from slam_runner.mapio import MapFileError, encode_pgm, read_map_yaml
-from slam_runner.occupancy import OCCUPIED, UNKNOWN, OccupancyMap
-from slam_runner.world import WorldError, load_world
-from slam_runner.world_from_map import FromMapOptions, derive_world_file, world_from_map
+from slam_runner.maps.files import MapFileError, encode_pgm, read_map_yaml
+from slam_runner.maps.occupancy import OCCUPIED, UNKNOWN, OccupancyMap
+from slam_runner.truth.groundtruth import agreement, path_alignment
+from slam_runner.world.from_map import FromMapOptions, derive_world_file, world_from_map
+from slam_runner.world.model import WorldError, load_world
 
 RESOLUTION_M = 0.05
 ORIGIN = (-3.0, -2.0, 0.0)
@@ -264,9 +264,9 @@ def test_every_example_study_is_a_valid_spec():
 
 
 def test_the_kinect_renderer_and_the_visual_words_see_free_form_walls(tmp_path):
-    from slam_runner.features import build_feature_bank, observe
-    from slam_runner.kinect import render_rgbd
-    from slam_runner.platform import platform
+    from slam_runner.sensors.features import build_feature_bank, observe
+    from slam_runner.sensors.kinect import render_rgbd
+    from slam_runner.sensors.platform import platform
 
     path = tmp_path / "corridor.yaml"
     path.write_text(yaml.safe_dump(_free_form()))

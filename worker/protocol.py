@@ -16,7 +16,8 @@ EVALUATE = "worker.jobs.evaluate"
 SETUP_MODES: dict[int, Literal["replay", "deterministic", "noisy"]] = {1: "replay", 2: "deterministic", 3: "noisy"}
 
 WorldName = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_\-]{1,64}$")]
-"""A world by name, never a path: built in (slam_runner.world.BUILTIN_WORLDS) or in the worker's worlds directory."""
+"""A world by name, never a path: built in (slam_runner.world.model.BUILTIN_WORLDS) or in the worker's worlds
+directory."""
 
 
 class SimulatorOptions(BaseModel):
@@ -136,7 +137,7 @@ class EvaluationOutcome(BaseModel):
     ground_truth: dict[str, Any] = Field(default_factory=dict)
     stats: dict[str, Any] = Field(default_factory=dict)
     measures: dict[str, float] = Field(default_factory=dict)
-    """The run's truth measures (slam_runner.measures: losses such as ate, occupied_error), for objectives,
+    """The run's truth measures (slam_runner.truth.measures: losses such as ate, occupied_error), for objectives,
     constraints and verification; empty from a runner that knows no truth."""
     map_pgm_zlib: str | None = None
 

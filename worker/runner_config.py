@@ -21,7 +21,7 @@ from typing import Annotated
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints, ValidationError
 
-from slam_runner.external import CommandRunnerConfig, RtabmapRunnerConfig
+from slam_runner.external.commands import CommandRunnerConfig, RtabmapRunnerConfig
 
 RunnerName = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_\-]{1,64}$")]
 RunnerConfig = Annotated[CommandRunnerConfig | RtabmapRunnerConfig, Field(discriminator="kind")]

@@ -13,15 +13,15 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from slam_runner.external import (
+from slam_runner.external.commands import (
     CommandRunnerConfig,
     ExternalResult,
     RtabmapRunnerConfig,
     run_command,
     run_rtabmap,
 )
-from slam_runner.measures import run_measures
 from slam_runner.process import RunFailed
+from slam_runner.truth.measures import run_measures
 from worker.protocol import SETUP_MODES, EvaluationJob, EvaluationOutcome
 from worker.runner_config import RunnerFile
 from worker.worlds import WorldDirectory
@@ -88,11 +88,11 @@ class RtabmapSimRunner(SimulatorRunner):
     backend = "rtabmap"
 
     def _recording(self, job: EvaluationJob):
-        return None  # setup 1 reprocesses the recorded database (slam_runner.rtabmap.run)
+        return None  # setup 1 reprocesses the recorded database (slam_runner.runs.rtabmap)
 
 
 class ExternalRunner(Runner):
-    """A runner configured on this machine (slam_runner.external): a command pipeline or RTAB-Map's tools.
+    """A runner configured on this machine (slam_runner.external.commands): a command pipeline or RTAB-Map's tools.
 
     A physical robot (`robot: true`) runs one evaluation at a time on this machine (a file lock, so two worker
     processes cannot drive it at once) and, with `confirm`, waits for a person to place it at the start pose.
@@ -162,7 +162,7 @@ def configured_runners(
 ) -> dict[str, Runner]:
     """The built-in simulator, real RTAB-Map's if this machine has it installed, and the runner file's;
     the simulated runners see the built-in worlds and this machine's `worlds`."""
-    from slam_runner.rtabmap.locate import find_rtabmap
+    from slam_runner.backends.rtabmap.locate import find_rtabmap
 
     runners: dict[str, Runner] = {SimulatorRunner.name: SimulatorRunner(worlds)}
     if find_rtabmap() is not None:

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from slam_runner.rtabmap.locate import mogaslam_home
-from slam_runner.world import BUILTIN_WORLDS
+from slam_runner.backends.rtabmap.locate import mogaslam_home
+from slam_runner.world.model import BUILTIN_WORLDS
 from worker.inline_world import InlineWorld, materialise
 
 

@@ -229,7 +229,7 @@ GENERATION_QUERY = Query(
 def get_map_pgm(study: str, candidate: int, store: StoreDep, generation: int | None = GENERATION_QUERY) -> Response:
     """A candidate's saved occupancy map as map_saver writes it (PGM); `generation` picks the evaluation (default: its
     last)."""
-    from slam_runner.mapcodec import pgm_from_zlib
+    from slam_runner.maps.codec import pgm_from_zlib
 
     return Response(
         pgm_from_zlib(_map_zlib(store, study, candidate, generation)), media_type="image/x-portable-graymap"
@@ -243,8 +243,8 @@ def get_map_pgm(study: str, candidate: int, store: StoreDep, generation: int | N
 )
 def get_map_png(study: str, candidate: int, store: StoreDep, generation: int | None = GENERATION_QUERY) -> Response:
     """A candidate's occupancy map as a PNG picture (grey: unknown, white: free, black: occupied)."""
-    from slam_runner.mapcodec import occupancy_from_zlib
-    from slam_runner.render import map_picture
+    from slam_runner.maps.codec import occupancy_from_zlib
+    from slam_runner.maps.render import map_picture
 
     occupancy = occupancy_from_zlib(_map_zlib(store, study, candidate, generation))
     return Response(map_picture(occupancy, np.zeros((0, 3)), np.zeros((0, 3)), []), media_type="image/png")

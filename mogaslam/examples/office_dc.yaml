@@ -1,6 +1,6 @@
 # Tuning for a building, not a room: the built-in world tb3_office was derived from a map a real TurtleBot3 saved
-# in an office (slam_runner/worlds/maps/tb3_office_raw.pgm) by
-#   mogaslam world from-map slam_runner/worlds/maps/tb3_office_raw.yaml --out slam_runner/worlds/tb3_office.yaml
+# in an office (slam_runner/world/builtin/maps/tb3_office_raw.pgm) by
+#   mogaslam world from-map slam_runner/world/builtin/maps/tb3_office_raw.yaml --out slam_runner/world/builtin/tb3_office.yaml
 # Each run explores ~143 m² until no frontier is left (450-1100 simulated s; 15 s wall on one core for seed 1 at
 # d39631b on the 2-core development machine), and its ground truth includes the agreement with the real map
 # (ground_truth.source_map). Setup 2 (deterministic runs, only children evaluated) with Kobuki odometry:

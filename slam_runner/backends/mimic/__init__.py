@@ -1,0 +1,1 @@
+"""The built-in RTAB-Map mimic: its per-frame control flow, registration, pose graph and parameters."""

@@ -1,0 +1,391 @@
+"""A back-end that follows RTAB-Map's per-frame control flow for the three tuned parameters (0.19's, with
+0.23's keypoint counting, proximity detection and graph-error check, as the real back-end runs them).
+
+Per 1 Hz frame (see ../shared/design/simulator.md §1 and §4.5):
+1. Signature: features within Kp/MaxDepth (0 = no limit), strongest first; the top Vis/MaxFeatures are the
+   node's keypoints (RTAB-Map 0.23 keeps them all, the tf-idf's n_i and Keypoint/Current_frame/words) and the
+   registration words, the top Kp/MaxFeatures of them the bag of words. Too few keypoints
+   (< Kp/BadSignRatio × the mean) makes a bad signature: no rehearsal, no detection.
+2. Rehearsal: similarity with the previous node ≥ Mem/RehearsalSimilarity merges a frame that has not moved
+   (≤ RGBD/LinearUpdate, ≤ RGBD/AngularUpdate) into that node, which then runs detection again; a moving
+   frame only changes weights (unused: memory management is off). An unmerged frame that has not moved is a
+   small displacement: it runs detection only while the previous node has no loop closure, and is kept only
+   if a closure is found.
+3. Global loop closure: tf-idf likelihood over working memory (all but the last Mem/STMSize nodes), RTAB-Map's
+   likelihood adjustment, a Bayes filter with a virtual "new place" hypothesis; the best hypothesis at or
+   above Rtabmap/LoopThr is registered (the Vis/MinInliers gate).
+4. Proximity by space, also after a global closure: up to RGBD/ProximityMaxPaths paths of working-memory
+   nodes within RGBD/LocalRadius, one node per path within 1 m and 45°, registered without a guess.
+5. Accepted registrations become stiff loop links, kept only if the optimised graph passes OptimizeMaxError.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from slam_runner.backends.mimic.params import RtabmapParams
+from slam_runner.backends.mimic.posegraph import Link, PoseGraph
+from slam_runner.backends.mimic.registration import Registration, RegistrationSet, register
+from slam_runner.runs.recording import Frame
+from slam_runner.se2 import between, compose, inverse
+from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, CameraModel
+
+CAMERA_IN_BASE = np.array([CAMERA_OFFSET_X_M, 0.0, 0.0])
+VIRTUAL_PLACE_PRIOR = 0.9  # Bayes/VirtualPlacePriorThr
+LIKELIHOOD_EPSILON = 1e-4  # Rtabmap::adjustLikelihood's epsilon
+PREDICTION_KERNEL = np.array([0.0151, 0.062, 0.16, 0.30, 0.36, 0.30, 0.16, 0.062, 0.0151])  # Bayes/PredictionLC
+WRONG_CLOSURE_M = 0.2
+WRONG_CLOSURE_RAD = math.radians(5)
+
+
+def adjusted_likelihood(score: np.ndarray) -> tuple[np.ndarray, float]:
+    """Rtabmap::adjustLikelihood (Angeli's rule): a node's tf-idf score counts only where it stands out, above
+    mean + deviation, and the virtual "new place" gets mean / deviation + 1. As RTAB-Map computes them, the mean and
+    deviation are over the nodes that share a word at all (a zero score is ignored) and the deviation is utilite's
+    uVariance, over n − 1; otherwise, with many unrelated nodes, a middling score would look outstanding."""
+    scored = score[score > 0]
+    mean = float(scored.mean()) if scored.size else 0.0
+    std = float(scored.std(ddof=1)) if scored.size > 1 else 0.0
+    if mean > 0:
+        likelihood = np.where(score > mean + std, (score - (std - LIKELIHOOD_EPSILON)) / mean, 1.0)
+    else:
+        likelihood = np.ones_like(score)
+    virtual = mean / std + 1.0 if std > LIKELIHOOD_EPSILON and scored.size else 2.0
+    return likelihood, virtual
+
+
+@dataclass(frozen=True)
+class Signature:
+    bow: np.ndarray  # distinct words of the bag of words, sorted
+    single: np.ndarray  # words that occur exactly once in the bag, sorted (rehearsal similarity)
+    size: int  # quantised words in the bag, repeats included (rehearsal's denominator)
+    keypoints: int  # every feature kept, quantised or not: RTAB-Map's getWords().size() (tf-idf's n_i)
+    registration: RegistrationSet
+    bad: bool
+
+
+@dataclass
+class Node:
+    id: int
+    t_s: float
+    odom: np.ndarray
+    truth: np.ndarray
+    ranges: np.ndarray
+    signature: Signature
+    weight: int = 0
+    loop_links: int = 0
+
+
+@dataclass(frozen=True)
+class ClosureAttempt:
+    """One registration tried for a loop closure: accepted, rejected by registration or by the optimiser."""
+
+    t_s: float
+    kind: str  # "global" or "proximity"
+    source: int
+    to: int
+    inliers: int
+    registered: bool
+    accepted: bool
+    wrong: bool
+
+
+@dataclass
+class BackendStats:
+    frames: int = 0
+    rehearsal_merged: int = 0
+    small_displacement_dropped: int = 0
+    bad_signatures: int = 0
+    keypoints: int = 0  # every frame's keypoints, summed (RTAB-Map's Keypoint/Current_frame/words)
+    attempts: list[ClosureAttempt] = field(default_factory=list)
+
+
+class RtabmapMimic:
+    def __init__(self, params: RtabmapParams, camera: CameraModel, rng: np.random.Generator) -> None:
+        self.params = params
+        self.camera = camera
+        self.rng = rng
+        self.graph = PoseGraph(optimize_max_error=params.optimize_max_error)
+        self.nodes: list[Node] = []
+        self.stats = BackendStats()
+        self.version = 0  # bumps whenever optimised poses move (the live map must be rebuilt)
+        # the inverted index: every good node's distinct words, and whose they are
+        self._index_word = np.zeros(0, dtype=np.int64)
+        self._index_node = np.zeros(0, dtype=np.int64)
+        self._document_frequency = np.zeros(0, dtype=np.int64)  # per word id: the indexed nodes that have it
+        self._posterior: dict[int, float] = {}
+        self._likelihood: dict[int, float] = {}  # the last frame's adjusted likelihood per node (proximity's order)
+        self._virtual_posterior = 1.0
+        self._good_keypoint_total = 0
+        self._good_nodes = 0
+
+    # --- the per-frame flow ----------------------------------------------------------------------------
+
+    def process(self, frame: Frame) -> None:
+        self.stats.frames += 1
+        signature = self._signature(frame)
+        self.stats.keypoints += signature.keypoints
+        if signature.bad:
+            self.stats.bad_signatures += 1
+        if not self.nodes:
+            self._add_node(frame, signature)
+            return
+        last = self.nodes[-1]
+        delta = between(last.odom, frame.odom)
+        moving = bool(
+            abs(delta[0]) > self.params.linear_update
+            or abs(delta[1]) > self.params.linear_update
+            or abs(delta[2]) > self.params.angular_update
+        )
+        if self._rehearses(signature, last):
+            last.weight += 1
+            if not moving:  # merged: the frame goes, the old node runs detection again
+                self.stats.rehearsal_merged += 1
+                self._detect(frame, signature, last, offset=inverse(delta))
+                return
+        if not moving:
+            found = last.loop_links == 0 and not signature.bad and self._detect_small_displacement(frame, signature)
+            if not found:
+                self.stats.small_displacement_dropped += 1
+            return
+        node = self._add_node(frame, signature)
+        if not signature.bad:
+            self._detect(frame, signature, node, offset=np.zeros(3))
+
+    def estimate(self, odom: np.ndarray) -> np.ndarray:
+        """The map-frame pose of the robot at odometry reading `odom`: the last node's optimised pose plus
+        the odometry since (what /map → base_link gives the navigation stack)."""
+        if not self.nodes:
+            return np.asarray(odom, dtype=float)
+        last = self.nodes[-1]
+        return compose(self.graph.pose(last.id), between(last.odom, odom))
+
+    @property
+    def poses(self) -> np.ndarray:
+        return self.graph.poses
+
+    # --- signatures and rehearsal -------------------------------------------------------------------------
+
+    def _signature(self, frame: Frame) -> Signature:
+        p, obs = self.params, frame.observation
+        keep = obs.depth > 0
+        if p.kp_max_depth > 0:
+            keep &= obs.depth <= p.kp_max_depth
+        idx = obs.strongest_first[keep[obs.strongest_first]]  # the kept features, strongest first
+        bag = obs.word[idx[: p.kp_max_features]]
+        words, counts = np.unique(bag, return_counts=True)
+        reg_idx = idx[: p.vis_max_features]
+        reg_words, first, reg_counts = np.unique(obs.word[reg_idx], return_index=True, return_counts=True)
+        once = reg_counts == 1  # RTAB-Map drops words repeated within one image (uMultimapToMapUnique)
+        chosen = reg_idx[first[once]]
+        registration = RegistrationSet(word=reg_words[once], xyz=obs.xyz[chosen], uv=obs.uv[chosen])
+        mean_keypoints = self._good_keypoint_total / self._good_nodes if self._good_nodes else 0.0
+        bad = bag.size == 0 or reg_idx.size < p.kp_bad_sign_ratio * mean_keypoints
+        return Signature(
+            bow=words,
+            single=words[counts == 1],
+            size=int(bag.size),
+            keypoints=int(reg_idx.size),
+            registration=registration,
+            bad=bool(bad),
+        )
+
+    def _rehearses(self, signature: Signature, last: Node) -> bool:
+        if self.params.rehearsal_similarity >= 1.0 or signature.bad or last.signature.bad:
+            return False
+        pairs = np.intersect1d(signature.single, last.signature.single, assume_unique=True).size
+        similarity = pairs / max(signature.size, last.signature.size, 1)
+        return similarity >= self.params.rehearsal_similarity
+
+    # --- memory -------------------------------------------------------------------------------------------
+
+    def _add_node(self, frame: Frame, signature: Signature) -> Node:
+        node = Node(
+            id=len(self.nodes),
+            t_s=frame.t_s,
+            odom=np.asarray(frame.odom, float),
+            truth=np.asarray(frame.truth, float),
+            ranges=frame.ranges,
+            signature=signature,
+        )
+        if self.nodes:
+            prev = self.nodes[-1]
+            delta = between(prev.odom, node.odom)
+            link = self.graph.odometry_link(prev.id, node.id, delta)
+            self.graph.add_node(node.id, link, self.graph.predict(prev.id, delta))
+        else:
+            self.graph.add_node(node.id, None, np.zeros(3))
+        if not signature.bad:
+            self._index_word = np.concatenate([self._index_word, signature.bow])
+            self._index_node = np.concatenate([self._index_node, np.full(signature.bow.size, node.id)])
+            self._count_document(signature.bow)
+            self._good_keypoint_total += signature.keypoints
+            self._good_nodes += 1
+        self.nodes.append(node)
+        return node
+
+    def _count_document(self, words: np.ndarray) -> None:
+        """One more indexed node has each of the distinct `words` (the idf's document frequency, kept as the
+        index grows rather than counted again at every hypothesis)."""
+        end = int(words.max()) + 1 if words.size else 0
+        if end > self._document_frequency.size:
+            grown = np.zeros(max(end, 2 * self._document_frequency.size), dtype=np.int64)
+            grown[: self._document_frequency.size] = self._document_frequency
+            self._document_frequency = grown
+        self._document_frequency[words] += 1
+
+    def _working_memory(self, exclude: int) -> list[Node]:
+        """Nodes eligible for loop closure: all but the last STM nodes, with good signatures."""
+        limit = len(self.nodes) - self.params.stm_size
+        return [n for n in self.nodes[: max(limit, 0)] if not n.signature.bad and n.id != exclude]
+
+    # --- detection -----------------------------------------------------------------------------------------
+
+    def _detect_small_displacement(self, frame: Frame, signature: Signature) -> bool:
+        """A stationary frame is kept as a node only if a loop closure is found for it."""
+        target_pose = self.estimate(frame.odom)
+        found = self._candidates(frame, signature, target_pose, exclude=-1)
+        if not found:
+            return False
+        node = self._add_node(frame, signature)
+        self._close(frame, found, node, np.zeros(3))
+        return True
+
+    def _detect(self, frame: Frame, signature: Signature, node: Node, offset: np.ndarray) -> None:
+        """Loop closure and proximity detection for `signature`; links attach to `node`, which sits at
+        `offset` from the frame (zero unless the frame was merged into an older node)."""
+        found = self._candidates(frame, signature, self.estimate(frame.odom), exclude=node.id)
+        if found:
+            self._close(frame, found, node, offset)
+
+    def _candidates(
+        self, frame: Frame, signature: Signature, pose: np.ndarray, exclude: int
+    ) -> list[tuple[str, Node, Registration]]:
+        memory = self._working_memory(exclude)
+        if not memory:
+            return []
+        found = []
+        hypothesis = self._loop_hypothesis(signature, memory)
+        if hypothesis is not None:
+            registration = self._register(hypothesis, signature)
+            self._log_failure("global", hypothesis, registration, frame, exclude)
+            if registration.ok:
+                found.append(("global", hypothesis, registration))
+        if self.params.proximity_by_space:
+            linked = {old.id for _, old, _ in found}
+            for near in self._proximity_targets(memory, pose):
+                if near.id in linked:
+                    continue
+                registration = self._register(near, signature)
+                if registration.ok and np.hypot(*self._link_measure(registration)[:2]) > self.params.proximity_radius:
+                    registration = Registration(None, registration.inliers, registration.matches, reason="too far")
+                self._log_failure("proximity", near, registration, frame, exclude)
+                if registration.ok:
+                    found.append(("proximity", near, registration))
+        return found
+
+    def _loop_hypothesis(self, signature: Signature, memory: list[Node]) -> Node | None:
+        """tf-idf likelihood, RTAB-Map's adjustment and a Bayes filter; the best node if ≥ Rtabmap/LoopThr."""
+        ids = np.array([n.id for n in memory])
+        wanted = np.zeros(self._document_frequency.size, dtype=bool)
+        wanted[signature.bow[signature.bow < wanted.size]] = True
+        hit = wanted[self._index_word]  # the index entries of the signature's words (those some node has)
+        if hit.any():
+            hit_word = self._index_word[hit]
+            idf = np.log10(len(self.nodes) / self._document_frequency[hit_word])
+            per_node = np.bincount(self._index_node[hit], weights=idf, minlength=len(self.nodes))
+            sizes = np.array([max(n.signature.keypoints, 1) for n in memory], dtype=float)
+            score = per_node[ids] / sizes
+        else:
+            score = np.zeros(ids.size)
+        likelihood, virtual_likelihood = adjusted_likelihood(score)
+        self._likelihood = dict(zip(ids.tolist(), likelihood.tolist(), strict=True))
+        prev = np.array([self._posterior.get(i, 0.0) for i in ids])
+        half = PREDICTION_KERNEL.size // 2
+        predicted = np.convolve(prev, PREDICTION_KERNEL)[half : half + ids.size]  # spread to graph neighbours
+        predicted += self._virtual_posterior * (1 - VIRTUAL_PLACE_PRIOR) / ids.size
+        predicted_virtual = self._virtual_posterior * VIRTUAL_PLACE_PRIOR + prev.sum() * 0.1
+        posterior = likelihood * predicted
+        virtual = virtual_likelihood * predicted_virtual
+        total = posterior.sum() + virtual
+        posterior, virtual = posterior / total, virtual / total
+        self._posterior = dict(zip(ids.tolist(), posterior.tolist(), strict=True))
+        self._virtual_posterior = virtual
+        best = int(np.argmax(posterior))
+        return memory[best] if posterior[best] >= self.params.loop_thr else None
+
+    def _proximity_targets(self, memory: list[Node], pose: np.ndarray) -> list[Node]:
+        """RTAB-Map's one-to-one proximity detection: working-memory nodes within RGBD/LocalRadius, cut into
+        paths (runs of consecutive nodes), the RGBD/ProximityMaxPaths paths of highest likelihood (then most
+        recent) first; per path its likeliest node (the nearest of equals) if it faces within
+        RGBD/ProximityAngle, else the nearest that does, tried only if within RGBD/ProximityPathFilteringRadius."""
+        p = self.params
+        ids = np.array([n.id for n in memory])
+        poses = self.graph.poses[ids]
+        distance = np.hypot(poses[:, 0] - pose[0], poses[:, 1] - pose[1])
+        facing = np.abs((poses[:, 2] - pose[2] + np.pi) % (2 * np.pi) - np.pi) <= math.radians(p.proximity_angle_deg)
+        local = np.flatnonzero(distance <= p.local_radius)
+        if local.size == 0:
+            return []
+        breaks = np.flatnonzero(np.diff(ids[local]) != 1) + 1
+        ranked = []
+        for path in np.split(local, breaks):
+            likelihood = np.array([self._likelihood.get(int(i), 0.0) for i in ids[path]])
+            tied = path[likelihood == likelihood.max()]
+            best = tied[int(np.argmin(distance[tied]))]  # the likeliest, the nearest of equals
+            ranked.append((float(likelihood.max()), int(ids[best]), path, best))
+        ranked.sort(key=lambda r: (r[0], r[1]), reverse=True)
+        targets = []
+        for top_likelihood, _, path, best in ranked[: p.proximity_max_paths or None]:
+            candidates = path[facing[path]]
+            if candidates.size == 0:
+                continue
+            nearest = candidates[int(np.argmin(distance[candidates]))]
+            chosen = best if top_likelihood > 0 and facing[best] else nearest
+            if distance[chosen] < p.proximity_radius:
+                targets.append(memory[int(chosen)])
+        return targets
+
+    def _register(self, old: Node, signature: Signature) -> Registration:
+        return register(
+            old.signature.registration,
+            signature.registration,
+            min_inliers=self.params.vis_min_inliers,
+            camera=self.camera,
+            rng=self.rng,
+            max_error_px=self.params.pnp_reproj_error,
+            iterations=self.params.vis_iterations,
+        )
+
+    @staticmethod
+    def _link_measure(registration: Registration) -> np.ndarray:
+        """The new frame's base pose in the old node's base frame, from the camera-to-camera transform."""
+        assert registration.transform is not None
+        return compose(compose(CAMERA_IN_BASE, inverse(registration.transform)), inverse(CAMERA_IN_BASE))
+
+    def _close(self, frame: Frame, found: list[tuple[str, Node, Registration]], node: Node, offset: np.ndarray) -> None:
+        links, wrong = [], []
+        for _, old, registration in found:
+            measured = compose(self._link_measure(registration), offset)
+            links.append(
+                Link(old.id, node.id, tuple(measured), registration.linear_variance, registration.angular_variance)
+            )
+            error = between(between(old.truth, node.truth), measured)
+            wrong.append(bool(np.hypot(error[0], error[1]) > WRONG_CLOSURE_M or abs(error[2]) > WRONG_CLOSURE_RAD))
+        accepted = self.graph.try_closures(links)
+        for (kind, old, registration), is_wrong in zip(found, wrong, strict=True):
+            self.stats.attempts.append(
+                ClosureAttempt(frame.t_s, kind, old.id, node.id, registration.inliers, True, accepted, is_wrong)
+            )
+        if accepted:
+            node.loop_links += len(links)
+            self.version += 1
+
+    def _log_failure(self, kind: str, old: Node, registration: Registration, frame: Frame, to: int) -> None:
+        if not registration.ok:
+            self.stats.attempts.append(
+                ClosureAttempt(frame.t_s, kind, old.id, to, registration.inliers, False, False, False)
+            )

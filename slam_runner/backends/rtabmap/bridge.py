@@ -1,0 +1,276 @@
+"""The client side of mogaslam-rtabmap-bridge (cpp/main.cpp): one process per mapping run, spoken to in framed
+binary messages over its stdin/stdout.
+
+Every reply has a deadline. A bridge that crashes, hangs or answers an error raises `BridgeFailed` with the
+reason and the tail of its stderr, and its whole process group is killed: the evaluation fails, the worker
+lives on.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import selectors
+import signal
+import struct
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from slam_runner.backends.rtabmap.locate import BRIDGE, RtabmapInstall
+from slam_runner.process import RunFailed
+from slam_runner.sensors.kinect import RgbdFrame
+
+INIT, FRAME, FINISH = 1, 2, 3
+HEADER = struct.Struct("<IQ")  # u32 type or status, u64 payload length
+FRAME_HEAD = struct.Struct("<i4d d4d3d3i3df")
+POSE = np.dtype([("id", "<i4"), ("x", "<f8"), ("y", "<f8"), ("yaw", "<f8")])
+LINK = np.dtype([("from", "<i4"), ("to", "<i4"), ("type", "<i4"), ("x", "<f8"), ("y", "<f8"), ("yaw", "<f8")])
+DEFAULT_REPLY_TIMEOUT_S = 120.0
+EXIT_GRACE_S = 10.0  # how long a bridge that closed its pipes gets to exit before it is killed
+
+
+class BridgeFailed(RunFailed):
+    """The bridge crashed, hung, or refused a request; the message says which and why."""
+
+
+@dataclass(frozen=True)
+class GridMap:
+    """RTAB-Map's global occupancy grid: int8 -1/0/100, row 0 at the lowest y (ROS order)."""
+
+    cells: np.ndarray
+    x_min_m: float
+    y_min_m: float
+    cell_m: float
+
+
+@dataclass(frozen=True)
+class FrameReply:
+    added: bool
+    last_id: int
+    local_grid: tuple[int, int, int] | None
+    """(obstacle, empty, ground) cells of the node this frame created, or None if it created none."""
+    poses: dict[int, np.ndarray]
+    grid: GridMap | None
+    stats: dict[str, float]
+
+
+@dataclass(frozen=True)
+class LoopLink:
+    source: int
+    target: int
+    kind: int
+    """RTAB-Map's Link::Type: 1 global closure, 2 proximity by space, 3 proximity by time, ..."""
+    transform: np.ndarray
+    """(x, y, yaw) of `target` in `source`'s frame."""
+
+
+@dataclass(frozen=True)
+class FinishReply:
+    poses: dict[int, np.ndarray]
+    links: list[LoopLink]
+    """Every link that is not a neighbour (odometry) link."""
+
+
+@dataclass(frozen=True)
+class SensorFrame:
+    stamp_s: float
+    odom: np.ndarray  # (3,) x, y, yaw
+    odom_variance: float
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    camera_xyz: tuple[float, float, float]  # base_link → camera, metres
+    laser_xyz: tuple[float, float, float]  # base_link → the scan's frame
+    scan_range_max_m: float
+    scan_xy: np.ndarray  # (N, 2) float32 points in the scan's frame
+    rgbd: RgbdFrame
+
+
+class Bridge:
+    """One running bridge process (a context manager: leaving it kills whatever is left)."""
+
+    def __init__(self, install: RtabmapInstall, timeout_s: float = DEFAULT_REPLY_TIMEOUT_S) -> None:
+        self.timeout_s = timeout_s
+        self._stderr = tempfile.TemporaryFile()  # noqa: SIM115 — closed by close(), after the process
+        self._process = subprocess.Popen(
+            [str(install.binary(BRIDGE))],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=self._stderr,
+            env=install.env(),
+            start_new_session=True,
+        )
+
+    def __enter__(self) -> Bridge:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- requests ----------------------------------------------------------------------------------------
+
+    def init(self, parameters: dict[str, str], database: Path | None = None) -> str:
+        """Start RTAB-Map with `parameters`; answers its version. A name or value holding a tab or a line break is
+        refused: it could smuggle another line (another parameter, or the bridge's own options) into INIT."""
+        for name, value in parameters.items():
+            if any(c in f"{name}{value}" for c in "\t\r\n") or name.startswith("bridge/"):
+                raise ValueError(f"parameter {name!r}: names and values must be plain, one-line text")
+        lines = [f"{name}\t{value}" for name, value in parameters.items()]
+        lines.append(f"bridge/database\t{database or ''}")
+        return self._request(INIT, "\n".join(lines).encode()).decode()
+
+    def frame(self, f: SensorFrame, want_map: bool = True) -> FrameReply:
+        height, width = f.rgbd.depth_mm.shape
+        head = FRAME_HEAD.pack(
+            int(want_map), f.stamp_s, *map(float, f.odom), f.odom_variance, f.fx, f.fy, f.cx, f.cy,
+            *f.camera_xyz, width, height, len(f.scan_xy), *f.laser_xyz, f.scan_range_max_m,
+        )  # fmt: skip
+        payload = b"".join(
+            [
+                head,
+                np.ascontiguousarray(f.scan_xy, dtype="<f4").tobytes(),
+                np.ascontiguousarray(f.rgbd.bgr, dtype=np.uint8).tobytes(),
+                np.ascontiguousarray(f.rgbd.depth_mm, dtype="<u2").tobytes(),
+            ]
+        )
+        return _parse_frame_reply(self._request(FRAME, payload))
+
+    def finish(self, truth: dict[int, np.ndarray], out_dir: Path) -> FinishReply:
+        rows = np.array([(i, *map(float, p)) for i, p in truth.items()], dtype=POSE)
+        payload = struct.pack("<i", len(rows)) + rows.tobytes() + str(out_dir).encode()
+        body = memoryview(self._request(FINISH, payload))
+        poses, offset = _parse_poses(body, 0)
+        (count,) = struct.unpack_from("<i", body, offset)
+        links = np.frombuffer(body, dtype=LINK, count=count, offset=offset + 4)
+        self._process.wait(timeout=self.timeout_s)
+        return FinishReply(
+            poses=poses,
+            links=[_link(row) for row in links],
+        )
+
+    def close(self) -> None:
+        if self._process.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self._process.pid, signal.SIGKILL)
+            self._process.wait()
+        for pipe in (self._process.stdin, self._process.stdout):
+            if pipe is not None:
+                pipe.close()
+        self._stderr.close()
+
+    def stderr_tail(self, lines: int = 12) -> str:
+        if self._stderr.closed:
+            return ""
+        self._stderr.seek(0)
+        text = self._stderr.read().decode(errors="replace")
+        return "\n".join(text.strip().splitlines()[-lines:])
+
+    # --- framing -----------------------------------------------------------------------------------------
+
+    def _request(self, kind: int, payload: bytes) -> bytes:
+        deadline = time.monotonic() + self.timeout_s
+        self._send(HEADER.pack(kind, len(payload)) + payload, deadline)
+        status, length = HEADER.unpack(self._receive(HEADER.size, deadline))
+        body = self._receive(length, deadline)
+        if status != 0:
+            stderr = self.stderr_tail()
+            self.close()
+            detail = f"; stderr: {stderr}" if stderr else ""
+            raise BridgeFailed(f"RTAB-Map bridge refused the request: {body.decode(errors='replace')}{detail}")
+        return body
+
+    def _fail(self, what: str, hung: bool = False) -> BridgeFailed:
+        """The failure, with the exit status and stderr tail. A closed pipe usually means the bridge is dying:
+        its pipes close a moment before its exit status can be read, so wait for it (a bridge that closed its
+        pipes and lives on is killed after EXIT_GRACE_S); a hung bridge is killed at once."""
+        if not hung:
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self._process.wait(timeout=EXIT_GRACE_S)
+        code = self._process.poll()
+        if code is None:
+            os.killpg(self._process.pid, signal.SIGKILL)  # and anything it started
+            self._process.wait()
+        stderr = self.stderr_tail() or "(empty)"
+        self.close()
+        how = f"exited with {_describe_exit(code)}" if code is not None else what
+        return BridgeFailed(f"RTAB-Map bridge {how}; stderr: {stderr}")
+
+    def _send(self, data: bytes, deadline: float) -> None:
+        assert self._process.stdin is not None
+        fd = self._process.stdin.fileno()
+        view = memoryview(data)
+        with selectors.DefaultSelector() as selector:
+            selector.register(fd, selectors.EVENT_WRITE)
+            while view:
+                if not selector.select(max(0.0, deadline - time.monotonic())):
+                    raise self._fail(f"did not read its input within {self.timeout_s:g} s (hung)", hung=True)
+                try:
+                    written = os.write(fd, view[: 1 << 16])
+                except BrokenPipeError:
+                    raise self._fail("closed its input") from None
+                view = view[written:]
+
+    def _receive(self, size: int, deadline: float) -> bytes:
+        assert self._process.stdout is not None
+        fd = self._process.stdout.fileno()
+        chunks, remaining = [], size
+        with selectors.DefaultSelector() as selector:
+            selector.register(fd, selectors.EVENT_READ)
+            while remaining:
+                if not selector.select(max(0.0, deadline - time.monotonic())):
+                    raise self._fail(f"did not answer within {self.timeout_s:g} s (hung)", hung=True)
+                chunk = os.read(fd, min(remaining, 1 << 20))
+                if not chunk:
+                    raise self._fail("closed its output")
+                chunks.append(chunk)
+                remaining -= len(chunk)
+        return b"".join(chunks)
+
+
+def _link(row: np.void) -> LoopLink:
+    return LoopLink(int(row["from"]), int(row["to"]), int(row["type"]), np.array([row["x"], row["y"], row["yaw"]]))
+
+
+def _describe_exit(code: int) -> str:
+    if code < 0:
+        return f"signal {signal.Signals(-code).name}"
+    return f"exit code {code}"
+
+
+def _parse_poses(body: memoryview, offset: int) -> tuple[dict[int, np.ndarray], int]:
+    (count,) = struct.unpack_from("<i", body, offset)
+    rows = np.frombuffer(body, dtype=POSE, count=count, offset=offset + 4)
+    poses = {int(r["id"]): np.array([r["x"], r["y"], r["yaw"]]) for r in rows}
+    return poses, offset + 4 + count * POSE.itemsize
+
+
+def _parse_frame_reply(data: bytes) -> FrameReply:
+    body = memoryview(data)
+    added, last_id, obstacles, empty, ground = struct.unpack_from("<5i", body, 0)
+    poses, offset = _parse_poses(body, 20)
+    (has_map,) = struct.unpack_from("<i", body, offset)
+    offset += 4
+    grid = None
+    if has_map:
+        rows, cols, x_min, y_min, cell = struct.unpack_from("<2i3f", body, offset)
+        offset += 20
+        cells = np.frombuffer(body, dtype=np.int8, count=rows * cols, offset=offset).reshape(rows, cols).copy()
+        offset += rows * cols
+        grid = GridMap(cells=cells, x_min_m=float(x_min), y_min_m=float(y_min), cell_m=float(cell))
+    (length,) = struct.unpack_from("<Q", body, offset)
+    text = bytes(body[offset + 8 : offset + 8 + length]).decode(errors="replace")
+    stats = {}
+    for line in text.splitlines():
+        name, _, value = line.partition("\t")
+        try:
+            stats[name] = float(value)
+        except ValueError:
+            continue
+    local = (obstacles, empty, ground) if obstacles >= 0 else None
+    return FrameReply(added=bool(added), last_id=last_id, local_grid=local, poses=poses, grid=grid, stats=stats)

@@ -1,0 +1,319 @@
+"""A closed-loop mapping run: the robot explores on the live SLAM map, so parameters change the route.
+
+Time steps: control at 5 Hz (move_base's controller_frequency), keyframes to the back-end at 1 Hz
+(Rtabmap/DetectionRate), explore_lite's planner every 3 s (planner_frequency 0.33). The robot's true motion
+and the sensors use the world; the navigation sees only the SLAM estimate (map → odom → base_link).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
+
+import cv2
+import numpy as np
+from scipy import ndimage
+
+from slam_runner.backends.mimic.backend import RtabmapMimic
+from slam_runner.maps.grid import MIN_HALF_SIZE_M, LogOddsGrid
+from slam_runner.maps.occupancy import PLANNING_CELL_M, OccupancyMap, planning_window
+from slam_runner.runs.explorer import Explorer, Plan
+from slam_runner.runs.recording import Frame
+from slam_runner.se2 import between, compose, wrap
+from slam_runner.sensors.features import FeatureBank, observe
+from slam_runner.sensors.kinect import render_rgbd
+from slam_runner.sensors.platform import (
+    CAMERA_OFFSET_X_M,
+    MAX_ACCEL_MPS2,
+    MAX_ANGULAR_ACCEL_RADPS2,
+    MAX_SPEED_MPS,
+    MAX_TURN_RATE_RADPS,
+    ROBOT_HEIGHT_M,
+    ROBOT_RADIUS_M,
+    Platform,
+)
+from slam_runner.sensors.scan import SCAN_BEAMS, depth_scan
+from slam_runner.world.model import World
+
+if TYPE_CHECKING:
+    from slam_runner.backends.rtabmap.backend import RtabmapBackend
+
+CONTROL_DT_S = 0.2
+STEPS_PER_KEYFRAME = 5
+STEPS_PER_PLAN = 15
+LIVE_GRID_CELL_M = 0.05  # Grid/CellSize: the live map is made as RTAB-Map makes /map, then pooled to plan on
+LOOKAHEAD_M = 0.35
+XY_GOAL_TOLERANCE_M = 0.15
+YAW_GOAL_TOLERANCE_RAD = 0.3
+PROGRESS_TIMEOUT_S = 30.0
+FINAL_STILL_S = 3.0
+CLEARANCE_RESOLUTION_M = 0.02
+PHYSICS_STREAM, SENSOR_STREAM, IMAGE_STREAM = 1, 2, 4
+
+
+@dataclass
+class Trace:
+    frames: list[Frame] = field(default_factory=list)
+    truth_path: list[np.ndarray] = field(default_factory=list)
+    sim_time_s: float = 0.0
+    stop_reason: str = ""
+    goals: int = 0
+    blacklisted: int = 0
+    collisions: int = 0
+
+
+class Clearance:
+    """Distance (m) from any point to the nearest obstacle below the robot's height, from a 2 cm raster."""
+
+    def __init__(self, world: World) -> None:
+        x_min, y_min, x_max, y_max = world.floor_extent
+        margin = world.spec.walls.thickness_m + 0.2
+        self.origin = np.array([x_min - margin, y_min - margin])
+        shape = (
+            int((y_max - y_min + 2 * margin) / CLEARANCE_RESOLUTION_M),
+            int((x_max - x_min + 2 * margin) / CLEARANCE_RESOLUTION_M),
+        )
+        blocked = np.zeros(shape, dtype=np.uint8)
+        for polygon in world.obstacles_below(ROBOT_HEIGHT_M):
+            cv2.fillPoly(blocked, [self._cells(polygon)], 1, shift=3)
+        inside = np.zeros_like(blocked)
+        floor = [(x_min, y_min), (x_max, y_min), (x_max, y_max), (x_min, y_max)]
+        cv2.fillPoly(inside, [self._cells(floor)], 1, shift=3)
+        blocked |= 1 - inside  # beyond the floor is off the world
+        self.metres = ndimage.distance_transform_edt(1 - blocked) * CLEARANCE_RESOLUTION_M
+
+    def _cells(self, polygon: list[tuple[float, float]]) -> np.ndarray:
+        """Polygon vertices as cv2 fixed-point (3 fractional bits) raster coordinates."""
+        return np.round((np.array(polygon) - self.origin) / CLEARANCE_RESOLUTION_M * 8).astype(np.int32)
+
+    def at(self, x: float, y: float) -> float:
+        col, row = ((np.array([x, y]) - self.origin) / CLEARANCE_RESOLUTION_M).astype(int)
+        if not (0 <= row < self.metres.shape[0] and 0 <= col < self.metres.shape[1]):
+            return 0.0
+        return float(self.metres[row, col])
+
+
+class Odometry:
+    """Integrates measured wheel distance and gyro heading with the platform's errors, drawn per step index
+    from the physical seed so a parameter change never shifts the noise of unrelated steps."""
+
+    def __init__(self, platform: Platform, rng: np.random.Generator, max_steps: int) -> None:
+        m = platform.odometry
+        self.model = m
+        self.scale = 1 + m.scale_sigma * rng.standard_normal()
+        self.gyro_scale = 1 + m.gyro_scale_sigma * rng.standard_normal()
+        self.gyro_bias = m.gyro_bias_sigma_radps * rng.standard_normal()
+        self.noise = rng.standard_normal((max_steps, 2))  # axes: (step, [distance, heading])
+        self.pose = np.zeros(3)
+
+    def step(self, index: int, distance_m: float, turn_rad: float) -> None:
+        n = self.noise[min(index, len(self.noise) - 1)]
+        d = distance_m * (self.scale + self.model.distance_noise * n[0])
+        dtheta = (
+            turn_rad * self.gyro_scale
+            + self.gyro_bias * CONTROL_DT_S
+            + self.model.gyro_noise_radps * math.sqrt(CONTROL_DT_S) * n[1]
+        )
+        mid = self.pose[2] + dtheta / 2
+        self.pose = np.array(
+            [self.pose[0] + d * math.cos(mid), self.pose[1] + d * math.sin(mid), float(wrap(self.pose[2] + dtheta))]
+        )
+
+
+class ScanLiveMap:
+    """The mimic's live /map: its nodes' scans at its optimised poses on RTAB-Map's 5 cm grid, added
+    incrementally and rebuilt whenever the graph moves, pooled to the explorer's 10 cm as real RTAB-Map's map
+    is. (A back-end that serves its own map, real RTAB-Map, has `live_window`.)"""
+
+    def __init__(self, backend: RtabmapMimic, bearings: np.ndarray, half_size_m: float) -> None:
+        self.backend = backend
+        self.bearings = bearings
+        self.half_size_m = half_size_m
+        self.grid = LogOddsGrid(LIVE_GRID_CELL_M, half_size_m)
+        self.nodes = 0
+        self.version = backend.version
+
+    def live_window(self) -> OccupancyMap:
+        backend = self.backend
+        if backend.version != self.version:  # the graph moved: rebuild the live map at the new poses
+            self.grid = LogOddsGrid(LIVE_GRID_CELL_M, self.half_size_m)
+            self.nodes, self.version = 0, backend.version
+        poses = backend.poses
+        for node in backend.nodes[self.nodes :]:
+            self.grid.add_scan(poses[node.id], self.bearings, node.ranges)
+        self.nodes = len(backend.nodes)
+        return planning_window(self.grid.to_map(), PLANNING_CELL_M)
+
+
+def live_half_size(world: World) -> float:
+    """Half the live map's canvas (m): the whole world around the start, whatever the drift, and never less
+    than RTAB-Map's 20 m minimum."""
+    x_min, y_min, x_max, y_max = world.bounds
+    x, y, _ = world.start_pose
+    reach = max(math.hypot(cx - x, cy - y) for cx in (x_min, x_max) for cy in (y_min, y_max))
+    return max(MIN_HALF_SIZE_M, math.ceil(reach + 2.0))
+
+
+class PathFollower:
+    """Pure pursuit with rotate-in-place (heading error > 45°), the DWA speed and acceleration limits, then a
+    turn to the goal's yaw 0 as explore_lite asks."""
+
+    def __init__(self) -> None:
+        self.v = 0.0
+        self.w = 0.0
+
+    def command(self, plan: Plan | None, pose: np.ndarray) -> tuple[float, float, bool]:
+        """(v, ω, arrived) for the estimated pose."""
+        v_goal, w_goal, arrived = 0.0, 0.0, False
+        if plan is not None:
+            path = plan.path
+            to_end = path[-1] - pose[:2]
+            if np.hypot(*to_end) < XY_GOAL_TOLERANCE_M:
+                heading_error = float(wrap(0.0 - pose[2]))
+                arrived = abs(heading_error) < YAW_GOAL_TOLERANCE_RAD
+                w_goal = 0.0 if arrived else float(np.clip(2.0 * heading_error, -1.0, 1.0))
+            else:
+                distance = np.hypot(path[:, 0] - pose[0], path[:, 1] - pose[1])
+                closest = int(np.argmin(distance))
+                ahead = np.flatnonzero(distance[closest:] >= LOOKAHEAD_M)
+                target = path[closest + ahead[0]] if ahead.size else path[-1]
+                alpha = float(wrap(math.atan2(target[1] - pose[1], target[0] - pose[0]) - pose[2]))
+                if abs(alpha) > math.pi / 4:
+                    w_goal = math.copysign(min(MAX_TURN_RATE_RADPS, 2.5 * abs(alpha)), alpha)
+                else:
+                    v_goal = MAX_SPEED_MPS * math.cos(alpha) * min(1.0, np.hypot(*to_end) / 0.5 + 0.2)
+                    w_goal = 2.0 * v_goal * math.sin(alpha) / LOOKAHEAD_M
+        dv, dw = MAX_ACCEL_MPS2 * CONTROL_DT_S, MAX_ANGULAR_ACCEL_RADPS2 * CONTROL_DT_S
+        self.v = float(np.clip(v_goal, self.v - dv, self.v + dv))
+        self.w = float(np.clip(np.clip(w_goal, -MAX_TURN_RATE_RADPS, MAX_TURN_RATE_RADPS), self.w - dw, self.w + dw))
+        return self.v, self.w, arrived
+
+
+def _move(pose: np.ndarray, v: float, w: float, dt: float) -> np.ndarray:
+    """Exact unicycle motion along an arc."""
+    x, y, theta = pose
+    if abs(w) < 1e-9:
+        return np.array([x + v * dt * math.cos(theta), y + v * dt * math.sin(theta), theta])
+    r = v / w
+    new_theta = theta + w * dt
+    return np.array(
+        [
+            x + r * (math.sin(new_theta) - math.sin(theta)),
+            y - r * (math.cos(new_theta) - math.cos(theta)),
+            float(wrap(new_theta)),
+        ]
+    )
+
+
+class Sensors:
+    """What the robot senses at a keyframe in `world`: the Kinect's scan, its visual words and, for a back-end that
+    wants them, its rendered images (slam_runner.sensors.kinect); the noise comes from the rngs the caller gives."""
+
+    def __init__(self, world: World, platform: Platform, bank: FeatureBank) -> None:
+        self.world, self.platform, self.bank = world, platform, bank
+        self.scan_plane = world.segments_at_height(0.30)
+        self.occluders = world.segments
+        self.bearings = platform.camera.beam_bearings(SCAN_BEAMS)
+        self.start = np.array(world.start_pose)
+
+    def frame(
+        self,
+        true_pose: np.ndarray,
+        t_s: float,
+        odom: np.ndarray,
+        rng: np.random.Generator,
+        image_rng: np.random.Generator | None = None,
+    ) -> Frame:
+        """The keyframe of the robot's base at world `true_pose`; images only given an `image_rng`."""
+        camera = self.platform.camera
+        camera_pose = compose(true_pose, np.array([CAMERA_OFFSET_X_M, 0.0, 0.0]))
+        return Frame(
+            t_s=t_s,
+            odom=odom,
+            truth=between(self.start, true_pose),
+            ranges=depth_scan(camera, self.bearings, camera_pose, self.scan_plane, rng),
+            observation=observe(self.bank, camera, camera_pose, self.occluders, rng),
+            rgbd=render_rgbd(self.world, camera, camera_pose, image_rng) if image_rng is not None else None,
+        )
+
+
+def explore(
+    world: World,
+    platform: Platform,
+    bank: FeatureBank,
+    backend: RtabmapMimic | RtabmapBackend,
+    physical_seed: int,
+    time_cap_s: float,
+) -> Trace:
+    """Run the robot until no frontier is left or `time_cap_s` of simulated time; returns what happened."""
+    trace = Trace()
+    clearance = Clearance(world)
+    sensors = Sensors(world, platform, bank)
+    bearings = sensors.bearings
+    start = sensors.start
+    max_steps = int(time_cap_s / CONTROL_DT_S) + int(FINAL_STILL_S / CONTROL_DT_S) + 2
+    odometry = Odometry(platform, np.random.default_rng([physical_seed, PHYSICS_STREAM]), max_steps)
+    explorer, follower = Explorer(), PathFollower()
+    live_window = (
+        getattr(backend, "live_window", None) or ScanLiveMap(backend, bearings, live_half_size(world)).live_window
+    )
+    wants_images = getattr(backend, "wants_images", False)
+    true_pose = start.copy()
+    plan: Plan | None = None
+    best_distance, last_progress_s = math.inf, 0.0
+    step, keyframe = 0, 0
+
+    def sense() -> None:
+        nonlocal keyframe
+        rng = np.random.default_rng([physical_seed, SENSOR_STREAM, keyframe])
+        image_rng = np.random.default_rng([physical_seed, IMAGE_STREAM, keyframe]) if wants_images else None
+        frame = sensors.frame(true_pose, step * CONTROL_DT_S, odometry.pose.copy(), rng, image_rng)
+        keyframe += 1
+        backend.process(frame)
+        trace.frames.append(replace(frame, rgbd=None))  # images are big and the recording never keeps them
+
+    while True:
+        t = step * CONTROL_DT_S
+        if step % STEPS_PER_KEYFRAME == 0:
+            sense()
+        if step % STEPS_PER_PLAN == 0:
+            estimate = backend.estimate(odometry.pose)
+            window = live_window()
+            new_plan = explorer.plan(window, estimate[:2]) if window is not None else None
+            if new_plan is None:
+                trace.stop_reason = "no frontier left"
+                break
+            if plan is None or np.hypot(*(new_plan.goal - plan.goal)) > 0.25:
+                trace.goals += 1
+                best_distance, last_progress_s = math.inf, t
+            plan = new_plan
+        if t >= time_cap_s:
+            trace.stop_reason = "time cap"
+            break
+        estimate = backend.estimate(odometry.pose)
+        v, w, arrived = follower.command(plan, estimate)
+        if plan is not None:
+            distance = float(np.hypot(*(plan.goal - estimate[:2])))
+            if distance < best_distance - 0.05:
+                best_distance, last_progress_s = distance, t
+            elif arrived or t - last_progress_s > PROGRESS_TIMEOUT_S:
+                explorer.reject(plan)  # reached (its frontier stays) or stuck: explore_lite moves on
+                trace.blacklisted += not arrived
+                plan = None
+        moved = _move(true_pose, v, w, CONTROL_DT_S)
+        if clearance.at(moved[0], moved[1]) < ROBOT_RADIUS_M:
+            moved = np.array([true_pose[0], true_pose[1], moved[2]])  # bumper: no translation
+            trace.collisions += 1
+            follower.v = 0.0
+            v = 0.0
+        odometry.step(step, v * CONTROL_DT_S, float(wrap(moved[2] - true_pose[2])))
+        true_pose = moved
+        trace.truth_path.append(between(start, true_pose))
+        step += 1
+    for _ in range(int(FINAL_STILL_S / CONTROL_DT_S)):  # the robot waits while the map is saved
+        if step % STEPS_PER_KEYFRAME == 0:
+            sense()
+        step += 1
+    trace.sim_time_s = step * CONTROL_DT_S
+    return trace

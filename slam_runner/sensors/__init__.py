@@ -1,0 +1,1 @@
+"""What the robot is and senses: the platform and its odometry, the scan, visual features, Kinect images, the frame."""

@@ -1,0 +1,41 @@
+"""The Kinect's depth image turned into a laser scan, as depthimage_to_laserscan does for the TurtleBot.
+
+Each beam is one image column's bearing; its range is the distance to the nearest part cutting the scan
+plane (0.30 m). A return exists only where the depth (the distance along the camera axis, z = r·cos θ) lies
+in the camera's valid interval and r ≥ range_min; otherwise the beam is NaN, and NaN beams leave no free
+space in the grid. The real Kinect's depth noise grows with z².
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from slam_runner.sensors.kernels import cast_rays, segments_meeting_box
+from slam_runner.sensors.platform import SCAN_RANGE_MIN_M, CameraModel
+
+SCAN_BEAMS = 160  # every 4th of 640 columns: beam spacing stays under one 5 cm cell at 5 m
+
+
+def depth_scan(
+    camera: CameraModel,
+    bearings: np.ndarray,
+    pose: tuple[float, float, float],
+    scan_plane: np.ndarray,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Ranges (m, float32, NaN = no return) of the beams at `bearings` (camera frame) from camera `pose`."""
+    x, y, yaw = (float(v) for v in pose)
+    reach = camera.depth_max_m / math.cos(camera.hfov_rad / 2) + 0.1
+    nearby = segments_meeting_box(scan_plane, x - reach, y - reach, x + reach, y + reach)
+    ranges = cast_rays(x, y, bearings + yaw, nearby, reach)
+    depth = ranges * np.cos(bearings)
+    if camera.depth_noise_per_m2 > 0:
+        noise = rng.standard_normal(depth.shape)
+        hit = np.isfinite(depth)
+        depth[hit] += camera.depth_noise_per_m2 * depth[hit] ** 2 * noise[hit]
+    valid = (depth > camera.depth_min_m) & (depth < camera.depth_max_m)
+    ranges = depth / np.cos(bearings)
+    ranges[~valid | (ranges < SCAN_RANGE_MIN_M)] = np.nan
+    return ranges.astype(np.float32)

@@ -1,0 +1,1 @@
+"""The built-in worlds (YAML) and the saved maps some are derived from."""
