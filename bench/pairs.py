@@ -31,11 +31,12 @@ from slam_runner.backends.rtabmap.backend import RtabmapBackend
 from slam_runner.backends.rtabmap.bridge import Bridge
 from slam_runner.backends.rtabmap.locate import RtabmapInstall, require_rtabmap
 from slam_runner.backends.rtabmap.params import bridge_parameters
-from slam_runner.runs.closed_loop import Clearance, Sensors
-from slam_runner.runs.recording import Frame
-from slam_runner.runs.simulate import world_and_bank
+from slam_runner.runs.closed_loop import Clearance
+from slam_runner.runs.world_cache import world_and_bank
 from slam_runner.se2 import between
+from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import platform
+from slam_runner.sensors.rig import Sensors
 from slam_runner.world.model import World
 
 GATE_INLIERS = 15  # the default Vis/MinInliers

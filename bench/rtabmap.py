@@ -23,7 +23,7 @@ import numpy as np
 from slam_runner import simulate
 from slam_runner.backends.rtabmap.locate import require_rtabmap
 from slam_runner.backends.rtabmap.params import DEMO_TURTLEBOT_MAPPING
-from slam_runner.runs.simulate import world_and_bank
+from slam_runner.runs.world_cache import world_and_bank
 from slam_runner.se2 import compose
 from slam_runner.sensors.kinect import render_rgbd
 from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, platform

@@ -168,7 +168,7 @@ def _write_source_picture(result, out) -> None:
 
     from slam_runner.maps.occupancy import OccupancyMap
     from slam_runner.maps.render import agreement_picture
-    from slam_runner.runs.simulate import world_and_bank
+    from slam_runner.runs.world_cache import world_and_bank
     from slam_runner.truth.groundtruth import on_source_cells
 
     agreement = result.ground_truth.source_map
@@ -188,7 +188,9 @@ def _write_source_picture(result, out) -> None:
 
 
 def add_run(sub: argparse._SubParsersAction) -> None:
-    from slam_runner.runs.simulate import BACKENDS, DEFAULT_TIME_CAP_S, MODES
+    from slam_runner.runs.setups import MODES
+    from slam_runner.runs.simulate import BACKENDS
+    from slam_runner.runs.world_cache import DEFAULT_TIME_CAP_S
     from slam_runner.world.model import BUILTIN_WORLDS
 
     p = sub.add_parser("run", help="one simulated mapping run; writes map.pgm, map.yaml, map.png, metrics.json")

@@ -13,12 +13,12 @@ import pytest
 from conftest import mogaslam_run_template
 
 from slam_runner import simulate
+from slam_runner.backends.rtabmap.tools import reprocess_argv
 from slam_runner.external.commands import (
     CommandRunnerConfig,
     LogEta,
     RtabmapRunnerConfig,
     eta_from_log,
-    reprocess_argv,
     run_command,
     run_rtabmap,
 )
@@ -150,20 +150,23 @@ def test_rtabmap_reprocess_command_and_g2_map(tmp_path):
     """,
     )
     config = RtabmapRunnerConfig(kind="rtabmap", database=database, reprocess=str(fake), timeout_s=30)
-    assert reprocess_argv(config, PARAMS, Path("/o/output.db")) == [
+    assert reprocess_argv(config.reprocess, PARAMS, database, Path("/o/output.db")) == [
         str(fake),
         "-g2",
+        "--Kp/MaxDepth",
+        "4",
         "--Mem/RehearsalSimilarity",
         "0.3",
-        "--Kp/MaxDepth",
-        "4.0",
         "--Vis/MinInliers",
         "12",
         str(database),
         "/o/output.db",
-    ]
+    ]  # the same command, names sorted and values as RTAB-Map's text, as setup 1 with the installed tools runs it
+    for hostile in ("-help", "--Vis/MinInliers", "Vis/MinInliers x"):
+        with pytest.raises(ValueError, match=r"not an RTAB-Map parameter name \(Group/Name\)"):
+            reprocess_argv(config.reprocess, {hostile: 1}, database, Path("/o/output.db"))
     result = run_rtabmap(config, PARAMS)
-    assert calls.read_text().startswith("-g2 --Mem/RehearsalSimilarity 0.3")
+    assert calls.read_text().startswith("-g2 --Kp/MaxDepth 4 --Mem/RehearsalSimilarity 0.3")
     assert result.metrics.occupied_cells == 30 and result.metrics.free_cells == 19 * 30
     assert result.metrics.unknown_cells == 40 * 50 - 20 * 30
     assert not Path(calls.read_text().split()[-1]).parent.exists()  # the temporary databases are gone

@@ -12,8 +12,9 @@ from slam_runner.backends.rtabmap.backend import live_window_of
 from slam_runner.backends.rtabmap.bridge import GridMap
 from slam_runner.maps.grid import LogOddsGrid, assemble, local_grid_counts, local_map_eta
 from slam_runner.maps.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, on_canvas, planning_window
-from slam_runner.sensors.kinect import render_rgbd, scan_from_depth
+from slam_runner.sensors.kinect import render_rgbd
 from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, platform
+from slam_runner.sensors.scan import scan_from_depth
 from slam_runner.world.model import load_world
 
 GAZEBO, KOBUKI = platform("gazebo").camera, platform("kobuki").camera
@@ -115,7 +116,7 @@ def test_a_scan_clears_only_the_cells_its_rays_cross(wall_m, yaw):
     """RTAB-Map ray-traces free space: nothing behind a wall is cleared, wherever in its cells the wall lies (a
     polygon through the returns, drawn half a cell off, cleared cells behind walls on the +x and +y sides, and
     the explorer then saw frontiers in them)."""
-    grid = LogOddsGrid(0.05, 5.0)
+    grid = LogOddsGrid(0.05, 5.0, sensor_x_m=CAMERA_OFFSET_X_M)
     bearings = np.linspace(-0.5, 0.5, 160)
     ranges = (wall_m / np.cos(bearings)).astype(np.float32)  # a wall `wall_m` ahead of the sensor
     base = np.array([-CAMERA_OFFSET_X_M * math.cos(yaw), -CAMERA_OFFSET_X_M * math.sin(yaw), yaw])
@@ -141,18 +142,20 @@ def test_a_reused_map_is_a_fresh_one_and_a_changed_scan_is_recomputed():
     bearings = np.linspace(-0.5, 0.5, 160)
     scans = [rng.uniform(0.5, 4.0, 160).astype(np.float32) for _ in range(6)]
     poses = rng.uniform(-2, 2, (6, 3))
+    X = CAMERA_OFFSET_X_M  # the scanner's offset
     for _ in range(2):  # the second pass is served from the cache
-        reused_map = assemble(poses, scans, bearings, 0.05, 6.0, reuse=True)
-        fresh_map = assemble(poses, [s.copy() for s in scans], bearings, 0.05, 6.0)
+        reused_map = assemble(poses, scans, bearings, 0.05, 6.0, sensor_x_m=X, reuse=True)
+        fresh_map = assemble(poses, [s.copy() for s in scans], bearings, 0.05, 6.0, sensor_x_m=X)
         assert np.array_equal(reused_map.grid, fresh_map.grid)
     assert not reused_map.grid.flags.writeable  # shared between candidates: nobody may change it
     scans[0][:40] = np.nan  # the same array, changed in place: the map changes too
-    changed = assemble(poses, scans, bearings, 0.05, 6.0, reuse=True)
-    assert np.array_equal(changed.grid, assemble(poses, [s.copy() for s in scans], bearings, 0.05, 6.0).grid)
+    changed = assemble(poses, scans, bearings, 0.05, 6.0, sensor_x_m=X, reuse=True)
+    fresh_map = assemble(poses, [s.copy() for s in scans], bearings, 0.05, 6.0, sensor_x_m=X)
+    assert np.array_equal(changed.grid, fresh_map.grid)
     assert not np.array_equal(changed.grid, reused_map.grid)
     poses[1, 0] += 0.3  # keyed by the poses too
-    moved = assemble(poses, scans, bearings, 0.05, 6.0, reuse=True)
-    assert np.array_equal(moved.grid, assemble(poses, scans, bearings, 0.05, 6.0).grid)
+    moved = assemble(poses, scans, bearings, 0.05, 6.0, sensor_x_m=X, reuse=True)
+    assert np.array_equal(moved.grid, assemble(poses, scans, bearings, 0.05, 6.0, sensor_x_m=X).grid)
 
     ranges = np.full(160, 2.0, np.float32)
     before = local_grid_counts(bearings, ranges, 0.05)

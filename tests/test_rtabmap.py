@@ -29,9 +29,9 @@ from slam_runner.backends.rtabmap.locate import (
     require_rtabmap,
 )
 from slam_runner.backends.rtabmap.params import bridge_parameters, check_names
+from slam_runner.backends.rtabmap.tools import reprocess_argv
 from slam_runner.maps.files import read_rtabmap_g2_pgm
 from slam_runner.process import RunFailed
-from slam_runner.runs.rtabmap import reprocess_argv
 
 INSTALLED = find_rtabmap()
 SHORT_S = 12.0  # simulated seconds: a dozen keyframes, enough for a map
@@ -96,7 +96,8 @@ def test_unknown_or_malformed_parameter_names_are_refused(rtabmap):
 
 
 def test_reprocess_argv_is_the_thesis_command(rtabmap, tmp_path):
-    argv = reprocess_argv(rtabmap, {"Vis/MinInliers": 12, "Kp/MaxDepth": 2.5}, tmp_path / "in.db", tmp_path / "o.db")
+    params = {"Vis/MinInliers": 12, "Kp/MaxDepth": 2.5}
+    argv = reprocess_argv(str(rtabmap.binary("rtabmap-reprocess")), params, tmp_path / "in.db", tmp_path / "o.db")
     assert argv[1:] == [
         "-g2",
         "--Kp/MaxDepth",

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from slam_runner import Recording, make_recording, simulate
-from slam_runner.backends.mimic.backend import adjusted_likelihood
+from slam_runner.backends.mimic.likelihood import adjusted_likelihood
 from slam_runner.maps.files import decode_pgm
 from slam_runner.world.model import WorldError, load_world
 

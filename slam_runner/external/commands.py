@@ -13,8 +13,9 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from slam_runner import process
+from slam_runner.backends.rtabmap.tools import RtabmapTools, export, g2_map, reprocess
 from slam_runner.maps.codec import zlib_from_map
-from slam_runner.maps.files import MapFileError, read_map, read_rtabmap_g2_pgm
+from slam_runner.maps.files import MapFileError, read_map
 from slam_runner.maps.metrics import MapMetrics, map_metrics
 from slam_runner.maps.occupancy import OccupancyMap
 
@@ -119,53 +120,12 @@ def run_command(config: CommandRunnerConfig, params: dict[str, float | int], val
         return _measure(occupancy, log_eta)
 
 
-def reprocess_argv(config: RtabmapRunnerConfig, params: dict[str, float | int], output_db: Path) -> list[str]:
-    """`rtabmap-reprocess [-g2] --Name value ... input.db output.db` (each parameter by its RTAB-Map name)."""
-    argv = [config.reprocess]
-    if config.map_source == "g2":
-        argv.append("-g2")
-    for name, value in params.items():
-        argv += [f"--{name}", str(value)]
-    return [*argv, str(config.database), str(output_db)]
-
-
-def export_argv(config: RtabmapRunnerConfig, output_db: Path, out_dir: Path) -> list[str]:
-    return [config.export, "--map", "--output_dir", str(out_dir), "--output", "map", str(output_db)]
-
-
 def run_rtabmap(config: RtabmapRunnerConfig, params: dict[str, float | int]) -> ExternalResult:
     """Reprocess the recorded database with the candidate's parameters and read the 2D grid it produced."""
-    if not config.database.is_file():
-        raise process.RunFailed(f"input database not found: {config.database}")
+    tools = RtabmapTools(config.reprocess, config.export, config.env, config.timeout_s)
     with tempfile.TemporaryDirectory(prefix="mogaslam-rtabmap-", dir=config.workdir) as tmp:
         out = Path(tmp)
-        output_db = out / "output.db"
-        result = process.run(
-            reprocess_argv(config, params, output_db),
-            timeout_s=config.timeout_s,
-            cwd=config.workdir or out,
-            env=config.env,
-        )
-        process.check(result, "rtabmap-reprocess")
-        try:
-            if config.map_source == "g2":
-                pgm = out / "output_map.pgm"
-                if not pgm.is_file():
-                    raise process.RunFailed(
-                        f"rtabmap-reprocess -g2 wrote no {pgm.name}; stderr: {process.tail(result.stderr)}"
-                    )
-                occupancy = read_rtabmap_g2_pgm(pgm, config.resolution_m)
-            else:
-                exported = process.run(
-                    export_argv(config, output_db, out), timeout_s=config.timeout_s, cwd=out, env=config.env
-                )
-                process.check(exported, "rtabmap-export")
-                yamls = sorted(out.glob("*.yaml"))
-                if not yamls:
-                    raise process.RunFailed(
-                        f"rtabmap-export --map wrote no YAML; stderr: {process.tail(exported.stderr)}"
-                    )
-                occupancy = read_map(yamls[0])
-        except MapFileError as exc:
-            raise process.RunFailed(str(exc)) from None
+        g2 = config.map_source == "g2"
+        reprocess(tools, params, config.database, out, g2=g2, cwd=config.workdir)
+        occupancy = g2_map(out, config.resolution_m) if g2 else export(tools, out, "map")
         return _measure(occupancy, None)

@@ -19,7 +19,6 @@ import cv2
 import numpy as np
 
 from slam_runner.maps.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap
-from slam_runner.sensors.platform import CAMERA_OFFSET_X_M
 
 LOGODDS_HIT = math.log(0.7 / 0.3)
 LOGODDS_MISS = math.log(0.4 / 0.6)
@@ -64,13 +63,14 @@ def _placed(
     pose: np.ndarray,
     bearings: np.ndarray,
     ranges: np.ndarray,
+    sensor_x_m: float,
 ) -> Placed | None:
-    """Where a scan taken at base `pose` lands on a canvas of `shape` cells whose cell (0, 0) starts at
-    `origin_m`: its window (row0, row1, col0, col1) and the window's (free, hit) masks; None if it misses the
-    canvas."""
+    """Where a scan taken at base `pose` by a sensor `sensor_x_m` ahead of the base lands on a canvas of `shape`
+    cells whose cell (0, 0) starts at `origin_m`: its window (row0, row1, col0, col1) and the window's (free, hit)
+    masks; None if it misses the canvas."""
     x, y, yaw = pose
     c, s = math.cos(yaw), math.sin(yaw)
-    sensor = np.array([x + c * CAMERA_OFFSET_X_M, y + s * CAMERA_OFFSET_X_M])
+    sensor = np.array([x + c * sensor_x_m, y + s * sensor_x_m])
     valid = np.isfinite(ranges)
     reach, angle = ranges[valid], bearings[valid] + yaw
     ends = sensor + np.column_stack([reach * np.cos(angle), reach * np.sin(angle)])
@@ -93,16 +93,17 @@ def _placed(
 class LogOddsGrid:
     """A fixed canvas of log-odds cells; row 0 is the lowest y (ROS order)."""
 
-    def __init__(self, resolution_m: float, half_size_m: float = MIN_HALF_SIZE_M) -> None:
+    def __init__(self, resolution_m: float, half_size_m: float = MIN_HALF_SIZE_M, *, sensor_x_m: float) -> None:
         self.resolution_m = resolution_m
+        self.sensor_x_m = sensor_x_m  # where the scanner sits ahead of the base (the platform's)
         cells = round(2 * half_size_m / resolution_m)
         self.origin_m = (-cells * resolution_m / 2, -cells * resolution_m / 2)
         self.logodds = np.zeros((cells, cells), dtype=np.float32)
         self.touched = np.zeros((cells, cells), dtype=bool)
 
     def add_scan(self, pose: np.ndarray, bearings: np.ndarray, ranges: np.ndarray) -> None:
-        """One node's local grid at base `pose` (x, y, yaw), from the camera's scan."""
-        placed = _placed(self.logodds.shape, self.origin_m, self.resolution_m, pose, bearings, ranges)
+        """One node's local grid at base `pose` (x, y, yaw), from the scanner's scan."""
+        placed = _placed(self.logodds.shape, self.origin_m, self.resolution_m, pose, bearings, ranges, self.sensor_x_m)
         if placed is None:
             return
         (r0, r1, c0, c1), free, hit = placed
@@ -132,16 +133,17 @@ def assemble(
     resolution_m: float,
     half_size_m: float,
     *,
+    sensor_x_m: float,
     reuse: bool = False,
 ) -> OccupancyMap:
     """The global map of `scans` placed at base `poses` (n, 3), on a canvas of ±half_size_m. `reuse`: the map
     comes from (and stays in) a small cache keyed by the arrays' contents, for the same scans at the same poses
-    assembled again and again (replay's reference maps: every candidate keeps nearly the same frames as nodes,
-    39 of 40 candidates hit it in each of six world/odometry pairs); such a map is read-only."""
+    assembled again and again (replay's reference maps: every candidate keeps nearly the same frames as nodes);
+    such a map is read-only."""
     if reuse:
         key = (_Key(poses, float), tuple(_Key(s) for s in scans), _Key(bearings), resolution_m, half_size_m)
-        return _assembled_cached(*key)
-    grid = LogOddsGrid(resolution_m, half_size_m)
+        return _assembled_cached(*key, sensor_x_m)
+    grid = LogOddsGrid(resolution_m, half_size_m, sensor_x_m=sensor_x_m)
     for pose, ranges in zip(poses, scans, strict=True):
         grid.add_scan(pose, bearings, ranges)
     return grid.to_map()
@@ -149,9 +151,9 @@ def assemble(
 
 @functools.lru_cache(maxsize=32)
 def _assembled_cached(
-    poses: _Key, scans: tuple[_Key, ...], bearings: _Key, resolution_m: float, half_size_m: float
+    poses: _Key, scans: tuple[_Key, ...], bearings: _Key, resolution_m: float, half_size_m: float, sensor_x_m: float
 ) -> OccupancyMap:
-    grid = LogOddsGrid(resolution_m, half_size_m)
+    grid = LogOddsGrid(resolution_m, half_size_m, sensor_x_m=sensor_x_m)
     for pose, ranges in zip(poses.array.reshape(-1, 3), scans, strict=True):
         grid.add_scan(pose, bearings.array, ranges.array)
     assembled = grid.to_map()

@@ -9,43 +9,28 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 from scipy import ndimage
 
-from slam_runner.backends.mimic.backend import RtabmapMimic
-from slam_runner.maps.grid import MIN_HALF_SIZE_M, LogOddsGrid
-from slam_runner.maps.occupancy import PLANNING_CELL_M, OccupancyMap, planning_window
+from slam_runner.backends.base import Backend
 from slam_runner.runs.explorer import Explorer, Plan
-from slam_runner.runs.recording import Frame
-from slam_runner.se2 import between, compose, wrap
-from slam_runner.sensors.features import FeatureBank, observe
-from slam_runner.sensors.kinect import render_rgbd
+from slam_runner.runs.follower import PathFollower
+from slam_runner.se2 import between, wrap
+from slam_runner.sensors.features import FeatureBank
+from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import (
-    CAMERA_OFFSET_X_M,
-    MAX_ACCEL_MPS2,
-    MAX_ANGULAR_ACCEL_RADPS2,
-    MAX_SPEED_MPS,
-    MAX_TURN_RATE_RADPS,
     ROBOT_HEIGHT_M,
     ROBOT_RADIUS_M,
     Platform,
 )
-from slam_runner.sensors.scan import SCAN_BEAMS, depth_scan
+from slam_runner.sensors.rig import Sensors
 from slam_runner.world.model import World
-
-if TYPE_CHECKING:
-    from slam_runner.backends.rtabmap.backend import RtabmapBackend
 
 CONTROL_DT_S = 0.2
 STEPS_PER_KEYFRAME = 5
 STEPS_PER_PLAN = 15
-LIVE_GRID_CELL_M = 0.05  # Grid/CellSize: the live map is made as RTAB-Map makes /map, then pooled to plan on
-LOOKAHEAD_M = 0.35
-XY_GOAL_TOLERANCE_M = 0.15
-YAW_GOAL_TOLERANCE_RAD = 0.3
 PROGRESS_TIMEOUT_S = 30.0
 FINAL_STILL_S = 3.0
 CLEARANCE_RESOLUTION_M = 0.02
@@ -121,75 +106,6 @@ class Odometry:
         )
 
 
-class ScanLiveMap:
-    """The mimic's live /map: its nodes' scans at its optimised poses on RTAB-Map's 5 cm grid, added
-    incrementally and rebuilt whenever the graph moves, pooled to the explorer's 10 cm as real RTAB-Map's map
-    is. (A back-end that serves its own map, real RTAB-Map, has `live_window`.)"""
-
-    def __init__(self, backend: RtabmapMimic, bearings: np.ndarray, half_size_m: float) -> None:
-        self.backend = backend
-        self.bearings = bearings
-        self.half_size_m = half_size_m
-        self.grid = LogOddsGrid(LIVE_GRID_CELL_M, half_size_m)
-        self.nodes = 0
-        self.version = backend.version
-
-    def live_window(self) -> OccupancyMap:
-        backend = self.backend
-        if backend.version != self.version:  # the graph moved: rebuild the live map at the new poses
-            self.grid = LogOddsGrid(LIVE_GRID_CELL_M, self.half_size_m)
-            self.nodes, self.version = 0, backend.version
-        poses = backend.poses
-        for node in backend.nodes[self.nodes :]:
-            self.grid.add_scan(poses[node.id], self.bearings, node.ranges)
-        self.nodes = len(backend.nodes)
-        return planning_window(self.grid.to_map(), PLANNING_CELL_M)
-
-
-def live_half_size(world: World) -> float:
-    """Half the live map's canvas (m): the whole world around the start, whatever the drift, and never less
-    than RTAB-Map's 20 m minimum."""
-    x_min, y_min, x_max, y_max = world.bounds
-    x, y, _ = world.start_pose
-    reach = max(math.hypot(cx - x, cy - y) for cx in (x_min, x_max) for cy in (y_min, y_max))
-    return max(MIN_HALF_SIZE_M, math.ceil(reach + 2.0))
-
-
-class PathFollower:
-    """Pure pursuit with rotate-in-place (heading error > 45°), the DWA speed and acceleration limits, then a
-    turn to the goal's yaw 0 as explore_lite asks."""
-
-    def __init__(self) -> None:
-        self.v = 0.0
-        self.w = 0.0
-
-    def command(self, plan: Plan | None, pose: np.ndarray) -> tuple[float, float, bool]:
-        """(v, ω, arrived) for the estimated pose."""
-        v_goal, w_goal, arrived = 0.0, 0.0, False
-        if plan is not None:
-            path = plan.path
-            to_end = path[-1] - pose[:2]
-            if np.hypot(*to_end) < XY_GOAL_TOLERANCE_M:
-                heading_error = float(wrap(0.0 - pose[2]))
-                arrived = abs(heading_error) < YAW_GOAL_TOLERANCE_RAD
-                w_goal = 0.0 if arrived else float(np.clip(2.0 * heading_error, -1.0, 1.0))
-            else:
-                distance = np.hypot(path[:, 0] - pose[0], path[:, 1] - pose[1])
-                closest = int(np.argmin(distance))
-                ahead = np.flatnonzero(distance[closest:] >= LOOKAHEAD_M)
-                target = path[closest + ahead[0]] if ahead.size else path[-1]
-                alpha = float(wrap(math.atan2(target[1] - pose[1], target[0] - pose[0]) - pose[2]))
-                if abs(alpha) > math.pi / 4:
-                    w_goal = math.copysign(min(MAX_TURN_RATE_RADPS, 2.5 * abs(alpha)), alpha)
-                else:
-                    v_goal = MAX_SPEED_MPS * math.cos(alpha) * min(1.0, np.hypot(*to_end) / 0.5 + 0.2)
-                    w_goal = 2.0 * v_goal * math.sin(alpha) / LOOKAHEAD_M
-        dv, dw = MAX_ACCEL_MPS2 * CONTROL_DT_S, MAX_ANGULAR_ACCEL_RADPS2 * CONTROL_DT_S
-        self.v = float(np.clip(v_goal, self.v - dv, self.v + dv))
-        self.w = float(np.clip(np.clip(w_goal, -MAX_TURN_RATE_RADPS, MAX_TURN_RATE_RADPS), self.w - dw, self.w + dw))
-        return self.v, self.w, arrived
-
-
 def _move(pose: np.ndarray, v: float, w: float, dt: float) -> np.ndarray:
     """Exact unicycle motion along an arc."""
     x, y, theta = pose
@@ -206,43 +122,11 @@ def _move(pose: np.ndarray, v: float, w: float, dt: float) -> np.ndarray:
     )
 
 
-class Sensors:
-    """What the robot senses at a keyframe in `world`: the Kinect's scan, its visual words and, for a back-end that
-    wants them, its rendered images (slam_runner.sensors.kinect); the noise comes from the rngs the caller gives."""
-
-    def __init__(self, world: World, platform: Platform, bank: FeatureBank) -> None:
-        self.world, self.platform, self.bank = world, platform, bank
-        self.scan_plane = world.segments_at_height(0.30)
-        self.occluders = world.segments
-        self.bearings = platform.camera.beam_bearings(SCAN_BEAMS)
-        self.start = np.array(world.start_pose)
-
-    def frame(
-        self,
-        true_pose: np.ndarray,
-        t_s: float,
-        odom: np.ndarray,
-        rng: np.random.Generator,
-        image_rng: np.random.Generator | None = None,
-    ) -> Frame:
-        """The keyframe of the robot's base at world `true_pose`; images only given an `image_rng`."""
-        camera = self.platform.camera
-        camera_pose = compose(true_pose, np.array([CAMERA_OFFSET_X_M, 0.0, 0.0]))
-        return Frame(
-            t_s=t_s,
-            odom=odom,
-            truth=between(self.start, true_pose),
-            ranges=depth_scan(camera, self.bearings, camera_pose, self.scan_plane, rng),
-            observation=observe(self.bank, camera, camera_pose, self.occluders, rng),
-            rgbd=render_rgbd(self.world, camera, camera_pose, image_rng) if image_rng is not None else None,
-        )
-
-
 def explore(
     world: World,
     platform: Platform,
     bank: FeatureBank,
-    backend: RtabmapMimic | RtabmapBackend,
+    backend: Backend,
     physical_seed: int,
     time_cap_s: float,
 ) -> Trace:
@@ -250,15 +134,11 @@ def explore(
     trace = Trace()
     clearance = Clearance(world)
     sensors = Sensors(world, platform, bank)
-    bearings = sensors.bearings
     start = sensors.start
     max_steps = int(time_cap_s / CONTROL_DT_S) + int(FINAL_STILL_S / CONTROL_DT_S) + 2
     odometry = Odometry(platform, np.random.default_rng([physical_seed, PHYSICS_STREAM]), max_steps)
-    explorer, follower = Explorer(), PathFollower()
-    live_window = (
-        getattr(backend, "live_window", None) or ScanLiveMap(backend, bearings, live_half_size(world)).live_window
-    )
-    wants_images = getattr(backend, "wants_images", False)
+    explorer, follower = Explorer(), PathFollower(CONTROL_DT_S)
+    wants_images = backend.wants_images
     true_pose = start.copy()
     plan: Plan | None = None
     best_distance, last_progress_s = math.inf, 0.0
@@ -279,7 +159,7 @@ def explore(
             sense()
         if step % STEPS_PER_PLAN == 0:
             estimate = backend.estimate(odometry.pose)
-            window = live_window()
+            window = backend.live_window()
             new_plan = explorer.plan(window, estimate[:2]) if window is not None else None
             if new_plan is None:
                 trace.stop_reason = "no frontier left"

@@ -1,4 +1,4 @@
-"""The 1 Hz frame stream RTAB-Map receives, and a recording of it that travels between machines.
+"""A recording of the 1 Hz frame stream (sensors.frame), one that travels between machines.
 
 A recording is the simulated analogue of the thesis's setup-1 database: the frames of one exploration run made
 with the default parameters, replayed through the back-end per candidate as rtabmap-reprocess does. It holds
@@ -9,27 +9,13 @@ from __future__ import annotations
 
 import base64
 import io
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from slam_runner.sensors.features import Observation
-from slam_runner.sensors.kinect import RgbdFrame
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One keyframe: time, odometry and true base poses (x, y, yaw), scan ranges, visual observation."""
-
-    t_s: float
-    odom: np.ndarray
-    truth: np.ndarray
-    ranges: np.ndarray
-    observation: Observation
-    rgbd: RgbdFrame | None = None
-    """The Kinect's rendered images, for a back-end that wants them (real RTAB-Map); never recorded."""
+from slam_runner.sensors.frame import Frame
 
 
 class Recording(BaseModel):

@@ -27,6 +27,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
+from slam_runner.sensors.frame import RgbdFrame
 from slam_runner.sensors.platform import CAMERA_HEIGHT_M, CameraModel
 from slam_runner.world.model import World
 
@@ -264,14 +265,6 @@ def render_kernel(
 # --- the camera ---------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class RgbdFrame:
-    """One Kinect frame: BGR8 (H, W, 3) and depth in millimetres (H, W) uint16, 0 where invalid."""
-
-    bgr: np.ndarray
-    depth_mm: np.ndarray
-
-
 def render_rgbd(world: World, camera: CameraModel, camera_pose: np.ndarray, rng: np.random.Generator) -> RgbdFrame:
     """The Kinect's view from world `camera_pose` (x, y, yaw of the optical centre), noise drawn from `rng`."""
     scene = scene_of(world)
@@ -288,24 +281,6 @@ def render_rgbd(world: World, camera: CameraModel, camera_pose: np.ndarray, rng:
     depth_mm = np.where(valid, np.round(depth * 1000.0), 0).astype(np.uint16)
     bgr = np.clip(image * 255.0 + 0.5, 0, 255).astype(np.uint8)
     return RgbdFrame(bgr=bgr, depth_mm=depth_mm)
-
-
-SCAN_HEIGHT_ROWS = 10  # depthimage_to_laserscan's scan_height in the TurtleBot launch files
-
-
-def scan_from_depth(depth_mm: np.ndarray, camera: CameraModel, range_min_m: float) -> np.ndarray:
-    """depthimage_to_laserscan on a depth image: one beam per column (bearing −atan((u − cx)/fx)), the smallest
-    valid range r = √(x² + z²) over the middle `SCAN_HEIGHT_ROWS` rows; NaN where a column has none.
-
-    Returns (W,) float32 ranges, beam i at image column i (left of the image = positive bearing)."""
-    middle = depth_mm.shape[0] // 2
-    band = depth_mm[middle - SCAN_HEIGHT_ROWS // 2 : middle + SCAN_HEIGHT_ROWS // 2].astype(np.float64) / 1000.0
-    x = (np.arange(depth_mm.shape[1]) + 0.5 - camera.cx) / camera.fx  # axes: (column,) x/z of each column's ray
-    ranges = band * np.sqrt(1.0 + x**2)
-    ranges[(band <= 0) | (ranges < range_min_m)] = np.inf
-    best = ranges.min(axis=0)
-    best[~np.isfinite(best)] = np.nan
-    return best.astype(np.float32)
 
 
 def warm_up() -> None:

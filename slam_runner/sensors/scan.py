@@ -39,3 +39,21 @@ def depth_scan(
     ranges = depth / np.cos(bearings)
     ranges[~valid | (ranges < SCAN_RANGE_MIN_M)] = np.nan
     return ranges.astype(np.float32)
+
+
+SCAN_HEIGHT_ROWS = 10  # depthimage_to_laserscan's scan_height in the TurtleBot launch files
+
+
+def scan_from_depth(depth_mm: np.ndarray, camera: CameraModel, range_min_m: float) -> np.ndarray:
+    """depthimage_to_laserscan on a depth image: one beam per column (bearing −atan((u − cx)/fx)), the smallest
+    valid range r = √(x² + z²) over the middle `SCAN_HEIGHT_ROWS` rows; NaN where a column has none.
+
+    Returns (W,) float32 ranges, beam i at image column i (left of the image = positive bearing)."""
+    middle = depth_mm.shape[0] // 2
+    band = depth_mm[middle - SCAN_HEIGHT_ROWS // 2 : middle + SCAN_HEIGHT_ROWS // 2].astype(np.float64) / 1000.0
+    x = (np.arange(depth_mm.shape[1]) + 0.5 - camera.cx) / camera.fx  # axes: (column,) x/z of each column's ray
+    ranges = band * np.sqrt(1.0 + x**2)
+    ranges[(band <= 0) | (ranges < range_min_m)] = np.inf
+    best = ranges.min(axis=0)
+    best[~np.isfinite(best)] = np.nan
+    return best.astype(np.float32)

@@ -22,92 +22,50 @@ Per 1 Hz frame (see ../shared/design/simulator.md §1 and §4.5):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
+from slam_runner.backends.base import BackendResult, Closure
+from slam_runner.backends.mimic.likelihood import PREDICTION_KERNEL, VIRTUAL_PLACE_PRIOR, adjusted_likelihood
+from slam_runner.backends.mimic.live_map import ScanLiveMap
 from slam_runner.backends.mimic.params import RtabmapParams
 from slam_runner.backends.mimic.posegraph import Link, PoseGraph
+from slam_runner.backends.mimic.records import BackendStats, ClosureAttempt, Node, Signature
 from slam_runner.backends.mimic.registration import Registration, RegistrationSet, register
-from slam_runner.runs.recording import Frame
+from slam_runner.maps.grid import MIN_HALF_SIZE_M, assemble, canvas_half_size, local_grid_counts
+from slam_runner.maps.occupancy import OccupancyMap
 from slam_runner.se2 import between, compose, inverse
+from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, CameraModel
+from slam_runner.sensors.scan import SCAN_BEAMS
+from slam_runner.truth.closures import is_wrong_closure
 
 CAMERA_IN_BASE = np.array([CAMERA_OFFSET_X_M, 0.0, 0.0])
-VIRTUAL_PLACE_PRIOR = 0.9  # Bayes/VirtualPlacePriorThr
-LIKELIHOOD_EPSILON = 1e-4  # Rtabmap::adjustLikelihood's epsilon
-PREDICTION_KERNEL = np.array([0.0151, 0.062, 0.16, 0.30, 0.36, 0.30, 0.16, 0.062, 0.0151])  # Bayes/PredictionLC
-WRONG_CLOSURE_M = 0.2
-WRONG_CLOSURE_RAD = math.radians(5)
-
-
-def adjusted_likelihood(score: np.ndarray) -> tuple[np.ndarray, float]:
-    """Rtabmap::adjustLikelihood (Angeli's rule): a node's tf-idf score counts only where it stands out, above
-    mean + deviation, and the virtual "new place" gets mean / deviation + 1. As RTAB-Map computes them, the mean and
-    deviation are over the nodes that share a word at all (a zero score is ignored) and the deviation is utilite's
-    uVariance, over n − 1; otherwise, with many unrelated nodes, a middling score would look outstanding."""
-    scored = score[score > 0]
-    mean = float(scored.mean()) if scored.size else 0.0
-    std = float(scored.std(ddof=1)) if scored.size > 1 else 0.0
-    if mean > 0:
-        likelihood = np.where(score > mean + std, (score - (std - LIKELIHOOD_EPSILON)) / mean, 1.0)
-    else:
-        likelihood = np.ones_like(score)
-    virtual = mean / std + 1.0 if std > LIKELIHOOD_EPSILON and scored.size else 2.0
-    return likelihood, virtual
-
-
-@dataclass(frozen=True)
-class Signature:
-    bow: np.ndarray  # distinct words of the bag of words, sorted
-    single: np.ndarray  # words that occur exactly once in the bag, sorted (rehearsal similarity)
-    size: int  # quantised words in the bag, repeats included (rehearsal's denominator)
-    keypoints: int  # every feature kept, quantised or not: RTAB-Map's getWords().size() (tf-idf's n_i)
-    registration: RegistrationSet
-    bad: bool
-
-
-@dataclass
-class Node:
-    id: int
-    t_s: float
-    odom: np.ndarray
-    truth: np.ndarray
-    ranges: np.ndarray
-    signature: Signature
-    weight: int = 0
-    loop_links: int = 0
-
-
-@dataclass(frozen=True)
-class ClosureAttempt:
-    """One registration tried for a loop closure: accepted, rejected by registration or by the optimiser."""
-
-    t_s: float
-    kind: str  # "global" or "proximity"
-    source: int
-    to: int
-    inliers: int
-    registered: bool
-    accepted: bool
-    wrong: bool
-
-
-@dataclass
-class BackendStats:
-    frames: int = 0
-    rehearsal_merged: int = 0
-    small_displacement_dropped: int = 0
-    bad_signatures: int = 0
-    keypoints: int = 0  # every frame's keypoints, summed (RTAB-Map's Keypoint/Current_frame/words)
-    attempts: list[ClosureAttempt] = field(default_factory=list)
 
 
 class RtabmapMimic:
-    def __init__(self, params: RtabmapParams, camera: CameraModel, rng: np.random.Generator) -> None:
+    """The mimic as a back-end (backends.base.Backend): RANSAC's randomness from `rng`, the live map on a canvas
+    of ±`live_half_size_m`. `cache_reference`: every run replays the same frames (setup 1), so the reference map
+    of their scans at the true poses is assembled once and shared."""
+
+    wants_images = False
+
+    def __init__(
+        self,
+        params: RtabmapParams,
+        camera: CameraModel,
+        rng: np.random.Generator,
+        *,
+        live_half_size_m: float = MIN_HALF_SIZE_M,
+        cache_reference: bool = False,
+    ) -> None:
         self.params = params
         self.camera = camera
         self.rng = rng
+        self.bearings = camera.beam_bearings(SCAN_BEAMS)
+        self.cache_reference = cache_reference
+        self.live_map = ScanLiveMap(self.bearings, live_half_size_m, CAMERA_OFFSET_X_M)
+        self._scans: list[np.ndarray] = []  # per node, its scan (the live map's input)
         self.graph = PoseGraph(optimize_max_error=params.optimize_max_error)
         self.nodes: list[Node] = []
         self.stats = BackendStats()
@@ -167,6 +125,49 @@ class RtabmapMimic:
     def poses(self) -> np.ndarray:
         return self.graph.poses
 
+    def live_window(self) -> OccupancyMap:
+        return self.live_map.window(self.graph.poses, self._scans, self.version)
+
+    def finish(self) -> BackendResult:
+        """The graph's nodes, the maps of their scans at the estimated and the true poses, and the counters."""
+        cell = self.params.grid_cell_size
+        estimated = self.poses
+        truth = np.array([n.truth for n in self.nodes]).reshape(-1, 3)
+        half = canvas_half_size(estimated, truth)
+        offset = CAMERA_OFFSET_X_M
+        estimated_map = assemble(estimated, self._scans, self.bearings, cell, half, sensor_x_m=offset)
+        reference = assemble(
+            truth, self._scans, self.bearings, cell, half, sensor_x_m=offset, reuse=self.cache_reference
+        )
+        points = self.camera.width_px / SCAN_BEAMS  # the full scan's points per beam of the thinned one
+        attempts = self.stats.attempts
+        accepted = [a for a in attempts if a.accepted]
+        return BackendResult(
+            node_ids=[n.id for n in self.nodes],
+            estimated=estimated,
+            truth=truth,
+            estimated_map=estimated_map,
+            reference_map=reference,
+            local_grids=[local_grid_counts(self.bearings, r, cell, points) for r in self._scans],
+            closures=[Closure(a.source, a.to, a.kind, a.wrong) for a in accepted],  # type: ignore[arg-type]
+            closures_rejected=len(attempts) - len(accepted),
+            stats=self._statistics(accepted),
+        )
+
+    def _statistics(self, accepted: list[ClosureAttempt]) -> dict[str, float | int | str]:
+        s = self.stats
+        return {
+            "frames": s.frames,
+            "nodes": len(self.nodes),
+            "rehearsal_merged": s.rehearsal_merged,
+            "small_displacement_dropped": s.small_displacement_dropped,
+            "bad_signatures": s.bad_signatures,
+            "words_per_frame": s.keypoints / max(s.frames, 1),
+            "inliers_per_closure": float(np.median([a.inliers for a in accepted])) if accepted else 0.0,
+            "registrations_failed": sum(not a.registered for a in s.attempts),
+            "rejected_by_optimizer": sum(a.registered and not a.accepted for a in s.attempts),
+        }
+
     # --- signatures and rehearsal -------------------------------------------------------------------------
 
     def _signature(self, frame: Frame) -> Signature:
@@ -211,6 +212,7 @@ class RtabmapMimic:
             ranges=frame.ranges,
             signature=signature,
         )
+        self._scans.append(frame.ranges)
         if self.nodes:
             prev = self.nodes[-1]
             delta = between(prev.odom, node.odom)
@@ -373,8 +375,7 @@ class RtabmapMimic:
             links.append(
                 Link(old.id, node.id, tuple(measured), registration.linear_variance, registration.angular_variance)
             )
-            error = between(between(old.truth, node.truth), measured)
-            wrong.append(bool(np.hypot(error[0], error[1]) > WRONG_CLOSURE_M or abs(error[2]) > WRONG_CLOSURE_RAD))
+            wrong.append(is_wrong_closure(measured, between(old.truth, node.truth)))
         accepted = self.graph.try_closures(links)
         for (kind, old, registration), is_wrong in zip(found, wrong, strict=True):
             self.stats.attempts.append(

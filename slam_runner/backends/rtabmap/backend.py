@@ -1,24 +1,32 @@
-"""Real RTAB-Map as the closed loop's back-end: every keyframe goes through the bridge, and the robot plans on
-the occupancy grid RTAB-Map answers with, as explore_lite planned on rtabmap_ros's /map.
+"""Real RTAB-Map as the closed loop's back-end (backends.base.Backend): every keyframe goes through the bridge,
+and the robot plans on the occupancy grid RTAB-Map answers with, as explore_lite planned on rtabmap_ros's /map.
 
-It offers the closed loop what the mimic offers (`process`, `version`, `poses`, `nodes`, `estimate`) plus
-`live_window()`, the map to plan on, and asks for rendered RGB-D images (`wants_images`).
+`rtabmap_result` turns RTAB-Map's graph, links and maps into the BackendResult every run's result is built from,
+for the bridge's runs and for rtabmap-reprocess's alike.
 """
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from slam_runner.backends.rtabmap.bridge import Bridge, FrameReply, GridMap, SensorFrame
+from slam_runner.backends.base import BackendResult, Closure, ClosureKind
+from slam_runner.backends.rtabmap.bridge import Bridge, FrameReply, GridMap, LoopLink, SensorFrame
+from slam_runner.backends.rtabmap.locate import RTABMAP_VERSION
 from slam_runner.backends.rtabmap.params import ODOMETRY_VARIANCE
-from slam_runner.maps.occupancy import PLANNING_CELL_M, OccupancyMap, planning_window
-from slam_runner.runs.recording import Frame
+from slam_runner.maps.files import read_map_yaml
+from slam_runner.maps.occupancy import PLANNING_CELL_M, OccupancyMap, on_canvas, planning_window
 from slam_runner.se2 import between, compose
-from slam_runner.sensors.kinect import scan_from_depth
+from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import CAMERA_HEIGHT_M, CAMERA_OFFSET_X_M, SCAN_RANGE_MIN_M, CameraModel
+from slam_runner.sensors.scan import scan_from_depth
+from slam_runner.truth.closures import is_wrong_closure
 
+CLOSURE_KINDS: dict[int, ClosureKind] = {1: "global", 2: "proximity", 3: "proximity"}
+"""RTAB-Map's Link::Type of a loop closure: global, proximity by space, proximity by time."""
 POSE_MOVED_M = 0.01  # GridGlobal/UpdateError: a graph change above this rebuilds the live map
 STAMP_EPOCH_S = 1_000_000.0
 """Frames are stamped epoch + simulated time: RTAB-Map replaces a zero stamp by the wall clock, which made the
@@ -43,12 +51,14 @@ def live_window_of(grid: GridMap) -> OccupancyMap:
 
 
 class RtabmapBackend:
-    """Drives one bridge session (already started) through a mapping run."""
+    """Drives one bridge session (already started) through a mapping run. `maps_dir`: where the bridge leaves its
+    map files at the end (a temporary directory if None)."""
 
     wants_images = True
 
-    def __init__(self, bridge: Bridge, camera: CameraModel) -> None:
+    def __init__(self, bridge: Bridge, camera: CameraModel, maps_dir: Path | None = None) -> None:
         self.bridge = bridge
+        self.maps_dir = maps_dir
         self.camera = camera
         self.image_bearings = camera.beam_bearings(camera.width_px)
         self.version = 0
@@ -128,3 +138,74 @@ class RtabmapBackend:
 
     def frames_by_id(self) -> dict[int, NodeFrame]:
         return dict(self._frames)
+
+    def finish(self) -> BackendResult:
+        """RTAB-Map's final graph and maps (RTAB-Map's own map.pgm kept as it wrote it), the bridge closed."""
+        frames = self.frames_by_id()
+        with tempfile.TemporaryDirectory(prefix="mogaslam-rtabmap-") as tmp:
+            out = self.maps_dir or Path(tmp)
+            final = self.bridge.finish({i: f.truth for i, f in frames.items()}, out)
+            estimated_map = read_map_yaml(out / "map.yaml")
+            reference_map = read_map_yaml(out / "reference.yaml")
+            pgm = (out / "map.pgm").read_bytes()  # its header names the bridge's RTAB-Map
+        statistics = frame_statistics(self.frame_stats)
+        return rtabmap_result(
+            final.poses, final.links, frames, estimated_map, reference_map, statistics, map_file=pgm,
+            closures_rejected=int(statistics["rejected_hypotheses"]),
+        )  # fmt: skip
+
+
+def rtabmap_result(
+    poses: dict[int, np.ndarray],
+    links: list[LoopLink],
+    frames: dict[int, NodeFrame],
+    estimated_map: OccupancyMap,
+    reference_map: OccupancyMap,
+    stats: dict[str, float | int | str],
+    *,
+    objective_map: OccupancyMap | None = None,
+    map_file: bytes | None = None,
+    closures_rejected: int = 0,
+    closure_total: int | None = None,
+) -> BackendResult:
+    """RTAB-Map's graph (`poses` by node id) over the nodes whose frames are known, its loop-closure `links`
+    judged against those frames' true poses, the reference map moved onto the estimated map's canvas."""
+    ids = [i for i in sorted(poses) if i in frames]
+    grids = [frames[i].local_grid for i in ids if frames[i].local_grid is not None]
+    closures = [_closure(link, frames) for link in links if link.kind in CLOSURE_KINDS]
+    return BackendResult(
+        node_ids=ids,
+        estimated=np.array([poses[i] for i in ids]).reshape(-1, 3),
+        truth=np.array([frames[i].truth for i in ids]).reshape(-1, 3),
+        estimated_map=estimated_map,
+        reference_map=on_canvas(reference_map, estimated_map),
+        local_grids=[(o, e + g) for o, e, g in grids],
+        closures=closures,
+        closures_rejected=closures_rejected,
+        stats={**stats, "backend": f"rtabmap {RTABMAP_VERSION}", "nodes": len(ids)},
+        objective_map=objective_map,
+        map_file=map_file,
+        closure_total=closure_total,
+    )
+
+
+def _closure(link: LoopLink, frames: dict[int, NodeFrame]) -> Closure:
+    """A link as a closure from the older node (its target) to the newer (its source), wrong by the one rule."""
+    a, b = frames.get(link.source), frames.get(link.target)
+    wrong = a is not None and b is not None and is_wrong_closure(link.transform, between(a.truth, b.truth))
+    return Closure(older=link.target, newer=link.source, kind=CLOSURE_KINDS[link.kind], wrong=wrong)
+
+
+def frame_statistics(per_frame: list[dict[str, float]]) -> dict[str, float | int | str]:
+    """What RTAB-Map logged per frame, summarised: words per frame, inliers of accepted closures."""
+    words = [s["Keypoint/Current_frame/words"] for s in per_frame if s.get("Keypoint/Current_frame/words", 0) > 0]
+    accepted = [s for s in per_frame if s.get("Loop/Id/", 0) > 0]
+    inliers = [s["Loop/Visual_inliers/"] for s in accepted if s.get("Loop/Visual_inliers/", 0) > 0]
+    return {
+        "words_per_frame": float(np.mean(words)) if words else 0.0,
+        "dictionary_size": int(per_frame[-1].get("Keypoint/Dictionary_size/words", 0)) if per_frame else 0,
+        "inliers_per_closure": float(np.median(inliers)) if inliers else 0.0,
+        "rejected_hypotheses": int(sum(s.get("Loop/RejectedHypothesis/", 0) for s in per_frame)),
+        "rehearsal_merged": int(sum(s.get("Memory/Rehearsal_merged/", 0) > 0 for s in per_frame)),
+        "rtabmap_ms_per_frame": float(np.mean([s.get("Timing/Total/ms", 0.0) for s in per_frame] or [0.0])),
+    }

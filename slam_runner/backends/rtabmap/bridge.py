@@ -23,7 +23,7 @@ import numpy as np
 
 from slam_runner.backends.rtabmap.locate import BRIDGE, RtabmapInstall
 from slam_runner.process import RunFailed
-from slam_runner.sensors.kinect import RgbdFrame
+from slam_runner.sensors.frame import RgbdFrame
 
 INIT, FRAME, FINISH = 1, 2, 3
 HEADER = struct.Struct("<IQ")  # u32 type or status, u64 payload length
