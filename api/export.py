@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 from typing import Literal
 
-from slam_runner.backends.rtabmap.params import rtabmap_text
+from slam_runner import rtabmap_text
 
 ExportFormat = Literal["rtabmap-ini", "ros-params", "launch-args"]
 FORMATS: tuple[str, ...] = ("rtabmap-ini", "ros-params", "launch-args")

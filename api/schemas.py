@@ -9,9 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationInfo, f
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
 from ga.constraints import Constraint, bounds_problem
 from ga.numbers import JsonFloat, JsonInt, json_float
-from slam_runner import TRUTH_MEASURES, missing_need
-from slam_runner.backends.mimic.params import NAMES as RTABMAP_NAMES
-from slam_runner.backends.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
+from slam_runner import MIMIC_PARAMETERS, RTABMAP_NAME_PATTERN, TRUTH_MEASURES, missing_need
 from worker.protocol import RunnerChoice
 
 Proxy = Literal["n_c", "n_e", "eta", "eta_canvas"]
@@ -185,11 +183,11 @@ class StudyCreate(BaseModel):
         if self.min_coverage_m2 is not None and self.min_coverage_fraction is not None:
             raise ValueError("give min_coverage_m2 or min_coverage_fraction, not both")
         if self.runner.name == "simulator":
-            unknown = [g for g in self.parameter_space().names if g not in RTABMAP_NAMES]
+            unknown = [g for g in self.parameter_space().names if g not in MIMIC_PARAMETERS]
             if unknown:
                 raise ValueError(f"the simulator runner knows RTAB-Map parameters only; unknown: {', '.join(unknown)}")
         if self.runner.name == "rtabmap_sim":  # the worker's RTAB-Map checks the names against its own table
-            malformed = [g for g in self.parameter_space().names if not RTABMAP_NAME.match(g)]
+            malformed = [g for g in self.parameter_space().names if not RTABMAP_NAME_PATTERN.match(g)]
             if malformed:
                 raise ValueError(f"not RTAB-Map parameter names (Group/Name): {', '.join(malformed)}")
         if self.expected_evaluations() > MAX_EVALUATIONS:

@@ -21,8 +21,8 @@ import cv2
 import numpy as np
 
 from slam_runner import simulate
+from slam_runner.backends.launch import DEMO_TURTLEBOT_MAPPING
 from slam_runner.backends.rtabmap.locate import require_rtabmap
-from slam_runner.backends.rtabmap.params import DEMO_TURTLEBOT_MAPPING
 from slam_runner.runs.world_cache import world_and_bank
 from slam_runner.se2 import compose
 from slam_runner.sensors.kinect import render_rgbd

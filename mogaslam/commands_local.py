@@ -148,7 +148,7 @@ def _checked_params(params: dict[str, float | int]) -> dict[str, float | int]:
     import math
 
     from ga.space import RTABMAP
-    from slam_runner.backends.mimic.params import NAMES
+    from slam_runner import MIMIC_PARAMETERS as NAMES
 
     thesis = RTABMAP.validate_params({k: v for k, v in params.items() if k in RTABMAP.names}, complete=False)
     others = {k: v for k, v in params.items() if k not in RTABMAP.names}

@@ -16,8 +16,8 @@ from typing import Any
 import schemathesis
 
 from ga.space import PRESETS
-from slam_runner.backends.mimic.params import NAMES as SIMULATOR_PARAMETERS
-from slam_runner.backends.rtabmap.params import NAME_PATTERN as RTABMAP_NAME
+from slam_runner import MIMIC_PARAMETERS as SIMULATOR_PARAMETERS
+from slam_runner import RTABMAP_NAME_PATTERN as RTABMAP_NAME
 
 
 def _gene_is_consistent(gene: dict[str, Any]) -> bool:

@@ -25,10 +25,11 @@ from pathlib import Path
 import numpy as np
 
 from slam_runner.backends.base import BackendResult
+from slam_runner.backends.launch import DEMO_TURTLEBOT_MAPPING
 from slam_runner.backends.rtabmap.backend import STAMP_EPOCH_S, NodeFrame, RtabmapBackend, rtabmap_result
 from slam_runner.backends.rtabmap.bridge import Bridge
 from slam_runner.backends.rtabmap.locate import RTABMAP_VERSION, RtabmapInstall, mogaslam_home, require_rtabmap
-from slam_runner.backends.rtabmap.params import DEMO_TURTLEBOT_MAPPING, bridge_parameters, check_names
+from slam_runner.backends.rtabmap.params import bridge_parameters, check_names
 from slam_runner.backends.rtabmap.tools import RtabmapTools, export, g2_map, reprocess
 from slam_runner.maps.files import read_map_yaml, write_map
 from slam_runner.process import RunFailed

@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 
 from slam_runner.backends.base import BackendResult, Closure, ClosureKind
+from slam_runner.backends.launch import ODOMETRY_VARIANCE
 from slam_runner.backends.rtabmap.bridge import Bridge, FrameReply, GridMap, LoopLink, SensorFrame
 from slam_runner.backends.rtabmap.locate import RTABMAP_VERSION
-from slam_runner.backends.rtabmap.params import ODOMETRY_VARIANCE
 from slam_runner.maps.files import read_map_yaml
 from slam_runner.maps.occupancy import PLANNING_CELL_M, OccupancyMap, on_canvas, planning_window
 from slam_runner.se2 import between, compose

@@ -1,100 +1,13 @@
-"""The parameters real RTAB-Map runs with: rtabmap_ros demo_turtlebot_mapping.launch as the thesis used it.
-
-Every value is set explicitly, because RTAB-Map 0.23's library defaults differ from the 0.19/0.20 releases
-the thesis ran (ROS Kinetic/Melodic), and the library silently ignores a name it does not know (the bridge
-refuses one instead). Sources: ../shared/design/simulator.md §1.1 (the launch file, identical in rtabmap_ros
-0.19.3–0.20.23) and rtabmap_ros's CoreWrapper, which with `subscribe_scan` builds the grid from the scan.
-"""
+"""The parameters real RTAB-Map runs with: the demo launch's (backends.launch) with a candidate's on top, and the
+check that every name given is one the installed RTAB-Map knows (the library silently ignores one it does not)."""
 
 from __future__ import annotations
 
-import re
 import subprocess
 from functools import lru_cache
 
+from slam_runner.backends.launch import DEMO_TURTLEBOT_MAPPING, NAME_PATTERN, rtabmap_text
 from slam_runner.backends.rtabmap.locate import BRIDGE, RTABMAP_VERSION, RtabmapInstall
-
-NAME_PATTERN = re.compile(r"^[A-Z][A-Za-z0-9]{0,31}/[A-Za-z0-9_]{1,63}$")
-"""RTAB-Map's `Group/Name`: never a leading '-', bounded, so a name can never become a command-line option."""
-
-DEMO_TURTLEBOT_MAPPING: dict[str, str] = {
-    # demo_turtlebot_mapping.launch
-    "RGBD/ProximityBySpace": "true",
-    "RGBD/OptimizeFromGraphEnd": "false",
-    "Kp/MaxDepth": "4.0",
-    "Reg/Strategy": "0",  # visual registration
-    "Icp/CorrespondenceRatio": "0.3",
-    "Vis/MinInliers": "15",
-    "Vis/InlierDistance": "0.1",
-    "RGBD/AngularUpdate": "0.1",
-    "RGBD/LinearUpdate": "0.1",
-    "RGBD/ProximityPathMaxNeighbors": "0",
-    "Rtabmap/TimeThr": "0",
-    "Mem/RehearsalSimilarity": "0.30",
-    "Reg/Force3DoF": "true",
-    "GridGlobal/MinSize": "20",
-    "Mem/IncrementalMemory": "true",
-    "Mem/InitWMWithAllNodes": "false",
-    # CoreWrapper with subscribe_scan: the local grids come from the scan (0.19's Grid/FromDepth=false is
-    # 0.23's Grid/Sensor=0), with no range limit; the map node publishes grids, so local grids are made.
-    "Grid/Sensor": "0",
-    "Grid/RangeMax": "0",
-    "RGBD/CreateOccupancyGrid": "true",
-    "Grid/CellSize": "0.05",
-    "Grid/3D": "false",
-    "Grid/RayTracing": "false",
-    "Grid/Scan2dUnknownSpaceFilled": "false",
-    # 0.19's library defaults where 0.23 might differ: GFTT/BRIEF features (Kp/DetectorStrategy 6, the
-    # default of builds with OpenCV's xfeatures2d, as ROS's were), the registration's own features likewise.
-    "Kp/DetectorStrategy": "6",
-    "Vis/FeatureType": "6",
-    "Kp/MaxFeatures": "500",
-    "Vis/MaxFeatures": "1000",
-    "Kp/BadSignRatio": "0.5",
-    "Kp/NndrRatio": "0.8",
-    # Exact (brute-force) nearest neighbours for the vocabulary and for registration, where 0.19 used FLANN's
-    # randomised kd-trees: 0.23.8's bundled FLANN shuffles those trees from std::random_device (0.19's used
-    # rand(), the same every run), so with them no two runs of the same input agree. The ratio test is the same.
-    "Kp/NNStrategy": "3",
-    "Vis/CorNNType": "3",
-    "Kp/IncrementalDictionary": "true",
-    "Vis/EstimationType": "1",  # 3D->2D PnP
-    "Vis/PnPReprojError": "2",
-    "Vis/Iterations": "300",
-    "Vis/CorType": "0",  # descriptor matching
-    "Vis/CorNNDR": "0.8",
-    "Mem/STMSize": "10",
-    "Mem/RehearsalWeightIgnoredWhileMoving": "false",
-    "Mem/DepthAsMask": "true",
-    "Mem/NotLinkedNodesKept": "true",
-    "Rtabmap/LoopThr": "0.11",
-    "Rtabmap/MemoryThr": "0",
-    "RGBD/NeighborLinkRefining": "false",
-    "RGBD/LoopCovLimited": "false",
-    "RGBD/OptimizeMaxError": "3.0",
-    "RGBD/LocalRadius": "10",
-    "RGBD/ProximityMaxPaths": "3",
-    "RGBD/ProximityPathFilteringRadius": "1",
-    "RGBD/ProximityAngle": "45",
-    "Bayes/VirtualPlacePriorThr": "0.9",
-    "Optimizer/Iterations": "20",
-    # The only optimiser this build has (g2o and GTSAM are off; the thesis's ROS binary used GTSAM or g2o).
-    "Optimizer/Strategy": "0",
-}
-"""RTAB-Map 0.23 name → value, as the thesis's launch file and ROS node configured RTAB-Map."""
-
-ODOMETRY_VARIANCE = 0.001
-"""odom_tf_linear_variance and odom_tf_angular_variance of the demo launch."""
-
-
-def rtabmap_text(value: float | int | bool | str) -> str:
-    """A value as RTAB-Map's parameter text: true/false, whole numbers without a point, other floats as Python
-    writes them (every consumer — the bridge, rtabmap-reprocess's argv, exported INI/YAML files — parses these)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
-        return str(int(value))
-    return str(value)
 
 
 def bridge_parameters(candidate: dict[str, float | int | bool]) -> dict[str, str]:

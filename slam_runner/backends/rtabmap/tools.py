@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from slam_runner.backends.rtabmap.params import NAME_PATTERN, rtabmap_text
+from slam_runner.backends.launch import NAME_PATTERN, rtabmap_text
 from slam_runner.maps.files import MapFileError, read_map, read_rtabmap_g2_pgm
 from slam_runner.maps.occupancy import OccupancyMap
 from slam_runner.process import RunFailed, check, run, tail
