@@ -25,7 +25,8 @@ from typing import Annotated, Any
 import yaml
 from pydantic import BeforeValidator, ConfigDict, Field, StringConstraints, ValidationError, model_validator
 
-from slam_runner.world.model import Texture, WallLine, World, WorldObject, WorldSpec
+from slam_runner.world.model import World
+from slam_runner.world.spec import Texture, WallLine, WorldObject, WorldSpec
 
 MAX_INLINE_POINTS = 5_000
 """Wall points in all (the derived 150 m² office has ~1,000)."""

@@ -4,7 +4,7 @@ Two platforms, chosen by the run's `odometry` name:
 - `gazebo`: the thesis's simulation. Kobuki Gazebo plugin odometry (wheel distance plus a gyro with
   σ ≈ 2e-6 rad/s and no bias: near-perfect apart from slip) and Gazebo's Kinect (60° FOV, no noise, depth
   valid only in (0.4, 5.0) m because gazebo_ros_openni_kinect cuts it there).
-- `kobuki`: a real Kobuki and Kinect v1: 1.5 % wheel-distance noise, a per-run scale error, a gyro bias
+- `kobuki`: a real Kobuki and Kinect v1: 2 % wheel-distance noise, a per-run scale error, a gyro bias
   drifting ~0.5–1°/min; 57° FOV, depth valid in (0.5, 6.0) m with σ_z = 1.425e-3·z² m (Khoshelham 2012).
 """
 

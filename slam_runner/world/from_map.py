@@ -33,7 +33,7 @@ from scipy import ndimage
 
 from slam_runner.maps.files import MapFileError, read_map_yaml
 from slam_runner.maps.occupancy import OccupancyMap
-from slam_runner.world.model import WorldSpec
+from slam_runner.world.spec import WorldSpec
 
 EIGHT = ndimage.generate_binary_structure(2, 2)
 FOUR = ndimage.generate_binary_structure(2, 1)

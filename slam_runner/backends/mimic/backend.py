@@ -1,7 +1,7 @@
 """A back-end that follows RTAB-Map's per-frame control flow for the three tuned parameters (0.19's, with
 0.23's keypoint counting, proximity detection and graph-error check, as the real back-end runs them).
 
-Per 1 Hz frame (see ../shared/design/simulator.md §1 and §4.5):
+Per 1 Hz frame (the design notes' simulator chapter, §1 and §4.5, trace each step to RTAB-Map's source):
 1. Signature: features within Kp/MaxDepth (0 = no limit), strongest first; the top Vis/MaxFeatures are the
    node's keypoints (RTAB-Map 0.23 keeps them all, the tf-idf's n_i and Keypoint/Current_frame/words) and the
    registration words, the top Kp/MaxFeatures of them the bag of words. Too few keypoints

@@ -2,11 +2,11 @@
 
 Steps, each skipped when already done (a second run does nothing):
 1. Debian packages the build needs (apt-get as root; otherwise the command to run is printed);
-2. the source: `--src TARBALL` (our machines: ../shared/vendor/rtabmap-0.23.8-src.tar.gz) or the 0.23.8 release
-   tarball from GitHub;
-3. CMake configure with everything optional off (the line in ../shared/vendor/README.md), `make`, `make install`,
+2. the source: `--src TARBALL` (the 0.23.8 source tarball, as the README's install step gives it) or the 0.23.8
+   release tarball from GitHub;
+3. CMake configure with everything optional off (`configure_options`), `make`, `make install`,
    with a progress bar fed by make's own percentages;
-4. the bridge (slam_runner/rtabmap/cpp), built with `find_package(RTABMap)` against that prefix;
+4. the bridge (slam_runner/backends/rtabmap/cpp), built with `find_package(RTABMap)` against that prefix;
 5. a stamp (`mogaslam-install.json`) recording the sha256 of the source, of the configure options and of the
    bridge's source, so whatever changed is rebuilt (make is incremental) and nothing else is, and how long each
    step took (`python bench/rtabmap.py` prints it).
