@@ -18,7 +18,6 @@ import math
 import threading
 import time
 import uuid
-from dataclasses import dataclass, field
 
 import redis
 from rq import Queue, Worker
@@ -29,14 +28,15 @@ from rq.serializers import JSONSerializer
 from api import batching, validation, verification
 from api.baseline import BASELINE_CANDIDATE, baseline_request, bound_by_baseline
 from api.batching import EvaluationTimes
+from api.dispatch import Collected
 from api.outcome_check import checked
 from api.schemas import StudyCreate
 from api.settings import Settings
 from api.store import Commit, EvaluationRecord, InFlight, StudyStore
 from ga import Evaluation, EvaluationRequest, StudyState, ask, compact, tell
 from worker import keys
-from worker.jobs import BEAT_TTL_S, ERROR_CHARS
-from worker.protocol import EVALUATE, BatchMember, EvaluationBatch, EvaluationOutcome, job_id
+from worker.keys import BEAT_TTL_S
+from worker.protocol import ERROR_CHARS, EVALUATE, BatchMember, EvaluationBatch, EvaluationOutcome, job_id
 
 log = logging.getLogger("mogaslam.controller")
 
@@ -56,16 +56,6 @@ LOST_AFTER_S = BEAT_TTL_S + LOST_GRACE_S
 (its worker died between dequeue and start; rq's own intermediate-queue cleanup takes over a minute)."""
 JOB_TIMEOUT_MARGIN_S = 10
 """rq's timeout for a whole job: its members' limits (each one's own, see EvaluationBatch) and this."""
-
-
-@dataclass
-class Collected:
-    records: dict[str, EvaluationRecord] = field(default_factory=dict)
-    maps: dict[str, str] = field(default_factory=dict)
-    done_jobs: list[str] = field(default_factory=list)
-    missing: list[str] = field(default_factory=list)
-    leftovers: list[Job] = field(default_factory=list)
-    """rq jobs that ended early (failed, lost): deleted once their members are recorded."""
 
 
 def _reason(text: str | None, fallback: str) -> str:
@@ -414,11 +404,7 @@ class Controller:
     @staticmethod
     def _accepted(state: StudyState, collected: Collected) -> dict[str, EvaluationRecord]:
         """The records the engine kept (as it recorded them): duplicates and stale results are dropped."""
-        recorded = {
-            f"g{e.generation}-c{e.candidate}-a{e.attempt}": e
-            for evaluations in state.evaluations.values()
-            for e in evaluations
-        }
+        recorded = {e.key: e for evaluations in state.evaluations.values() for e in evaluations}
         return {
             k: r.model_copy(update={"evaluation": recorded[k]}) for k, r in collected.records.items() if k in recorded
         }

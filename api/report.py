@@ -198,7 +198,7 @@ def front_noise(
         return ""
     stats = []
     for cid in last.front:
-        member, std = last.member(cid), _std_of(_member_record(records, cid, last.generation))
+        member, std = last.member(cid), _std_of(_success_of(records, cid, last.generation))
         if member.objectives is None or std is None:
             return ""
         stats.append((member.objectives, std))
@@ -265,7 +265,7 @@ def build_report(store: StudyStore, study: str) -> Report:
             if cid is None:
                 continue
             member = last.member(cid)
-            record = _member_record(records, cid, last.generation)
+            record = _success_of(records, cid, last.generation)
             table.append(
                 ReportRow(
                     role=role,
@@ -325,7 +325,8 @@ def constraint_lines(report: Report) -> list[str]:
     ]
 
 
-def _member_record(records: dict[str, EvaluationRecord], cid: int, generation: int) -> EvaluationRecord | None:
+def _success_of(records: dict[str, EvaluationRecord], cid: int, generation: int) -> EvaluationRecord | None:
+    """A candidate's successful evaluation: in `generation` if it ran there, else its first anywhere."""
     mine = [r for r in records.values() if r.evaluation.candidate == cid and r.evaluation.ok]
     here = [r for r in mine if r.evaluation.generation == generation]
     return (here or mine or [None])[0]

@@ -71,10 +71,6 @@ class Commit:
     """Why the study stopped early (with status `failed`)."""
 
 
-VALIDATIONS_RUNNING = f"{keys.PREFIX}:validations:running"
-"""Set of "study/validation" members (api.validation keeps it)."""
-
-
 def _glob_escape(text: str) -> str:
     return "".join(f"\\{c}" if c in "*?[]\\" else c for c in text)
 
@@ -211,7 +207,7 @@ class StudyStore:
             for first in range(0, len(doomed), 500):
                 pipe.unlink(*doomed[first : first + 500])
             pipe.zrem(keys.STUDIES, study)
-            for running in (VALIDATIONS_RUNNING, keys.VERIFICATIONS_RUNNING):
+            for running in (keys.VALIDATIONS_RUNNING, keys.VERIFICATIONS_RUNNING):
                 for member in self.redis.smembers(running):
                     if member.decode().startswith(f"{study}/"):
                         pipe.srem(running, member)

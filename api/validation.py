@@ -13,12 +13,13 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from api.baseline import BASELINE_CANDIDATE
 from api.comparison import UnpairedComparison, compare_unpaired
+from api.dispatch import Dispatcher
 from api.schemas import StudyCreate
-from api.store import VALIDATIONS_RUNNING, EvaluationRecord, InFlight, StudyStore
+from api.store import EvaluationRecord, InFlight, StudyStore
 from ga import EvaluationRequest, evaluation_seed
 from ga.numbers import JsonInt, json_int
 from worker import keys
-from worker.protocol import RunnerChoice, SimulatorOptions, job_id
+from worker.protocol import RunnerChoice, SimulatorOptions
 
 Role = Literal["default", "best", "worst"]
 VALIDATION_STREAM = 0x76616C  # keeps validation seeds apart from the study's own
@@ -100,21 +101,6 @@ class ValidationPublic(BaseModel):
         return "\n".join(lines) + "\n"
 
 
-def _key(study: str) -> str:
-    return f"{keys.PREFIX}:study:{study}:validations"
-
-
-def _inflight(study: str, vid: str) -> str:
-    return f"{keys.PREFIX}:study:{study}:validation:{vid}:inflight"
-
-
-def _results(study: str, vid: str) -> str:
-    return f"{keys.PREFIX}:study:{study}:validation:{vid}:results"
-
-
-RUNNING = VALIDATIONS_RUNNING
-
-
 class ValidationStore:
     def __init__(self, connection: redis.Redis) -> None:
         self.redis = connection
@@ -130,18 +116,18 @@ class ValidationStore:
             "created_at": time.time(),
         }
         with self.redis.pipeline() as pipe:
-            pipe.hset(_key(study), vid, ValidationMeta.model_validate(record).model_dump_json())
-            pipe.sadd(RUNNING, f"{study}/{vid}")
+            pipe.hset(keys.study_validations(study), vid, ValidationMeta.model_validate(record).model_dump_json())
+            pipe.sadd(keys.VALIDATIONS_RUNNING, f"{study}/{vid}")
             keys.wake(pipe)  # its runs are enqueued now, not at the controller's next interval
             pipe.execute()
         return vid
 
     def meta(self, study: str, vid: str) -> ValidationMeta | None:
-        raw = self.redis.hget(_key(study), vid)
+        raw = self.redis.hget(keys.study_validations(study), vid)
         return ValidationMeta.model_validate_json(raw) if raw else None
 
     def ids(self, study: str) -> list[str]:
-        return sorted(k.decode() for k in self.redis.hkeys(_key(study)))
+        return sorted(k.decode() for k in self.redis.hkeys(keys.study_validations(study)))
 
     def requests(self, study: str, vid: str) -> dict[str, tuple[Role, EvaluationRequest]]:
         """job id → (role, request) for every run the validation asks for."""
@@ -160,7 +146,7 @@ class ValidationStore:
                 request = EvaluationRequest(
                     candidate=cid, generation=meta.generation, attempt=repeat, seed=seed, params=params
                 )
-                out.setdefault(f"{study}-v{vid}-{job_id('x', request)[2:]}", (role, request))
+                out.setdefault(f"{study}-v{vid}-{request.key}", (role, request))
         return out
 
     def public(self, study: str, vid: str) -> ValidationPublic | None:
@@ -169,7 +155,7 @@ class ValidationStore:
             return None
         results = {
             k.decode(): EvaluationRecord.model_validate_json(v)
-            for k, v in self.redis.hgetall(_results(study, vid)).items()
+            for k, v in self.redis.hgetall(keys.study_validation_results(study, vid)).items()
         }
         runs, rows = [], []
         by_role: dict[Role, dict[str, list[float]]] = {}  # each role's successful runs' values, per measure
@@ -234,37 +220,40 @@ class ValidationMeta(BaseModel):
     created_at: float
 
 
-def drive(controller, connection: redis.Redis) -> None:
+def drive(controller: Dispatcher, connection: redis.Redis) -> None:
     """One pass over the running validations: collect outcomes, enqueue what is missing, finish when done."""
     store = ValidationStore(connection)
-    for member in connection.smembers(RUNNING):
+    for member in connection.smembers(keys.VALIDATIONS_RUNNING):
         study, vid = member.decode().split("/")
         if not controller.hold_lease(f"validation:{study}:{vid}"):
             continue
         meta = store.meta(study, vid)
         if meta is None:
-            connection.srem(RUNNING, member)
+            connection.srem(keys.VALIDATIONS_RUNNING, member)
             continue
         spec: StudyCreate = store.studies.spec(study)
         run_spec = spec.model_copy(update={"runner": meta.spec.runner, "setup": 3, "name": f"{spec.name} validation"})
         requests = store.requests(study, vid)
-        results = {k.decode() for k in connection.hkeys(_results(study, vid))}
-        inflight = {
-            k.decode(): InFlight.model_validate_json(v) for k, v in connection.hgetall(_inflight(study, vid)).items()
-        }
+        results_key, inflight_key = (
+            keys.study_validation_results(study, vid),
+            keys.study_validation_inflight(study, vid),
+        )
+        results = {k.decode() for k in connection.hkeys(results_key)}
+        inflight = {k.decode(): InFlight.model_validate_json(v) for k, v in connection.hgetall(inflight_key).items()}
         collected = controller.collect(f"validation:{vid}", meta.spec.runner.name, inflight)
         by_request = {e.request.key: j for j, e in inflight.items()}
         recorded = {by_request[k]: r for k, r in collected.records.items() if k in by_request}
         fresh = {j: r for j, (_, r) in requests.items() if j not in results and j not in inflight}
         with connection.pipeline() as pipe:
             if recorded:
-                pipe.hset(_results(study, vid), mapping={j: r.model_dump_json() for j, r in recorded.items()})
-                pipe.hdel(_inflight(study, vid), *recorded)
+                pipe.hset(results_key, mapping={j: r.model_dump_json() for j, r in recorded.items()})
+                pipe.hdel(inflight_key, *recorded)
             if fresh:
-                pipe.hset(_inflight(study, vid), mapping={j: r.model_dump_json() for j, r in fresh.items()})
+                pipe.hset(inflight_key, mapping={j: r.model_dump_json() for j, r in fresh.items()})
             if len(results) + len(recorded) >= len(requests):
-                pipe.hset(_key(study), vid, meta.model_copy(update={"status": "finished"}).model_dump_json())
-                pipe.srem(RUNNING, member)
+                finished = meta.model_copy(update={"status": "finished"})
+                pipe.hset(keys.study_validations(study), vid, finished.model_dump_json())
+                pipe.srem(keys.VALIDATIONS_RUNNING, member)
             pipe.execute()
         reconcile = {j: inflight[j] for j in collected.missing}
         entries = {**{j: InFlight(request=r) for j, r in fresh.items()}, **reconcile}

@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import json
 import time
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import redis
 from pydantic import BaseModel, ConfigDict, Field, computed_field
 
 from api.baseline import BASELINE_CANDIDATE
 from api.comparison import ALPHA, PairedComparison, compare_paired
+from api.dispatch import Dispatcher
 from api.schemas import StudyCreate
 from api.store import EvaluationRecord, InFlight, StudyStore
 from api.validation import ValidationStore
@@ -33,9 +34,6 @@ from ga.seeds import held_out_seeds, repeat_seed
 from slam_runner import DETERMINISTIC_PHYSICAL_SEED, TRUTH_MEASURES
 from worker import keys
 from worker.protocol import RunnerChoice, WorldName
-
-if TYPE_CHECKING:
-    from api.controller import Controller
 
 Role = Literal["candidate", "default"]
 HEADLINE = ("ate", "occupied_error")
@@ -335,7 +333,7 @@ def _verdict(world: str, outcomes: dict[str, list], max_attempts: int, leading: 
     return WorldVerdict(world=world, pairs=len(pairs), failed_runs=failed, comparisons=comparisons, leading=leading)
 
 
-def drive(controller: Controller, connection: redis.Redis) -> None:
+def drive(controller: Dispatcher, connection: redis.Redis) -> None:
     """One pass over the running verifications: collect their runs, enqueue what is still wanted, finish when
     every run is settled."""
     store = VerificationStore(connection)
@@ -350,7 +348,15 @@ def drive(controller: Controller, connection: redis.Redis) -> None:
         _step(controller, connection, store, study, vid, meta, member)
 
 
-def _step(controller, connection, store: VerificationStore, study, vid, meta: VerificationMeta, member) -> None:
+def _step(
+    controller: Dispatcher,
+    connection: redis.Redis,
+    store: VerificationStore,
+    study,
+    vid,
+    meta: VerificationMeta,
+    member,
+) -> None:
     spec: StudyCreate = store.studies.spec(study)
     inflight_key = keys.study_verification_inflight(study, vid)
     inflight = {k.decode(): InFlight.model_validate_json(v) for k, v in connection.hgetall(inflight_key).items()}

@@ -19,6 +19,7 @@ from api.schemas import (
 )
 from api.store import EvaluationRecord, StudyStore, parse_spec, progress_fields
 from ga import Candidate, EvaluationPolicy, GenerationRecord
+from ga.keys import evaluation_key
 
 
 def progress(store: StudyStore, study: str, meta: dict[str, str]) -> tuple[int, GenerationProgress]:
@@ -109,7 +110,9 @@ def generation_summaries(store: StudyStore, study: str, numbers: list[int]) -> l
     return summaries
 
 
-def _member_record(record: GenerationRecord, cid: int, records: dict[str, EvaluationRecord]) -> EvaluationRecord | None:
+def _evaluation_behind(
+    record: GenerationRecord, cid: int, records: dict[str, EvaluationRecord]
+) -> EvaluationRecord | None:
     """The evaluation behind a member's objectives: its success (setups 1–2: from whichever generation ran it;
     setup 3: this generation's), else its last failed attempt."""
     mine = sorted(
@@ -131,7 +134,7 @@ def _evaluation_keys(store: StudyStore, study: str, candidate: Candidate, genera
         generations = [generation]
     else:
         generations = list(range(candidate.born, store.state(study).generation + 1))
-    return [f"g{g}-c{candidate.id}-a{a}" for g in generations for a in range(spec.retries + 1)]
+    return [evaluation_key(g, candidate.id, a) for g in generations for a in range(spec.retries + 1)]
 
 
 def generation_public(store: StudyStore, study: str, record: GenerationRecord) -> GenerationPublic:
@@ -141,7 +144,7 @@ def generation_public(store: StudyStore, study: str, record: GenerationRecord) -
     records = store.records_for(study, wanted)
     members = []
     for m in record.members:
-        r = _member_record(record, m.candidate, records)
+        r = _evaluation_behind(record, m.candidate, records)
         info = r.evaluation.info if r else {}
         members.append(
             MemberPublic(
@@ -219,7 +222,7 @@ def candidate_public(store: StudyStore, study: str, cid: int) -> CandidatePublic
             else {},
         )
         for r in records
-        for key in [f"g{r.evaluation.generation}-c{cid}-a{r.evaluation.attempt}"]
+        for key in [evaluation_key(r.evaluation.generation, cid, r.evaluation.attempt)]
     ]
     return CandidatePublic(
         id=cid,
@@ -241,4 +244,4 @@ def map_key(store: StudyStore, study: str, cid: int, generation: int | None) -> 
     if not ok:
         return None
     e = max(ok, key=lambda e: (e.generation, e.attempt))
-    return f"g{e.generation}-c{cid}-a{e.attempt}"
+    return evaluation_key(e.generation, cid, e.attempt)

@@ -77,7 +77,7 @@ def tell(state: StudyState, results: Iterable[Evaluation]) -> StudyState:
     wanted = {r.key: r for r in ask(state)}
     accepted: dict[int, list[Evaluation]] = {}
     for result in results:
-        request = wanted.pop(_key(result), None)
+        request = wanted.pop(result.key, None)
         if request is None:
             continue  # a duplicate, a stale generation, or an attempt already recorded
         measures = [c.measure for c in state.config.constraints]
@@ -96,10 +96,6 @@ def run_to_end(state: StudyState, evaluate) -> StudyState:
     while not state.finished:
         state = tell(state, [evaluate(request) for request in ask(state)])
     return state
-
-
-def _key(result: Evaluation) -> str:
-    return f"g{result.generation}-c{result.candidate}-a{result.attempt}"
 
 
 def _checked(result: Evaluation, request: EvaluationRequest, objectives: list[str], measures: list[str]) -> Evaluation:

@@ -9,6 +9,7 @@ from typing import Any, Literal, Self
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ga.constraints import Constraint, total_violation
+from ga.keys import evaluation_key
 from ga.space import ParameterSpace, Params
 
 RankingName = Literal["dc", "dr", "sf", "nsga2"]
@@ -78,7 +79,7 @@ class EvaluationRequest(BaseModel):
 
     @property
     def key(self) -> str:
-        return f"g{self.generation}-c{self.candidate}-a{self.attempt}"
+        return evaluation_key(self.generation, self.candidate, self.attempt)
 
 
 class Evaluation(BaseModel):
@@ -96,6 +97,10 @@ class Evaluation(BaseModel):
     """What the run measured besides its proxies (coverage_m2, truth measures such as ate): an objective may name
     any of them; as recorded, only the values the study's constraints bound are kept."""
     info: dict[str, Any] = Field(default_factory=dict)
+
+    @property
+    def key(self) -> str:
+        return evaluation_key(self.generation, self.candidate, self.attempt)
 
     @model_validator(mode="after")
     def _one_outcome(self) -> Self:

@@ -20,17 +20,12 @@ from rq.job import Job
 from rq.timeouts import JobTimeoutException, UnixSignalDeathPenalty
 
 from worker import keys
-from worker.protocol import EvaluationBatch, EvaluationJob, EvaluationOutcome
+from worker.keys import BEAT_TTL_S
+from worker.protocol import ERROR_CHARS, EvaluationBatch, EvaluationJob, EvaluationOutcome
 from worker.repeats import run_repeated
 from worker.runners import BUILTIN_RUNNERS, Runner
 
 BEAT_INTERVAL_S = 2.0
-BEAT_TTL_S = 6
-"""A job whose beat is missing for this long is declared lost by the controller (worker SIGKILLed, partitioned)."""
-
-ERROR_CHARS = 500
-"""A failure's reason is cut to its last this many characters (a member's here, a job's traceback in the
-controller)."""
 
 _runners: dict[str, Runner] = {}
 

@@ -91,6 +91,10 @@ def job_outcome(job_id: str) -> str:
     return f"{PREFIX}:outcome:{job_id}"
 
 
+BEAT_TTL_S = 6
+"""A job whose beat is missing for this long is declared lost by the controller (worker SIGKILLed, partitioned)."""
+
+
 def job_beat(job_id: str) -> str:
     """String with a short TTL, refreshed by the job while it runs: its absence means the worker died."""
     return f"{PREFIX}:beat:{job_id}"
@@ -99,6 +103,25 @@ def job_beat(job_id: str) -> str:
 def queue_name(runner: str) -> str:
     """The rq queue of a runner: only workers offering the runner listen on it."""
     return f"{PREFIX}-{runner}"
+
+
+VALIDATIONS_RUNNING = f"{PREFIX}:validations:running"
+"""Set of "study/validation" members the controller drives (api.validation)."""
+
+
+def study_validations(study: str) -> str:
+    """Hash: validation number → its ValidationMeta JSON (the spec, the candidates it repeats, its status)."""
+    return f"{PREFIX}:study:{study}:validations"
+
+
+def study_validation_inflight(study: str, validation: str) -> str:
+    """Hash: run job id → InFlight JSON, the validation's runs enqueued and not yet recorded."""
+    return f"{PREFIX}:study:{study}:validation:{validation}:inflight"
+
+
+def study_validation_results(study: str, validation: str) -> str:
+    """Hash: run job id → the recorded run (EvaluationRecord JSON)."""
+    return f"{PREFIX}:study:{study}:validation:{validation}:results"
 
 
 VERIFICATIONS_RUNNING = f"{PREFIX}:verifications:running"

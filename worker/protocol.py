@@ -12,6 +12,9 @@ from worker.inline_world import StrictInlineWorld
 
 EVALUATE = "worker.jobs.evaluate"
 """The only job function workers run (an allow-list of one)."""
+ERROR_CHARS = 500
+"""A failure's reason is cut to its last this many characters (a member's here, a job's traceback in the
+controller)."""
 
 SETUP_MODES: dict[int, Literal["replay", "deterministic", "noisy"]] = {1: "replay", 2: "deterministic", 3: "noisy"}
 
@@ -144,7 +147,7 @@ class EvaluationOutcome(BaseModel):
 
 def job_id(study: str, request: EvaluationRequest) -> str:
     """Deterministic per (study, generation, candidate, attempt): a duplicate enqueue is the same job."""
-    return f"{study}-g{request.generation}-c{request.candidate}-a{request.attempt}"
+    return f"{study}-{request.key}"
 
 
 def batch_job_id(member_ids: list[str]) -> str:

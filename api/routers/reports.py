@@ -17,6 +17,7 @@ from api.store import StudyStore
 from api.verification import VerificationPublic, VerificationStore
 from api.views import map_key
 from ga import EvaluationPolicy, hypervolume
+from ga.keys import evaluation_key
 
 router = APIRouter(prefix="/studies/{study}", tags=["reports"])
 RESPONSES = {404: PROBLEM_RESPONSES[404], 503: PROBLEM_RESPONSES[503]}
@@ -84,7 +85,7 @@ def study_maps(store: StudyStore, study: str, generation: int | None = None) -> 
         else (records[-1] if records else None)
     )
     baseline = store.baseline(study)
-    default_key = f"g0-c{baseline.evaluation.candidate}-a{baseline.evaluation.attempt}" if baseline else None
+    default_key = evaluation_key(0, baseline.evaluation.candidate, baseline.evaluation.attempt) if baseline else None
     maps: list[tuple[str, str | None]] = [("default", store.map_zlib(study, default_key) if default_key else None)]
     if record is not None:
         every = store.spec(study).moga_config().policy is EvaluationPolicy.EVERY_GENERATION
