@@ -45,7 +45,7 @@ class BackendResult:
     reference_map: OccupancyMap
     """The same scans at the true poses, on `estimated_map`'s canvas: the best map those scans can make."""
     local_grids: list[tuple[float, float]]
-    """Per node, its local grid's (obstacle, all) cells: the thesis's η is their mean ratio."""
+    """Per node, its local grid's (obstacle, empty) cells: the thesis's η is the mean of obstacle / both."""
     closures: list[Closure]
     closures_rejected: int
     stats: dict[str, float | int | str]
