@@ -9,7 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationInfo, f
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
 from ga.constraints import Constraint, bounds_problem
 from ga.numbers import JsonFloat, JsonInt, json_float
-from slam_runner import MIMIC_PARAMETERS, RTABMAP_NAME_PATTERN, TRUTH_MEASURES, missing_need
+from slam_runner import GMAPPING_PARAMETERS, MIMIC_PARAMETERS, RTABMAP_NAME_PATTERN, TRUTH_MEASURES, missing_need
 from worker.protocol import RunnerChoice
 
 Proxy = Literal["n_c", "n_e", "eta", "eta_canvas"]
@@ -74,7 +74,8 @@ class StudyCreate(BaseModel):
 
     Rules between fields, each a 422 naming the rule: objectives do not repeat; a custom space's genes have
     unique names and keep low ≤ default ≤ high (int genes: whole numbers); the `simulator` runner tunes RTAB-Map
-    parameters only (not the `gmapping` preset); `rtabmap_sim` takes `Group/Name` names only; at most one of
+    parameters only (not the `gmapping` preset); `rtabmap_sim` takes `Group/Name` names only; `gmapping_sim` takes
+    GMapping's names only, in setups 2 and 3; at most one of
     min_coverage_m2 and min_coverage_fraction."""
 
     model_config = ConfigDict(
@@ -105,8 +106,8 @@ class StudyCreate(BaseModel):
     """A name for people (the dashboard, the report); studies are addressed by the id the API returns."""
     space: ParameterSpace | Literal["rtabmap", "gmapping"] = Field(default="rtabmap", examples=["rtabmap"])
     """What to tune: `rtabmap` (the thesis's Mem/RehearsalSimilarity, Kp/MaxDepth, Vis/MinInliers with the
-    demo launch's defaults), `gmapping` (slam_gmapping's particles, linearUpdate, angularUpdate: for a runner
-    that runs gmapping), or your own genes."""
+    demo launch's defaults), `gmapping` (GMapping's particles, update distances, scan-matching and motion-model
+    parameters, defaults the TurtleBot3 launch's: for runner gmapping_sim), or your own genes."""
     runner: RunnerChoice = RunnerChoice()
     """Where candidates run: a runner name some worker offers, and the simulator's options."""
     objectives: list[Objective] = Field(
@@ -186,6 +187,14 @@ class StudyCreate(BaseModel):
             unknown = [g for g in self.parameter_space().names if g not in MIMIC_PARAMETERS]
             if unknown:
                 raise ValueError(f"the simulator runner knows RTAB-Map parameters only; unknown: {', '.join(unknown)}")
+        if self.runner.name == "gmapping_sim":
+            unknown = [g for g in self.parameter_space().names if g not in GMAPPING_PARAMETERS]
+            if unknown:
+                raise ValueError(f"gmapping_sim takes GMapping's parameters only; unknown: {', '.join(unknown)}")
+            if self.setup == 1:
+                raise ValueError(
+                    "gmapping_sim runs setups 2 and 3: setup 1 reprocesses a database, a tool GMapping lacks"
+                )
         if self.runner.name == "rtabmap_sim":  # the worker's RTAB-Map checks the names against its own table
             malformed = [g for g in self.parameter_space().names if not RTABMAP_NAME_PATTERN.match(g)]
             if malformed:

@@ -133,11 +133,22 @@ RTABMAP = ParameterSpace(
 
 GMAPPING = ParameterSpace(
     genes=[
-        Gene(name="particles", kind="int", low=1, high=100, default=30),
-        Gene(name="linearUpdate", kind="float", low=0.0, high=2.0, default=1.0),
-        Gene(name="angularUpdate", kind="float", low=0.0, high=1.5, default=0.5),
+        Gene(name="particles", kind="int", low=5, high=150, default=100),
+        Gene(name="linearUpdate", kind="float", low=0.05, high=2.0, default=1.0),
+        Gene(name="angularUpdate", kind="float", low=0.05, high=1.0, default=0.2),
+        Gene(name="minimumScore", kind="float", low=0.0, high=300.0, default=50.0),
+        Gene(name="srr", kind="float", low=0.01, high=0.5, default=0.1),
+        Gene(name="srt", kind="float", low=0.01, high=0.5, default=0.2),
+        Gene(name="str", kind="float", low=0.01, high=0.5, default=0.1),
+        Gene(name="stt", kind="float", low=0.01, high=0.5, default=0.2),
+        Gene(name="sigma", kind="float", low=0.01, high=0.2, default=0.05),
+        Gene(name="lsigma", kind="float", low=0.02, high=0.2, default=0.075),
+        Gene(name="ogain", kind="float", low=1.0, high=10.0, default=3.0),
+        Gene(name="resampleThreshold", kind="float", low=0.1, high=1.0, default=0.5),
     ]
 )
-"""An example for another package (ROS gmapping's slam_gmapping defaults)."""
+"""GMapping's parameters users tune (ROS wiki gmapping: the particle count, the update distances, the scan
+matcher's score and noise, the odometry error model srr/srt/str/stt, resampling), defaults the TurtleBot3
+launch's (turtlebot3_slam gmapping_params.yaml), ranges around slam_gmapping's documented values."""
 
 PRESETS: dict[str, ParameterSpace] = {"rtabmap": RTABMAP, "gmapping": GMAPPING}

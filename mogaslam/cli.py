@@ -14,6 +14,7 @@ ADDERS = (
     commands_local.add_metrics,
     commands_local.add_run,
     commands_local.add_rtabmap,
+    commands_local.add_gmapping,
     commands_world.add_world,
     commands_service.add_worker,
     commands_service.add_up,

@@ -68,13 +68,14 @@ def _run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from slam_runner import simulate
+    from slam_runner.backends.gmapping.locate import GmappingMissing
     from slam_runner.backends.rtabmap.locate import RtabmapMissing
     from slam_runner.maps.render import map_picture
     from slam_runner.process import RunFailed
     from slam_runner.world.model import WorldError
 
     try:
-        params = _checked_params(dict(args.param))
+        params = dict(args.param) if args.backend == "gmapping" else _checked_params(dict(args.param))
         result = simulate(
             params,
             world=args.world,
@@ -83,8 +84,9 @@ def _run(args: argparse.Namespace) -> int:
             seed=args.seed,
             time_cap_s=args.time_cap,
             backend=args.backend,
+            platform=args.platform,
         )
-    except (ValueError, WorldError, RtabmapMissing) as exc:
+    except (ValueError, WorldError, RtabmapMissing, GmappingMissing) as exc:
         print(f"mogaslam run: {exc}", file=sys.stderr)
         return 2
     except RunFailed as exc:
@@ -126,6 +128,10 @@ def _run(args: argparse.Namespace) -> int:
                 f"    aligned   {_agreement_line(agreement.aligned)}  (the path's best fit: "
                 f"{math.hypot(x, y) * 100:.1f} cm, {math.degrees(yaw):.2f}°)"
             )
+    if args.backend == "gmapping":
+        s = result.stats
+        processed = f"{s['scans_processed']} of {s['scans']} scans processed, {s['map_updates']} map updates"
+        print(f"  GMapping    {s['backend']}: {processed}")
     if args.backend == "rtabmap":
         print(
             f"  RTAB-Map    {result.stats['backend']}: {result.stats.get('words_per_frame', 0):.0f} words/frame, "
@@ -198,7 +204,14 @@ def add_run(sub: argparse._SubParsersAction) -> None:
         "--backend",
         choices=BACKENDS,
         default="mimic",
-        help="who makes the map: the fast built-in mimic, or real RTAB-Map 0.23.8 (mogaslam rtabmap install)",
+        help="who makes the map: the fast built-in mimic, real RTAB-Map 0.23.8 (mogaslam rtabmap install), or real "
+        "GMapping on a TurtleBot3 (mogaslam gmapping install)",
+    )
+    p.add_argument(
+        "--platform",
+        choices=("turtlebot2", "turtlebot3"),
+        help="the robot: a TurtleBot2 with a Kinect (mimic, rtabmap) or a TurtleBot3 with its LDS-01 LiDAR "
+        "(gmapping); default: the back-end's",
     )
     p.add_argument(
         "--world",
@@ -213,7 +226,10 @@ def add_run(sub: argparse._SubParsersAction) -> None:
         help="replay (one recording reprocessed, setup 1), deterministic (setup 2) or noisy (setup 3)",
     )
     p.add_argument(
-        "--odometry", choices=("gazebo", "kobuki"), default="gazebo", help="odometry error model (default gazebo)"
+        "--odometry",
+        choices=("gazebo", "kobuki", "real"),
+        default="gazebo",
+        help="odometry error model: gazebo (near-perfect), kobuki (a TurtleBot2's drift), real (a TurtleBot3's)",
     )
     p.add_argument("--seed", type=int, default=0, help="the run's seed: the same seed gives the same map (0)")
     p.add_argument(
@@ -222,7 +238,7 @@ def add_run(sub: argparse._SubParsersAction) -> None:
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="an RTAB-Map parameter, e.g. Vis/MinInliers=12 (repeatable)",
+        help="a parameter of the back-end, e.g. Vis/MinInliers=12 or particles=30 (repeatable)",
     )
     p.add_argument(
         "--time-cap",
@@ -261,3 +277,29 @@ def add_rtabmap(sub: argparse._SubParsersAction) -> None:
     i.add_argument("--prefix", help="install prefix (default: $MOGASLAM_RTABMAP_PREFIX or ~/.mogaslam/rtabmap)")
     i.add_argument("--jobs", type=int, help="parallel compile jobs (default: one per core)")
     i.set_defaults(handler=_rtabmap_install)
+
+
+def _gmapping_install(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from slam_runner.backends.build import InstallError
+    from slam_runner.backends.gmapping.install import install
+
+    try:
+        install(Path(args.src) if args.src else None, Path(args.prefix) if args.prefix else None, args.jobs)
+    except InstallError as exc:
+        print(f"mogaslam gmapping install: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def add_gmapping(sub: argparse._SubParsersAction) -> None:
+    from slam_runner.backends.gmapping.locate import GMAPPING_SOURCE
+
+    p = sub.add_parser("gmapping", help="real GMapping (openslam_gmapping): install it and mogaslam's bridge")
+    actions = p.add_subparsers(dest="action", required=True)
+    i = actions.add_parser("install", help="build GMapping and the bridge (does nothing if done)")
+    i.add_argument("--src", help=f"the {GMAPPING_SOURCE}-src.tar.gz source tarball (needed the first time)")
+    i.add_argument("--prefix", help="install prefix (default: $MOGASLAM_GMAPPING_PREFIX or ~/.mogaslam/gmapping)")
+    i.add_argument("--jobs", type=int, help="parallel compile jobs (default: one per core)")
+    i.set_defaults(handler=_gmapping_install)

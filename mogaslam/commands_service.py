@@ -24,7 +24,7 @@ def _worker(args: argparse.Namespace) -> int:
     from worker import jobs
     from worker.rqworker import serve
     from worker.runner_config import RunnerFileError, load_runner_file
-    from worker.runners import BUILTIN_RUNNERS, RtabmapSimRunner, configured_runners
+    from worker.runners import BUILTIN_RUNNERS, SIMULATED_RUNNERS, RtabmapSimRunner, configured_runners
     from worker.worlds import WorldDirectory
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
@@ -48,7 +48,7 @@ def _worker(args: argparse.Namespace) -> int:
     worlds = WorldDirectory(Path(worlds_dir) if worlds_dir else None)
     runners = configured_runners(runner_file, confirm=args.confirm, worlds=worlds)
     # beside a robot or a Gazebo VM, a worker serves only the runners its file configures, unless told otherwise
-    built_in = [name for name in runners if name in BUILTIN_RUNNERS or name == RtabmapSimRunner.name]
+    built_in = [name for name in runners if name in BUILTIN_RUNNERS or name in SIMULATED_RUNNERS]
     queues = args.queues or (sorted(runner_file.runners) if runner_file else built_in)
     missing = [q for q in queues if q not in runners]
     if missing:

@@ -10,6 +10,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
+from slam_runner.backends.gmapping.params import GMAPPING_NAMES as GMAPPING_PARAMETERS
+from slam_runner.backends.gmapping.params import launch_file_values as gmapping_launch_values
 from slam_runner.backends.launch import NAME_PATTERN as RTABMAP_NAME_PATTERN
 from slam_runner.backends.launch import rtabmap_text
 from slam_runner.backends.mimic.params import NAMES as MIMIC_PARAMETERS
@@ -40,6 +42,7 @@ def __getattr__(name: str) -> object:
 
 __all__ = [
     "DETERMINISTIC_PHYSICAL_SEED",
+    "GMAPPING_PARAMETERS",
     "MIMIC_PARAMETERS",
     "MODES",
     "OBJECTIVES",
@@ -49,6 +52,7 @@ __all__ = [
     "MapMetrics",
     "Recording",
     "RunResult",
+    "gmapping_launch_values",
     "make_recording",
     "map_metrics",
     "missing_need",

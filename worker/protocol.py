@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
 
 from ga import EvaluationRequest
 from ga.numbers import JsonInt, json_float
@@ -39,9 +39,22 @@ class SimulatorOptions(BaseModel):
         """The world's name for people: the name given, or the inline world's own."""
         return self.world if isinstance(self.world, str) else self.world.name
 
-    odometry: Literal["gazebo", "kobuki"] = Field(default="gazebo", examples=["kobuki"])
-    """Odometry error model: gazebo (the simulated TurtleBot2's near-perfect odometry) or kobuki (a real
-    Kobuki's drift)."""
+    platform: Literal["turtlebot2", "turtlebot3"] | None = Field(default=None, examples=["turtlebot3"])
+    """The robot: a TurtleBot2 with its Kinect (runners simulator and rtabmap_sim) or a TurtleBot3 Burger with its
+    LDS-01 LiDAR (gmapping_sim); None: the runner's own."""
+    odometry: Literal["gazebo", "kobuki", "real"] = Field(default="gazebo", examples=["kobuki"])
+    """Odometry error model: gazebo (the simulated robot's near-perfect odometry), kobuki (a real TurtleBot2's
+    Kobuki drift) or real (a real TurtleBot3's drift)."""
+
+    @model_validator(mode="after")
+    def _odometry_fits_the_robot(self) -> Self:
+        wanted = {"turtlebot2": "kobuki", "turtlebot3": "real"}
+        for robot, drift in wanted.items():
+            other = wanted["turtlebot3" if robot == "turtlebot2" else "turtlebot2"]
+            if self.platform == robot and self.odometry == other:
+                raise ValueError(f"odometry {other!r} is not the {robot}'s: its real drift is {drift!r}")
+        return self
+
     time_cap_s: json_float(ge=10.0, le=3600.0) | None = Field(default=None, examples=[300])  # type: ignore[valid-type]
     """Simulated seconds of exploration at most; None: the world's own cap, else 300 s."""
     recording_seed: JsonInt = Field(default=0, ge=0, le=2**31 - 1)
@@ -54,10 +67,11 @@ class RunnerChoice(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
     name: str = Field(default="simulator", pattern=r"^[A-Za-z0-9_\-]{1,64}$", examples=["simulator"])
-    """simulator (built in), rtabmap_sim (real RTAB-Map on the simulated robot), or a runner a worker's
+    """simulator (built in), rtabmap_sim (real RTAB-Map on the simulated TurtleBot2), gmapping_sim (real GMapping on
+    the simulated TurtleBot3), or a runner a worker's
     machine configures (a Gazebo VM, a robot): a name only, never a command."""
     simulator: SimulatorOptions = SimulatorOptions()
-    """The simulated run's world and odometry (simulator and rtabmap_sim runners)."""
+    """The simulated run's world, robot and odometry (simulator, rtabmap_sim and gmapping_sim runners)."""
 
 
 class EvaluationJob(BaseModel):

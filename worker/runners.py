@@ -59,6 +59,7 @@ class SimulatorRunner(Runner):
             time_cap_s=options.time_cap_s,
             backend=self.backend,
             recording_seed=options.recording_seed,
+            platform=options.platform,
         )
         return EvaluationOutcome(
             objectives=result.objectives,
@@ -89,6 +90,17 @@ class RtabmapSimRunner(SimulatorRunner):
 
     def _recording(self, job: EvaluationJob):
         return None  # setup 1 reprocesses the recorded database (slam_runner.runs.rtabmap)
+
+
+class GmappingSimRunner(SimulatorRunner):
+    """Real GMapping (openslam_gmapping) on the simulated TurtleBot3 and its LDS-01 LiDAR, closed loop (setups 2 and
+    3). Offered by every worker whose machine has `mogaslam gmapping install`'s build."""
+
+    name = "gmapping_sim"
+    backend = "gmapping"
+
+    def _recording(self, job: EvaluationJob):
+        return None  # GMapping explores itself: setup 1 is refused with its reason
 
 
 class ExternalRunner(Runner):
@@ -155,18 +167,24 @@ class ExternalRunner(Runner):
 
 
 BUILTIN_RUNNERS: dict[str, type[Runner]] = {SimulatorRunner.name: SimulatorRunner}
+SIMULATED_RUNNERS = (RtabmapSimRunner.name, GmappingSimRunner.name)
+"""The simulated robot with a real SLAM package, offered wherever its build is found."""
 
 
 def configured_runners(
     file: RunnerFile | None, confirm: bool = False, worlds: WorldDirectory | None = None
 ) -> dict[str, Runner]:
-    """The built-in simulator, real RTAB-Map's if this machine has it installed, and the runner file's;
+    """The built-in simulator, real RTAB-Map's and real GMapping's where this machine has them built, and the runner
+    file's;
     the simulated runners see the built-in worlds and this machine's `worlds`."""
+    from slam_runner.backends.gmapping.locate import find_gmapping
     from slam_runner.backends.rtabmap.locate import find_rtabmap
 
     runners: dict[str, Runner] = {SimulatorRunner.name: SimulatorRunner(worlds)}
     if find_rtabmap() is not None:
         runners[RtabmapSimRunner.name] = RtabmapSimRunner(worlds)
+    if find_gmapping() is not None:
+        runners[GmappingSimRunner.name] = GmappingSimRunner(worlds)
     if file is not None:
         runners.update({name: ExternalRunner(name, config, confirm) for name, config in file.runners.items()})
     return runners

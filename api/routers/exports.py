@@ -6,11 +6,13 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi.exceptions import RequestValidationError
 
 from api.deps import StoreDep
 from api.export import FILE_NAMES, MEDIA_TYPES, ExportFormat, render
 from api.problems import PROBLEM_RESPONSES
 from api.store import StudyStore
+from slam_runner import GMAPPING_PARAMETERS, RTABMAP_NAME_PATTERN
 
 router = APIRouter(prefix="/studies/{study}", tags=["exports"])
 
@@ -31,6 +33,17 @@ def _chosen(store: StudyStore, study: str, candidate: int | None) -> tuple[int, 
     return candidate, dict(found.params)
 
 
+def _check_package(params: dict, format: str) -> None:
+    """A file for the package whose parameters these are: a 422 naming `format` otherwise."""
+    gmapping = format == "gmapping-params"
+    fits = all(n in GMAPPING_PARAMETERS for n in params) if gmapping else all(map(RTABMAP_NAME_PATTERN.match, params))
+    if not fits:
+        wanted = "RTAB-Map's (rtabmap-ini, ros-params, launch-args)" if gmapping else "GMapping's (gmapping-params)"
+        raise RequestValidationError(
+            [{"loc": ("query", "format"), "msg": f"these parameters need {wanted} format", "type": "value_error"}]
+        )
+
+
 @router.get(
     "/export",
     response_class=Response,
@@ -44,14 +57,18 @@ def _chosen(store: StudyStore, study: str, candidate: int | None) -> tuple[int, 
 def export_parameters(
     study: str,
     store: StoreDep,
-    format: Annotated[ExportFormat, Query(description="rtabmap-ini | ros-params | launch-args")] = "rtabmap-ini",
+    format: Annotated[
+        ExportFormat, Query(description="rtabmap-ini | ros-params | launch-args (RTAB-Map), gmapping-params (GMapping)")
+    ] = "rtabmap-ini",
     candidate: Annotated[int | None, Query(ge=0, description="a candidate id; default: the fittest")] = None,
 ) -> Response:
-    """The fittest (or chosen) candidate's parameters as a file RTAB-Map or rtabmap_ros reads as it is: `rtabmap-ini`,
-    `ros-params` (ROS 2) or `launch-args` (ROS 1)."""
+    """The fittest (or chosen) candidate's parameters as a file its package reads as it is: for RTAB-Map
+    `rtabmap-ini`, `ros-params` (ROS 2) or `launch-args` (ROS 1); for GMapping `gmapping-params`."""
     cid, params = _chosen(store, study, candidate)
+    _check_package(params, format)
     spec = store.spec(study)
-    title = f"mogaslam study {study} ({spec.name}): candidate {cid}\nRTAB-Map parameters tuned for {spec.runner.name}"
+    package = "GMapping" if format == "gmapping-params" else "RTAB-Map"
+    title = f"mogaslam study {study} ({spec.name}): candidate {cid}\n{package} parameters tuned for {spec.runner.name}"
     return Response(
         render(params, format, title),
         media_type=MEDIA_TYPES[format],

@@ -1,7 +1,8 @@
 """A closed-loop mapping run: the robot explores on the live SLAM map, so parameters change the route.
 
-Time steps: control at 5 Hz (move_base's controller_frequency), keyframes to the back-end at 1 Hz
-(Rtabmap/DetectionRate), explore_lite's planner every 3 s (planner_frequency 0.33). The robot's true motion
+Time steps: control at 5 Hz (move_base's controller_frequency), frames to the back-end at the platform's rate
+(1 Hz, Rtabmap/DetectionRate, for the Kinect; 5 Hz, the scan rate, for a LiDAR), explore_lite's planner every 3 s
+(planner_frequency 0.33). The robot moves within its platform's body limits. The robot's true motion
 and the sensors use the world; the navigation sees only the SLAM estimate (map → odom → base_link).
 """
 
@@ -20,16 +21,11 @@ from slam_runner.runs.follower import PathFollower
 from slam_runner.se2 import between, wrap
 from slam_runner.sensors.features import FeatureBank
 from slam_runner.sensors.frame import Frame
-from slam_runner.sensors.platform import (
-    ROBOT_HEIGHT_M,
-    ROBOT_RADIUS_M,
-    Platform,
-)
+from slam_runner.sensors.platform import Platform
 from slam_runner.sensors.rig import Sensors
 from slam_runner.world.model import World
 
 CONTROL_DT_S = 0.2
-STEPS_PER_KEYFRAME = 5
 STEPS_PER_PLAN = 15
 PROGRESS_TIMEOUT_S = 30.0
 FINAL_STILL_S = 3.0
@@ -51,7 +47,7 @@ class Trace:
 class Clearance:
     """Distance (m) from any point to the nearest obstacle below the robot's height, from a 2 cm raster."""
 
-    def __init__(self, world: World) -> None:
+    def __init__(self, world: World, robot_height_m: float) -> None:
         x_min, y_min, x_max, y_max = world.floor_extent
         margin = world.spec.walls.thickness_m + 0.2
         self.origin = np.array([x_min - margin, y_min - margin])
@@ -60,7 +56,7 @@ class Clearance:
             int((x_max - x_min + 2 * margin) / CLEARANCE_RESOLUTION_M),
         )
         blocked = np.zeros(shape, dtype=np.uint8)
-        for polygon in world.obstacles_below(ROBOT_HEIGHT_M):
+        for polygon in world.obstacles_below(robot_height_m):
             cv2.fillPoly(blocked, [self._cells(polygon)], 1, shift=3)
         inside = np.zeros_like(blocked)
         floor = [(x_min, y_min), (x_max, y_min), (x_max, y_max), (x_min, y_max)]
@@ -132,12 +128,13 @@ def explore(
 ) -> Trace:
     """Run the robot until no frontier is left or `time_cap_s` of simulated time; returns what happened."""
     trace = Trace()
-    clearance = Clearance(world)
+    clearance = Clearance(world, platform.body.height_m)
+    per_keyframe = round(1 / (platform.keyframe_hz * CONTROL_DT_S))  # control steps between two frames
     sensors = Sensors(world, platform, bank)
     start = sensors.start
     max_steps = int(time_cap_s / CONTROL_DT_S) + int(FINAL_STILL_S / CONTROL_DT_S) + 2
     odometry = Odometry(platform, np.random.default_rng([physical_seed, PHYSICS_STREAM]), max_steps)
-    explorer, follower = Explorer(), PathFollower(CONTROL_DT_S)
+    explorer, follower = Explorer(), PathFollower(CONTROL_DT_S, platform.body)
     wants_images = backend.wants_images
     true_pose = start.copy()
     plan: Plan | None = None
@@ -155,7 +152,7 @@ def explore(
 
     while True:
         t = step * CONTROL_DT_S
-        if step % STEPS_PER_KEYFRAME == 0:
+        if step % per_keyframe == 0:
             sense()
         if step % STEPS_PER_PLAN == 0:
             estimate = backend.estimate(odometry.pose)
@@ -182,7 +179,7 @@ def explore(
                 trace.blacklisted += not arrived
                 plan = None
         moved = _move(true_pose, v, w, CONTROL_DT_S)
-        if clearance.at(moved[0], moved[1]) < ROBOT_RADIUS_M:
+        if clearance.at(moved[0], moved[1]) < platform.body.radius_m:
             moved = np.array([true_pose[0], true_pose[1], moved[2]])  # bumper: no translation
             trace.collisions += 1
             follower.v = 0.0
@@ -192,7 +189,7 @@ def explore(
         trace.truth_path.append(between(start, true_pose))
         step += 1
     for _ in range(int(FINAL_STILL_S / CONTROL_DT_S)):  # the robot waits while the map is saved
-        if step % STEPS_PER_KEYFRAME == 0:
+        if step % per_keyframe == 0:
             sense()
         step += 1
     trace.sim_time_s = step * CONTROL_DT_S

@@ -8,7 +8,7 @@ import numpy as np
 
 from slam_runner.runs.explorer import Plan
 from slam_runner.se2 import wrap
-from slam_runner.sensors.platform import MAX_ACCEL_MPS2, MAX_ANGULAR_ACCEL_RADPS2, MAX_SPEED_MPS, MAX_TURN_RATE_RADPS
+from slam_runner.sensors.platform import TURTLEBOT2, Body
 
 LOOKAHEAD_M = 0.35
 XY_GOAL_TOLERANCE_M = 0.15
@@ -19,8 +19,9 @@ class PathFollower:
     """Pure pursuit with rotate-in-place (heading error > 45°), the DWA speed and acceleration limits, then a
     turn to the goal's yaw 0 as explore_lite asks."""
 
-    def __init__(self, control_dt_s: float) -> None:
+    def __init__(self, control_dt_s: float, body: Body = TURTLEBOT2) -> None:
         self.dt_s = control_dt_s  # the control period: how much speed the acceleration limits allow per command
+        self.body = body
         self.v = 0.0
         self.w = 0.0
 
@@ -41,11 +42,14 @@ class PathFollower:
                 target = path[closest + ahead[0]] if ahead.size else path[-1]
                 alpha = float(wrap(math.atan2(target[1] - pose[1], target[0] - pose[0]) - pose[2]))
                 if abs(alpha) > math.pi / 4:
-                    w_goal = math.copysign(min(MAX_TURN_RATE_RADPS, 2.5 * abs(alpha)), alpha)
+                    w_goal = math.copysign(min(self.body.max_turn_rate_radps, 2.5 * abs(alpha)), alpha)
                 else:
-                    v_goal = MAX_SPEED_MPS * math.cos(alpha) * min(1.0, np.hypot(*to_end) / 0.5 + 0.2)
+                    v_goal = self.body.max_speed_mps * math.cos(alpha) * min(1.0, np.hypot(*to_end) / 0.5 + 0.2)
                     w_goal = 2.0 * v_goal * math.sin(alpha) / LOOKAHEAD_M
-        dv, dw = MAX_ACCEL_MPS2 * self.dt_s, MAX_ANGULAR_ACCEL_RADPS2 * self.dt_s
+        b = self.body
+        dv, dw = b.max_accel_mps2 * self.dt_s, b.max_angular_accel_radps2 * self.dt_s
         self.v = float(np.clip(v_goal, self.v - dv, self.v + dv))
-        self.w = float(np.clip(np.clip(w_goal, -MAX_TURN_RATE_RADPS, MAX_TURN_RATE_RADPS), self.w - dw, self.w + dw))
+        self.w = float(
+            np.clip(np.clip(w_goal, -b.max_turn_rate_radps, b.max_turn_rate_radps), self.w - dw, self.w + dw)
+        )
         return self.v, self.w, arrived

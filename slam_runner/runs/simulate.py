@@ -20,6 +20,7 @@ from __future__ import annotations
 import time
 from typing import Literal
 
+from slam_runner.runs.gmapping import run_gmapping
 from slam_runner.runs.mimic import run_mimic
 from slam_runner.runs.recording import Recording
 from slam_runner.runs.result import RunResult
@@ -27,8 +28,10 @@ from slam_runner.runs.rtabmap import run_rtabmap
 from slam_runner.runs.setups import Mode, check_mode
 from slam_runner.runs.world_cache import time_cap
 
-BackendName = Literal["mimic", "rtabmap"]
-BACKENDS: tuple[str, ...] = ("mimic", "rtabmap")
+BackendName = Literal["mimic", "rtabmap", "gmapping"]
+BACKENDS: tuple[str, ...] = ("mimic", "rtabmap", "gmapping")
+ROBOT_OF_BACKEND = {"mimic": "turtlebot2", "rtabmap": "turtlebot2", "gmapping": "turtlebot3"}
+"""The robot each back-end maps with: the Kinect's back-ends a TurtleBot2, GMapping a TurtleBot3's LiDAR."""
 
 
 def simulate(
@@ -42,17 +45,28 @@ def simulate(
     time_cap_s: float | None = None,
     backend: BackendName = "mimic",
     recording_seed: int = 0,
+    platform: str | None = None,
 ) -> RunResult:
     """Run one candidate; `params` are RTAB-Map names (any not given keep the demo launch's values).
 
     `backend="mimic"` is the fast built-in RTAB-Map-like back-end; `backend="rtabmap"` makes the map with real
     RTAB-Map 0.23.8 through the bridge (runs.rtabmap; needs `mogaslam rtabmap install`).
+    `backend="gmapping"`: real GMapping on a TurtleBot3's LiDAR (setups 2 and 3; `mogaslam gmapping install`).
+    `platform` None: the back-end's robot (ROBOT_OF_BACKEND); another is an error naming the one it needs.
     `time_cap_s` None: the world's own cap (a derived building's is longer), else DEFAULT_TIME_CAP_S."""
     started = time.perf_counter()
     time_cap_s = time_cap(world, time_cap_s)
     check_mode(mode)
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
+    robot = ROBOT_OF_BACKEND[backend]
+    if platform not in (None, robot):
+        raise ValueError(f"the {backend} back-end maps with the {robot}, not the {platform}")
+    if backend == "gmapping":
+        return run_gmapping(
+            params, world=world, mode=mode, odometry=odometry, seed=seed, time_cap_s=time_cap_s, recording=recording,
+            recording_seed=recording_seed, robot=robot, started=started,
+        )  # fmt: skip
     run = run_rtabmap if backend == "rtabmap" else run_mimic
     return run(
         params, world=world, mode=mode, odometry=odometry, seed=seed, time_cap_s=time_cap_s, recording=recording,

@@ -1,15 +1,20 @@
-"""The robot's sensors at a keyframe: the Kinect's scan, its visual words and, when asked, its rendered images."""
+"""The robot's sensors at a keyframe: the Kinect's scan, its visual words and, when asked, its rendered images;
+or a LiDAR's scan."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from slam_runner.se2 import between, compose
-from slam_runner.sensors.features import FeatureBank, observe
+from slam_runner.sensors.features import FeatureBank, Observation, observe
 from slam_runner.sensors.frame import Frame, RgbdFrame
 from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, CameraModel, Platform
-from slam_runner.sensors.scan import SCAN_BEAMS, depth_scan
+from slam_runner.sensors.scan import SCAN_BEAMS, depth_scan, lidar_scan
 from slam_runner.world.model import World
+
+NO_FEATURES = Observation(
+    word=np.zeros(0, np.int64), uv=np.zeros((0, 2)), xyz=np.zeros((0, 3)), depth=np.zeros(0), response=np.zeros(0)
+)
 
 
 class Sensors:
@@ -18,9 +23,10 @@ class Sensors:
 
     def __init__(self, world: World, platform: Platform, bank: FeatureBank) -> None:
         self.world, self.platform, self.bank = world, platform, bank
-        self.scan_plane = world.segments_at_height(0.30)
+        lidar = platform.lidar
+        self.scan_plane = world.segments_at_height(lidar.height_m if lidar else 0.30)
         self.occluders = world.segments
-        self.bearings = platform.camera.beam_bearings(SCAN_BEAMS)
+        self.bearings = lidar.bearings() if lidar else platform.require_camera("the Kinect").beam_bearings(SCAN_BEAMS)
         self.start = np.array(world.start_pose)
 
     def frame(
@@ -32,7 +38,9 @@ class Sensors:
         image_rng: np.random.Generator | None = None,
     ) -> Frame:
         """The keyframe of the robot's base at world `true_pose`; images only given an `image_rng`."""
-        camera = self.platform.camera
+        if self.platform.lidar is not None:
+            return self._lidar_frame(true_pose, t_s, odom, rng)
+        camera = self.platform.require_camera("the Kinect")
         camera_pose = compose(true_pose, np.array([CAMERA_OFFSET_X_M, 0.0, 0.0]))
         return Frame(
             t_s=t_s,
@@ -41,6 +49,19 @@ class Sensors:
             ranges=depth_scan(camera, self.bearings, camera_pose, self.scan_plane, rng),
             observation=observe(self.bank, camera, camera_pose, self.occluders, rng),
             rgbd=_render(self.world, camera, camera_pose, image_rng) if image_rng is not None else None,
+        )
+
+    def _lidar_frame(self, true_pose: np.ndarray, t_s: float, odom: np.ndarray, rng: np.random.Generator) -> Frame:
+        """A LiDAR's frame: its scan, and no visual words (a LiDAR-only back-end has no use for them)."""
+        lidar = self.platform.lidar
+        assert lidar is not None
+        laser_pose = compose(true_pose, np.array([lidar.x_m, 0.0, 0.0]))
+        return Frame(
+            t_s=t_s,
+            odom=odom,
+            truth=between(self.start, true_pose),
+            ranges=lidar_scan(lidar, laser_pose, self.scan_plane, rng),
+            observation=NO_FEATURES,
         )
 
 

@@ -1,4 +1,5 @@
-"""The Kinect's depth image turned into a laser scan, as depthimage_to_laserscan does for the TurtleBot.
+"""Laser scans: the Kinect's depth image turned into one, as depthimage_to_laserscan does for the TurtleBot2, and a
+360° LiDAR's (the TurtleBot3's LDS-01).
 
 Each beam is one image column's bearing; its range is the distance to the nearest part cutting the scan
 plane (0.30 m). A return exists only where the depth (the distance along the camera axis, z = r·cos θ) lies
@@ -13,7 +14,7 @@ import math
 import numpy as np
 
 from slam_runner.sensors.kernels import cast_rays, segments_meeting_box
-from slam_runner.sensors.platform import SCAN_RANGE_MIN_M, CameraModel
+from slam_runner.sensors.platform import SCAN_RANGE_MIN_M, CameraModel, Lidar
 
 SCAN_BEAMS = 160  # every 4th of 640 columns: beam spacing stays under one 5 cm cell at 5 m
 
@@ -38,6 +39,19 @@ def depth_scan(
     valid = (depth > camera.depth_min_m) & (depth < camera.depth_max_m)
     ranges = depth / np.cos(bearings)
     ranges[~valid | (ranges < SCAN_RANGE_MIN_M)] = np.nan
+    return ranges.astype(np.float32)
+
+
+def lidar_scan(lidar: Lidar, pose: tuple[float, float, float], scan_plane: np.ndarray, rng: np.random.Generator):
+    """Ranges (m, float32, NaN = no return) of a 360° LiDAR's beams from laser `pose`, with its range noise."""
+    x, y, yaw = (float(v) for v in pose)
+    reach = lidar.range_max_m + 0.1
+    nearby = segments_meeting_box(scan_plane, x - reach, y - reach, x + reach, y + reach)
+    ranges = cast_rays(x, y, lidar.bearings() + yaw, nearby, reach)
+    noise = rng.standard_normal(ranges.shape)
+    hit = np.isfinite(ranges)
+    ranges[hit] += lidar.sigma_m(ranges[hit]) * noise[hit]
+    ranges[~hit | (ranges < lidar.range_min_m) | (ranges > lidar.range_max_m)] = np.nan
     return ranges.astype(np.float32)
 
 

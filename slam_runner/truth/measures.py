@@ -53,7 +53,7 @@ TRUTH_MEASURES: dict[str, Measure] = {
         ),
     )
 }
-TRUTH_RUNNERS = ("simulator", "rtabmap_sim")
+TRUTH_RUNNERS = ("simulator", "rtabmap_sim", "gmapping_sim")
 """Runners whose runs know the truth (the simulated robot); any other runner reports proxies only."""
 
 
