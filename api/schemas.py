@@ -12,6 +12,8 @@ from ga.numbers import JsonFloat, JsonInt, json_float
 from slam_runner import GMAPPING_PARAMETERS, MIMIC_PARAMETERS, RTABMAP_NAME_PATTERN, TRUTH_MEASURES, missing_need
 from worker.protocol import RunnerChoice
 
+RUNNER_ROBOTS = {"simulator": "turtlebot2", "rtabmap_sim": "turtlebot2", "gmapping_sim": "turtlebot3"}
+"""The robot each simulated runner maps with (a TurtleBot2's Kinect, a TurtleBot3's LiDAR)."""
 Proxy = Literal["n_c", "n_e", "eta", "eta_canvas"]
 """eta: the thesis's η, the mean occupied share of the run's local maps; eta_canvas: occupied / all cells of
 the saved map (needs no local maps, so any runner gives it)."""
@@ -177,6 +179,18 @@ class StudyCreate(BaseModel):
         _check_measurable([c.measure for c in constraints], info)
         return constraints
 
+    def _check_robot(self) -> None:
+        """The simulated runners each map with one robot: the platform and odometry must be that robot's."""
+        robot = RUNNER_ROBOTS.get(self.runner.name)
+        options = self.runner.simulator
+        if robot is None:
+            return
+        if options.platform not in (None, robot):
+            raise ValueError(f"runner {self.runner.name} maps with the {robot}, not the {options.platform}")
+        foreign = {"turtlebot2": "real", "turtlebot3": "kobuki"}[robot]
+        if options.odometry == foreign:
+            raise ValueError(f"odometry {foreign!r} is not the {robot}'s (runner {self.runner.name})")
+
     @model_validator(mode="after")
     def _check(self) -> Self:
         if len(set(self.objectives)) != len(self.objectives):
@@ -187,6 +201,7 @@ class StudyCreate(BaseModel):
             unknown = [g for g in self.parameter_space().names if g not in MIMIC_PARAMETERS]
             if unknown:
                 raise ValueError(f"the simulator runner knows RTAB-Map parameters only; unknown: {', '.join(unknown)}")
+        self._check_robot()
         if self.runner.name == "gmapping_sim":
             unknown = [g for g in self.parameter_space().names if g not in GMAPPING_PARAMETERS]
             if unknown:

@@ -183,6 +183,10 @@ def test_gmapping_studies_are_checked_at_the_door(processes):
         ({"setup": 1}, "gmapping_sim runs setups 2 and 3"),
         ({"runner": {"name": "gmapping_sim", "simulator": {"platform": "turtlebot3", "odometry": "kobuki"}}},
          "odometry 'kobuki' is not the turtlebot3's"),
+        ({"runner": {"name": "gmapping_sim", "simulator": {"odometry": "kobuki"}}},
+         "odometry 'kobuki' is not the turtlebot3's"),
+        ({"runner": {"name": "rtabmap_sim", "simulator": {"platform": "turtlebot3"}}, "space": "rtabmap"},
+         "runner rtabmap_sim maps with the turtlebot2, not the turtlebot3"),
     ):  # fmt: skip
         refused = post(f"{url}/studies", json=_study(**change))
         assert refused.status_code == 422 and says in refused.text, refused.text

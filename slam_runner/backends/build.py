@@ -13,6 +13,7 @@ import subprocess
 import sys
 import tarfile
 from collections.abc import Callable, Iterable
+from importlib import resources
 from pathlib import Path
 
 PERCENT = re.compile(r"^\[\s*(\d+)%\]")
@@ -32,12 +33,19 @@ def sha256_of(path: Path) -> str:
     return digest.hexdigest()
 
 
-def sources_sha256(folder: Path) -> str:
-    """One checksum over a bridge's sources (names and contents), so a changed bridge is rebuilt."""
+def shared_bridge_source() -> Path:
+    """The bridge protocol's header every native bridge includes (cpp/bridge_protocol.h)."""
+    return Path(str(resources.files("slam_runner.backends").joinpath("cpp")))
+
+
+def bridge_sha256(folder: Path) -> str:
+    """One checksum over a bridge's sources and the shared protocol's (names and contents): a change to either
+    rebuilds the bridge."""
     digest = hashlib.sha256()
-    for path in sorted(folder.iterdir()):
-        if path.suffix in {".cpp", ".txt"}:
-            digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    for source in (folder, shared_bridge_source()):
+        for path in sorted(source.iterdir()):
+            if path.suffix in {".cpp", ".h", ".txt"}:
+                digest.update(path.name.encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()
 
 

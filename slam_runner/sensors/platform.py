@@ -13,6 +13,7 @@ near-perfect odometry) or real (its wheel encoders and IMU heading, with the sam
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -187,20 +188,9 @@ TB3_GAZEBO = Platform(
     body=TURTLEBOT3_BURGER,
     keyframe_hz=LDS_01.rate_hz,
 )
-TB3_REAL = Platform(
-    name="real",
-    odometry=OdometryModel(
-        distance_noise=0.02,
-        scale_sigma=0.01,
-        gyro_noise_radps=0.006,
-        gyro_bias_sigma_radps=math.radians(0.75) / 60,
-        gyro_scale_sigma=0.01,
-    ),
-    lidar=LDS_01,
-    robot="turtlebot3",
-    body=TURTLEBOT3_BURGER,
-    keyframe_hz=LDS_01.rate_hz,
-)
+TB3_REAL = dataclasses.replace(TB3_GAZEBO, name="real", odometry=KOBUKI.odometry)
+"""A real TurtleBot3: wheel encoders and the IMU's heading, with the kinds and sizes of error of a Kobuki's."""
+
 PLATFORMS = {("turtlebot2", p.name): p for p in (GAZEBO, KOBUKI)} | {
     ("turtlebot3", p.name): p for p in (TB3_GAZEBO, TB3_REAL)
 }

@@ -17,13 +17,13 @@ from pathlib import Path
 from slam_runner.backends.build import (
     InstallError,
     Say,
+    bridge_sha256,
     ensure_packages,
     extract,
     make,
     read_stamp,
     run_logged,
     sha256_of,
-    sources_sha256,
     write_stamp,
 )
 from slam_runner.backends.gmapping.locate import GMAPPING_SOURCE, GmappingInstall, default_prefix
@@ -48,7 +48,7 @@ def install(src: Path | None, prefix: Path | None = None, jobs: int | None = Non
     source_sha = sha256_of(src) if src is not None else stamp.get("source_sha256")
     if source_sha is None:
         raise InstallError(f"give the source: mogaslam gmapping install --src {GMAPPING_SOURCE}-src.tar.gz")
-    bridge_sha = sources_sha256(bridge_source())
+    bridge_sha = bridge_sha256(bridge_source())
     done = GmappingInstall(prefix).complete() and stamp.get("source_sha256") == source_sha
     if done and stamp.get("bridge_sha256") == bridge_sha:
         say(f"GMapping ({GMAPPING_SOURCE}) and the bridge are installed in {prefix}: nothing to do")

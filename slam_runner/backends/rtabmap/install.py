@@ -25,13 +25,13 @@ from pathlib import Path
 from slam_runner.backends.build import (
     InstallError,
     Say,
+    bridge_sha256,
     ensure_packages,
     extract,
     make,
     read_stamp,
     run_logged,
     sha256_of,
-    sources_sha256,
     write_stamp,
 )
 from slam_runner.backends.rtabmap.locate import RTABMAP_VERSION, RtabmapInstall, default_prefix
@@ -71,8 +71,8 @@ def bridge_source() -> Path:
     return Path(str(resources.files("slam_runner.backends.rtabmap").joinpath("cpp")))
 
 
-def bridge_sha256() -> str:
-    return sources_sha256(bridge_source())
+def rtabmap_bridge_sha256() -> str:
+    return bridge_sha256(bridge_source())
 
 
 # --- steps --------------------------------------------------------------------------------------------------
@@ -160,7 +160,7 @@ def install(src: Path | None = None, prefix: Path | None = None, jobs: int | Non
     jobs = jobs or os.cpu_count() or 2
     stamp_path = prefix / "mogaslam-install.json"
     stamp = read_stamp(stamp_path)
-    bridge_hash = bridge_sha256()
+    bridge_hash = rtabmap_bridge_sha256()
     found = RtabmapInstall(prefix)
     source_sha = sha256_of(src) if src is not None and src.is_file() else stamp.get("source_sha256")
     rtabmap_done = (

@@ -31,5 +31,6 @@ add_library(gmapping STATIC
 target_include_directories(gmapping PUBLIC ${G}/include ${EXPORTS})
 target_compile_options(gmapping PRIVATE -w)  # the vendored code as it is; its warnings are not ours to fix
 add_executable(mogaslam-gmapping-bridge main.cpp)
+target_include_directories(mogaslam-gmapping-bridge PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../cpp)
 target_link_libraries(mogaslam-gmapping-bridge gmapping)
 install(TARGETS mogaslam-gmapping-bridge RUNTIME DESTINATION bin)

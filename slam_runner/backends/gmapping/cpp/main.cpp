@@ -2,9 +2,7 @@
 // robot, fed as ROS's slam_gmapping node feeds it, without ROS.
 //
 // A Python process (slam_runner/backends/gmapping/bridge.py) starts this program and talks to it over
-// stdin/stdout in little-endian binary messages, framed as the RTAB-Map bridge's: a request is {u32 type,
-// u64 length, payload}, a reply {u32 status, u64 length, payload}; status 0 is success, anything else carries an
-// error text as payload. Requests:
+// stdin/stdout in mogaslam's bridge protocol (../../cpp/bridge_protocol.h). Requests:
 //
 //   INIT   (1) text "name<TAB>value" lines: every GMapping parameter slam_gmapping reads (an unknown name is an
 //              error, never silently ignored), plus the bridge's own "bridge/seed" (GMapping's random sampling,
@@ -26,6 +24,8 @@
 #include <gmapping/sensor/sensor_odometry/odometrysensor.h>
 #include <gmapping/utils/stat.h>
 
+#include "bridge_protocol.h"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -43,41 +43,8 @@
 
 namespace {
 
-enum Request : uint32_t { kInit = 1, kScan = 2, kFinish = 3 };
-
-FILE *g_in = nullptr;
-FILE *g_out = nullptr;
-
-bool readExact(void *buffer, size_t size) { return size == 0 || fread(buffer, 1, size, g_in) == size; }
-
-void reply(uint32_t status, const std::string &payload) {
-  uint64_t length = payload.size();
-  fwrite(&status, sizeof status, 1, g_out);
-  fwrite(&length, sizeof length, 1, g_out);
-  fwrite(payload.data(), 1, payload.size(), g_out);
-  fflush(g_out);
-}
-
-class Reader {
- public:
-  explicit Reader(const std::string &data) : data_(data) {}
-  template <typename T> T get() {
-    T value;
-    if (offset_ + sizeof value > data_.size()) throw std::runtime_error("message too short");
-    std::memcpy(&value, data_.data() + offset_, sizeof value);
-    offset_ += sizeof value;
-    return value;
-  }
-  std::string rest() const { return data_.substr(offset_); }
-
- private:
-  const std::string &data_;
-  size_t offset_ = 0;
-};
-
-template <typename T> void put(std::string &out, T value) {
-  out.append(reinterpret_cast<const char *>(&value), sizeof value);
-}
+using bridge::Reader;
+using bridge::Writer;
 
 // slam_gmapping's parameters (gmapping/src/slam_gmapping.cpp), every one of which INIT must name.
 const std::set<std::string> kParameters = {
@@ -183,14 +150,14 @@ class Session {
     reading.setPose(odom);
     const bool processed = gsp_.processScan(reading);
     const auto &best = gsp_.getParticles()[gsp_.getBestParticleIndex()];
-    std::string out;
-    put<int32_t>(out, processed ? 1 : 0);
-    put<double>(out, best.pose.x);
-    put<double>(out, best.pose.y);
-    put<double>(out, best.pose.theta);
-    put<int32_t>(out, wantMap ? 1 : 0);
+    Writer out;
+    out.put<int32_t>(processed ? 1 : 0);
+    out.put<double>(best.pose.x);
+    out.put<double>(best.pose.y);
+    out.put<double>(best.pose.theta);
+    out.put<int32_t>(wantMap ? 1 : 0);
     if (wantMap) appendGrid(out, bestMap());
-    return out;
+    return out.bytes();
   }
 
   std::string finish(const std::string &payload) {
@@ -202,15 +169,15 @@ class Session {
     const auto &best = gsp_.getParticles()[gsp_.getBestParticleIndex()];
     for (const GMapping::GridSlamProcessor::TNode *n = best.node; n; n = n->parent)
       if (n->reading) nodes.push_back(n);
-    std::string out;
-    put<uint32_t>(out, static_cast<uint32_t>(nodes.size()));
+    Writer out;
+    out.put<uint32_t>(static_cast<uint32_t>(nodes.size()));
     for (auto it = nodes.rbegin(); it != nodes.rend(); ++it) {
-      put<double>(out, (*it)->reading->getTime());
-      put<double>(out, (*it)->pose.x);
-      put<double>(out, (*it)->pose.y);
-      put<double>(out, (*it)->pose.theta);
+      out.put<double>((*it)->reading->getTime());
+      out.put<double>((*it)->pose.x);
+      out.put<double>((*it)->pose.y);
+      out.put<double>((*it)->pose.theta);
     }
-    return out;
+    return out.bytes();
   }
 
  private:
@@ -247,13 +214,13 @@ class Session {
     return grid;
   }
 
-  static void appendGrid(std::string &out, const Grid &grid) {
-    put<int32_t>(out, grid.height);
-    put<int32_t>(out, grid.width);
-    put<double>(out, grid.x_min);
-    put<double>(out, grid.y_min);
-    put<double>(out, grid.delta);
-    out.append(reinterpret_cast<const char *>(grid.cells.data()), grid.cells.size());
+  static void appendGrid(Writer &out, const Grid &grid) {
+    out.put<int32_t>(grid.height);
+    out.put<int32_t>(grid.width);
+    out.put<double>(grid.x_min);
+    out.put<double>(grid.y_min);
+    out.put<double>(grid.delta);
+    out.raw(grid.cells.data(), grid.cells.size());
   }
 
   // map_saver: a PGM with occupied 0, free 254, unknown 205, top row the highest y; a YAML beside it.
@@ -291,41 +258,9 @@ int main(int argc, char **argv) {
     fprintf(stderr, "usage: %s  (speaks mogaslam's bridge protocol on stdin/stdout)\n", argv[0]);
     return 2;
   }
-  // The protocol keeps the real stdout; everything GMapping prints goes to stderr.
-  const int protocol = dup(STDOUT_FILENO);
-  dup2(STDERR_FILENO, STDOUT_FILENO);
-  g_in = stdin;
-  g_out = fdopen(protocol, "wb");
-  std::cout.rdbuf(std::cerr.rdbuf());
-
+  std::cout.rdbuf(std::cerr.rdbuf());  // GridSlamProcessor reports to cout
   Session session;
-  bool initialised = false;
-  while (true) {
-    uint32_t type = 0;
-    uint64_t length = 0;
-    if (!readExact(&type, sizeof type) || !readExact(&length, sizeof length)) return 0;  // the client hung up
-    if (length > (uint64_t(1) << 26)) {
-      reply(1, "message too large");
-      return 1;
-    }
-    std::string payload(length, '\0');
-    if (!readExact(payload.data(), length)) return 1;
-    try {
-      if (type == kInit && !initialised) {
-        reply(0, session.init(payload));
-        initialised = true;
-      } else if (type == kScan && initialised) {
-        reply(0, session.scan(payload));
-      } else if (type == kFinish && initialised) {
-        reply(0, session.finish(payload));
-        return 0;
-      } else {
-        reply(1, "unexpected request type " + std::to_string(type));
-        return 1;
-      }
-    } catch (const std::exception &error) {
-      reply(1, error.what());
-      return 1;
-    }
-  }
+  return bridge::serve([&](const std::string &p) { return session.init(p); },
+                       [&](const std::string &p) { return session.scan(p); },
+                       [&](const std::string &p) { return session.finish(p); }, uint64_t(1) << 26);
 }

@@ -1,8 +1,7 @@
 // mogaslam-rtabmap-bridge: the real RTAB-Map 0.23 behind mogaslam's simulated robot.
 //
-// A Python process (slam_runner/rtabmap/bridge.py) starts this program and talks to it over stdin/stdout in
-// little-endian binary messages: a request is {u32 type, u64 length, payload}, a reply {u32 status, u64 length,
-// payload}; status 0 is success, anything else carries an error text as payload. Requests:
+// A Python process (slam_runner/backends/rtabmap/bridge.py) starts this program and talks to it over stdin/stdout
+// in mogaslam's bridge protocol (../../cpp/bridge_protocol.h). Requests:
 //
 //   INIT   (1) text "Name<TAB>value" lines: RTAB-Map parameters (every name is checked against the library's
 //              own table: an unknown name is an error, never silently ignored) plus the bridge's own options
@@ -30,6 +29,8 @@
 #include <rtabmap/core/global_map/OccupancyGrid.h>
 #include <rtabmap/utilite/ULogger.h>
 
+#include "bridge_protocol.h"
+
 #include <opencv2/core.hpp>
 
 #include <cmath>
@@ -49,53 +50,8 @@ using rtabmap::Transform;
 
 namespace {
 
-enum Request : uint32_t { kInit = 1, kFrame = 2, kFinish = 3 };
-
-FILE *g_in = nullptr;
-FILE *g_out = nullptr;
-
-// ---------------------------------------------------------------------------------------------------------
-// Framing
-
-bool readExact(void *buffer, size_t size) { return size == 0 || fread(buffer, 1, size, g_in) == size; }
-
-void reply(uint32_t status, const std::string &payload) {
-  uint64_t length = payload.size();
-  fwrite(&status, sizeof status, 1, g_out);
-  fwrite(&length, sizeof length, 1, g_out);
-  fwrite(payload.data(), 1, payload.size(), g_out);
-  fflush(g_out);
-}
-
-class Reader {
- public:
-  explicit Reader(const std::string &data) : data_(data) {}
-  template <typename T> T get() {
-    T value;
-    take(&value, sizeof value);
-    return value;
-  }
-  void take(void *target, size_t size) {
-    if (offset_ + size > data_.size()) throw std::runtime_error("truncated message");
-    std::memcpy(target, data_.data() + offset_, size);
-    offset_ += size;
-  }
-  std::string rest() const { return data_.substr(offset_); }
-
- private:
-  const std::string &data_;
-  size_t offset_ = 0;
-};
-
-class Writer {
- public:
-  template <typename T> void put(T value) { bytes_.append(reinterpret_cast<const char *>(&value), sizeof value); }
-  void raw(const void *data, size_t size) { bytes_.append(static_cast<const char *>(data), size); }
-  const std::string &bytes() const { return bytes_; }
-
- private:
-  std::string bytes_;
-};
+using bridge::Reader;
+using bridge::Writer;
 
 // ---------------------------------------------------------------------------------------------------------
 // Maps
@@ -301,42 +257,10 @@ int main(int argc, char **argv) {
     fprintf(stderr, "usage: %s [--parameters]  (speaks mogaslam's bridge protocol on stdin/stdout)\n", argv[0]);
     return 2;
   }
-  // The protocol keeps the real stdout; everything RTAB-Map prints goes to stderr.
-  const int protocol = dup(STDOUT_FILENO);
-  dup2(STDERR_FILENO, STDOUT_FILENO);
-  g_in = stdin;
-  g_out = fdopen(protocol, "wb");
   ULogger::setType(ULogger::kTypeConsole);
   ULogger::setLevel(ULogger::kError);
-
   Session session;
-  bool initialised = false;
-  while (true) {
-    uint32_t type = 0;
-    uint64_t length = 0;
-    if (!readExact(&type, sizeof type) || !readExact(&length, sizeof length)) return 0;  // the client hung up
-    if (length > (uint64_t(1) << 30)) {
-      reply(1, "message too large");
-      return 1;
-    }
-    std::string payload(length, '\0');
-    if (!readExact(payload.data(), length)) return 1;
-    try {
-      if (type == kInit && !initialised) {
-        reply(0, session.init(payload));
-        initialised = true;
-      } else if (type == kFrame && initialised) {
-        reply(0, session.frame(payload));
-      } else if (type == kFinish && initialised) {
-        reply(0, session.finish(payload));
-        return 0;
-      } else {
-        reply(1, "unexpected request type " + std::to_string(type));
-        return 1;
-      }
-    } catch (const std::exception &error) {
-      reply(1, error.what());
-      return 1;
-    }
-  }
+  return bridge::serve([&](const std::string &p) { return session.init(p); },
+                       [&](const std::string &p) { return session.frame(p); },
+                       [&](const std::string &p) { return session.finish(p); }, uint64_t(1) << 30);
 }
