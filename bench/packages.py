@@ -107,7 +107,7 @@ def tuned_gmapping(pool: ProcessPoolExecutor, world: str, population: int, gener
         done = list(pool.map(run, tasks))
         used |= {r.seed for r in requests}
         state = tell(state, [_evaluation(r, d) for r, d in zip(requests, done, strict=True)])
-        print(f"  study generation {state.generation}/{generations}: {len(requests)} runs", flush=True)
+        print(f"  study generation {requests[0].generation}: {len(requests)} runs", flush=True)
     fittest = state.history[-1].fittest
     return dict(state.candidates[fittest].params), used
 
