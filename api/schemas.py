@@ -10,7 +10,7 @@ from ga import EvaluationPolicy, MogaConfig, ParameterSpace
 from ga.constraints import Constraint, bounds_problem
 from ga.numbers import JsonFloat, JsonInt, json_float
 from slam_runner import GMAPPING_PARAMETERS, MIMIC_PARAMETERS, RTABMAP_NAME_PATTERN, TRUTH_MEASURES, missing_need
-from worker.protocol import RunnerChoice
+from worker.protocol import RunnerChoice, odometry_problem
 
 RUNNER_ROBOTS = {"simulator": "turtlebot2", "rtabmap_sim": "turtlebot2", "gmapping_sim": "turtlebot3"}
 """The robot each simulated runner maps with (a TurtleBot2's Kinect, a TurtleBot3's LiDAR)."""
@@ -187,9 +187,9 @@ class StudyCreate(BaseModel):
             return
         if options.platform not in (None, robot):
             raise ValueError(f"runner {self.runner.name} maps with the {robot}, not the {options.platform}")
-        foreign = {"turtlebot2": "real", "turtlebot3": "kobuki"}[robot]
-        if options.odometry == foreign:
-            raise ValueError(f"odometry {foreign!r} is not the {robot}'s (runner {self.runner.name})")
+        problem = odometry_problem(robot, options.odometry)
+        if problem:
+            raise ValueError(f"{problem} (runner {self.runner.name})")
 
     @model_validator(mode="after")
     def _check(self) -> Self:

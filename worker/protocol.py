@@ -23,6 +23,18 @@ WorldName = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_\-]{1,64}$")]
 directory."""
 
 
+REAL_DRIFT = {"turtlebot2": "kobuki", "turtlebot3": "real"}
+"""Each robot's name for a real robot's odometry drift (gazebo, the near-perfect one, is both robots')."""
+
+
+def odometry_problem(robot: str, odometry: str) -> str | None:
+    """Why `odometry` is not `robot`'s (another robot's real drift), or None."""
+    other = next((drift for r, drift in REAL_DRIFT.items() if r != robot and drift == odometry), None)
+    if other is None:
+        return None
+    return f"odometry {other!r} is not the {robot}'s: its real drift is {REAL_DRIFT[robot]!r}"
+
+
 class SimulatorOptions(BaseModel):
     """The built-in simulated run's options (the HTTP client picks values, never programs or paths)."""
 
@@ -48,11 +60,9 @@ class SimulatorOptions(BaseModel):
 
     @model_validator(mode="after")
     def _odometry_fits_the_robot(self) -> Self:
-        wanted = {"turtlebot2": "kobuki", "turtlebot3": "real"}
-        for robot, drift in wanted.items():
-            other = wanted["turtlebot3" if robot == "turtlebot2" else "turtlebot2"]
-            if self.platform == robot and self.odometry == other:
-                raise ValueError(f"odometry {other!r} is not the {robot}'s: its real drift is {drift!r}")
+        problem = odometry_problem(self.platform, self.odometry) if self.platform else None
+        if problem:
+            raise ValueError(problem)
         return self
 
     time_cap_s: json_float(ge=10.0, le=3600.0) | None = Field(default=None, examples=[300])  # type: ignore[valid-type]
