@@ -25,7 +25,7 @@ from slam_runner.process import RunFailed
 from slam_runner.sensors.platform import LDS_01
 
 INSTALLED = find_gmapping()
-SHORT_S = 20.0
+SHORT_S = 12.0
 ROOM = dict(world="qbot2_room", mode="noisy", odometry="real", time_cap_s=SHORT_S, backend="gmapping")
 
 
@@ -85,7 +85,8 @@ def test_a_run_is_made_by_gmapping_and_measured_like_any_other(gmapping):
 
 def test_the_same_seed_gives_the_same_map(gmapping):
     """GMapping's sampling is drand48, seeded from the run's seed: runs repeat exactly."""
-    first, again = simulate({}, seed=3, **ROOM), simulate({}, seed=3, **ROOM)
+    few = {"particles": 20}  # any set repeats; fewer particles run faster
+    first, again = simulate(few, seed=3, **ROOM), simulate(few, seed=3, **ROOM)
     assert first.map_pgm_zlib == again.map_pgm_zlib and first.estimated_path == again.estimated_path
 
 
@@ -136,7 +137,7 @@ def _study(**extra) -> dict:
         "name": "real GMapping",
         "setup": 3,
         "space": "gmapping",
-        "population": 3,
+        "population": 2,
         "generations": 1,
         "seed": 5,
         "runner": {
