@@ -5,8 +5,8 @@
 
 Worlds: `tb3_world` derived from ../shared/data/real-maps/tb3_world.yaml (as `mogaslam world from-map` derives it)
 and the built-in `tb3_office` (derived from tb3_office_raw), its exploration capped at --office-cap simulated
-seconds (its own cap, 1150 s, costs GMapping ~15 minutes a run here). Both robots with a real robot's odometry
-drift (TurtleBot3 `real`, TurtleBot2 `kobuki`), setup 3.
+seconds (its own cap is 1150 s; 240 s already take GMapping 2–3 minutes of wall time a run here). Both robots with
+a real robot's odometry drift (TurtleBot3 `real`, TurtleBot2 `kobuki`), setup 3.
 
 The tuned GMapping set comes from an in-process study (ga's ask/tell, DR, objectives ATE and occupied error) on
 tb3_world; every configuration is then run on `--seeds` held-out seeds no study run used (ga.seeds.held_out_seeds),
