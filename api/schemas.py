@@ -9,11 +9,16 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationInfo, f
 from ga import EvaluationPolicy, MogaConfig, ParameterSpace
 from ga.constraints import Constraint, bounds_problem
 from ga.numbers import JsonFloat, JsonInt, json_float
-from slam_runner import GMAPPING_PARAMETERS, MIMIC_PARAMETERS, RTABMAP_NAME_PATTERN, TRUTH_MEASURES, missing_need
-from worker.protocol import RunnerChoice, odometry_problem
+from slam_runner import (
+    GMAPPING_PARAMETERS,
+    MIMIC_PARAMETERS,
+    ROBOT_OF_BACKEND,
+    RTABMAP_NAME_PATTERN,
+    TRUTH_MEASURES,
+    missing_need,
+)
+from worker.protocol import RUNNER_BACKENDS, RunnerChoice, odometry_problem
 
-RUNNER_ROBOTS = {"simulator": "turtlebot2", "rtabmap_sim": "turtlebot2", "gmapping_sim": "turtlebot3"}
-"""The robot each simulated runner maps with (a TurtleBot2's Kinect, a TurtleBot3's LiDAR)."""
 Proxy = Literal["n_c", "n_e", "eta", "eta_canvas"]
 """eta: the thesis's η, the mean occupied share of the run's local maps; eta_canvas: occupied / all cells of
 the saved map (needs no local maps, so any runner gives it)."""
@@ -181,10 +186,10 @@ class StudyCreate(BaseModel):
 
     def _check_robot(self) -> None:
         """The simulated runners each map with one robot: the platform and odometry must be that robot's."""
-        robot = RUNNER_ROBOTS.get(self.runner.name)
-        options = self.runner.simulator
-        if robot is None:
+        backend = RUNNER_BACKENDS.get(self.runner.name)
+        if backend is None:
             return
+        robot, options = ROBOT_OF_BACKEND[backend], self.runner.simulator
         if options.platform not in (None, robot):
             raise ValueError(f"runner {self.runner.name} maps with the {robot}, not the {options.platform}")
         problem = odometry_problem(robot, options.odometry)

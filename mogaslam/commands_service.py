@@ -22,9 +22,10 @@ def _worker(args: argparse.Namespace) -> int:
     import redis
 
     from worker import jobs
+    from worker.protocol import RUNNER_BACKENDS
     from worker.rqworker import serve
     from worker.runner_config import RunnerFileError, load_runner_file
-    from worker.runners import BUILTIN_RUNNERS, SIMULATED_RUNNERS, RtabmapSimRunner, configured_runners
+    from worker.runners import RtabmapSimRunner, configured_runners
     from worker.worlds import WorldDirectory
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
@@ -48,7 +49,7 @@ def _worker(args: argparse.Namespace) -> int:
     worlds = WorldDirectory(Path(worlds_dir) if worlds_dir else None)
     runners = configured_runners(runner_file, confirm=args.confirm, worlds=worlds)
     # beside a robot or a Gazebo VM, a worker serves only the runners its file configures, unless told otherwise
-    built_in = [name for name in runners if name in BUILTIN_RUNNERS or name in SIMULATED_RUNNERS]
+    built_in = [name for name in runners if name in RUNNER_BACKENDS]  # the simulated robot, on any back-end
     queues = args.queues or (sorted(runner_file.runners) if runner_file else built_in)
     missing = [q for q in queues if q not in runners]
     if missing:

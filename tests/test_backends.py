@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import inspect
 import math
-import time
 
 import numpy as np
 
@@ -13,6 +12,7 @@ from slam_runner.backends.base import Backend, BackendResult, Closure
 from slam_runner.backends.mimic.backend import RtabmapMimic
 from slam_runner.backends.rtabmap.backend import RtabmapBackend
 from slam_runner.maps.occupancy import FREE, OCCUPIED, OccupancyMap
+from slam_runner.runs.request import RunRequest
 from slam_runner.runs.result import run_result
 from slam_runner.truth.closures import WRONG_CLOSURE_M, WRONG_CLOSURE_RAD, is_wrong_closure
 from slam_runner.world.model import load_world
@@ -62,10 +62,10 @@ def _outcome(**changes) -> BackendResult:
 
 
 def _result(outcome: BackendResult):
+    request = RunRequest({}, "qbot2_room", "noisy", "gazebo", 0, 12.0)
     return run_result(
-        outcome, params={}, world="qbot2_room", loaded=load_world("qbot2_room"), mode="noisy", odometry="gazebo",
-        seed=0, sim_time_s=12.0, stats={"stop_reason": "time cap"}, started=time.perf_counter(),
-    )  # fmt: skip
+        outcome, request, loaded=load_world("qbot2_room"), sim_time_s=12.0, stats={"stop_reason": "time cap"}
+    )
 
 
 def test_one_builder_counts_every_closure_and_lists_those_on_the_path_by_position():

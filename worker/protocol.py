@@ -23,6 +23,9 @@ WorldName = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_\-]{1,64}$")]
 directory."""
 
 
+RUNNER_BACKENDS = {"simulator": "mimic", "rtabmap_sim": "rtabmap", "gmapping_sim": "gmapping"}
+"""The runners that simulate the robot, and the back-end each maps with (slam_runner's ROBOT_OF_BACKEND says on
+which robot)."""
 REAL_DRIFT = {"turtlebot2": "kobuki", "turtlebot3": "real"}
 """Each robot's name for a real robot's odometry drift (gazebo, the near-perfect one, is both robots')."""
 

@@ -22,7 +22,7 @@ from slam_runner.external.commands import (
 )
 from slam_runner.process import RunFailed
 from slam_runner.truth.measures import run_measures
-from worker.protocol import SETUP_MODES, EvaluationJob, EvaluationOutcome
+from worker.protocol import RUNNER_BACKENDS, SETUP_MODES, EvaluationJob, EvaluationOutcome
 from worker.runner_config import RunnerFile
 from worker.worlds import WorldDirectory
 
@@ -40,7 +40,7 @@ class SimulatorRunner(Runner):
     recording made (and cached) in-process."""
 
     name = "simulator"
-    backend = "mimic"
+    backend = RUNNER_BACKENDS[name]
 
     def __init__(self, worlds: WorldDirectory | None = None) -> None:
         self.worlds = worlds or WorldDirectory()
@@ -86,7 +86,7 @@ class RtabmapSimRunner(SimulatorRunner):
     whose machine has `mogaslam rtabmap install`'s build."""
 
     name = "rtabmap_sim"
-    backend = "rtabmap"
+    backend = RUNNER_BACKENDS[name]
 
     def _recording(self, job: EvaluationJob):
         return None  # setup 1 reprocesses the recorded database (slam_runner.runs.rtabmap)
@@ -97,7 +97,7 @@ class GmappingSimRunner(SimulatorRunner):
     3). Offered by every worker whose machine has `mogaslam gmapping install`'s build."""
 
     name = "gmapping_sim"
-    backend = "gmapping"
+    backend = RUNNER_BACKENDS[name]
 
     def _recording(self, job: EvaluationJob):
         return None  # GMapping explores itself: setup 1 is refused with its reason
@@ -167,8 +167,6 @@ class ExternalRunner(Runner):
 
 
 BUILTIN_RUNNERS: dict[str, type[Runner]] = {SimulatorRunner.name: SimulatorRunner}
-SIMULATED_RUNNERS = (RtabmapSimRunner.name, GmappingSimRunner.name)
-"""The simulated robot with a real SLAM package, offered wherever its build is found."""
 
 
 def configured_runners(

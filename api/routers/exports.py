@@ -6,11 +6,10 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, HTTPException, Query, Response
-from fastapi.exceptions import RequestValidationError
 
 from api.deps import StoreDep
 from api.export import FILE_NAMES, MEDIA_TYPES, ExportFormat, render
-from api.problems import PROBLEM_RESPONSES
+from api.problems import PROBLEM_RESPONSES, FieldError
 from api.store import StudyStore
 from slam_runner import GMAPPING_PARAMETERS, RTABMAP_NAME_PATTERN
 
@@ -39,9 +38,7 @@ def _check_package(params: dict, format: str) -> None:
     fits = all(n in GMAPPING_PARAMETERS for n in params) if gmapping else all(map(RTABMAP_NAME_PATTERN.match, params))
     if not fits:
         wanted = "RTAB-Map's (rtabmap-ini, ros-params, launch-args)" if gmapping else "GMapping's (gmapping-params)"
-        raise RequestValidationError(
-            [{"loc": ("query", "format"), "msg": f"these parameters need {wanted} format", "type": "value_error"}]
-        )
+        raise FieldError("format", f"these parameters need {wanted} format")
 
 
 @router.get(

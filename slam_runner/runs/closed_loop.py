@@ -43,6 +43,11 @@ class Trace:
     blacklisted: int = 0
     collisions: int = 0
 
+    def summary(self) -> dict[str, float | int | str]:
+        """How the exploration went, as a run's statistics."""
+        return {"stop_reason": self.stop_reason, "goals": self.goals, "blacklisted": self.blacklisted,
+                "collisions": self.collisions}  # fmt: skip
+
 
 class Clearance:
     """Distance (m) from any point to the nearest obstacle below the robot's height, from a 2 cm raster."""

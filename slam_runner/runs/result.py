@@ -14,6 +14,7 @@ from slam_runner.maps.files import map_yaml
 from slam_runner.maps.grid import local_map_eta
 from slam_runner.maps.metrics import MapMetrics, map_metrics
 from slam_runner.maps.occupancy import OccupancyMap
+from slam_runner.runs.request import RunRequest
 from slam_runner.runs.setups import Mode
 from slam_runner.truth.groundtruth import (
     GroundTruth,
@@ -58,19 +59,14 @@ class RunResult(BaseModel):
 
 def run_result(
     outcome: BackendResult,
+    request: RunRequest,
     *,
-    params: dict[str, float | int | bool],
-    world: str,
     loaded: World,
-    mode: Mode,
-    odometry: str,
-    seed: int,
     sim_time_s: float,
     stats: dict[str, float | int | str],
-    started: float,
 ) -> RunResult:
-    """The run's result: objectives on the back-end's objective map, ground truth against `loaded`, and the
-    run's `stats` (how it ended) beside the back-end's (what it did); `started` is the run's perf_counter."""
+    """The result of the run `request` asked for: objectives on the back-end's objective map, ground truth
+    against `loaded`, and the run's `stats` (how it ended) beside the back-end's (what it did)."""
     objective_map = outcome.objective_map or outcome.estimated_map
     metrics = map_metrics(objective_map)
     estimated, truth = outcome.estimated, outcome.truth
@@ -88,11 +84,11 @@ def run_result(
     )
     kinds = [c.kind for c in outcome.closures]
     return RunResult(
-        params=params,
-        world=world,
-        mode=mode,
-        odometry=odometry,
-        seed=seed,
+        params=request.params,
+        world=request.world,
+        mode=request.mode,
+        odometry=request.odometry,
+        seed=request.seed,
         objectives={**metrics.objectives(), "eta": local_map_eta(outcome.local_grids)},
         metrics=metrics,
         ground_truth=ground_truth,
@@ -107,7 +103,7 @@ def run_result(
             "global_accepted": kinds.count("global"),
             "proximity_accepted": kinds.count("proximity"),
         },
-        duration_s=time.perf_counter() - started,
+        duration_s=time.perf_counter() - request.started,
     )
 
 

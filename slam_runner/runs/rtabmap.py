@@ -19,7 +19,6 @@ import fcntl
 import json
 import re
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -34,9 +33,9 @@ from slam_runner.backends.rtabmap.tools import RtabmapTools, export, g2_map, rep
 from slam_runner.maps.files import read_map_yaml, write_map
 from slam_runner.process import RunFailed
 from slam_runner.runs.closed_loop import Trace, explore
-from slam_runner.runs.recording import Recording
+from slam_runner.runs.request import RunRequest
 from slam_runner.runs.result import RunResult, run_result
-from slam_runner.runs.setups import Mode, physical_seed
+from slam_runner.runs.setups import physical_seed
 from slam_runner.runs.world_cache import world_and_bank
 from slam_runner.sensors.platform import platform
 
@@ -69,59 +68,22 @@ def _explore(
     return trace, backend, outcome
 
 
-def run_rtabmap(
-    params: dict[str, float | int | bool],
-    *,
-    world: str,
-    mode: Mode,
-    odometry: str,
-    seed: int,
-    time_cap_s: float,
-    recording: Recording | None = None,
-    recording_seed: int = 0,
-    started: float | None = None,
-) -> RunResult:
+def run_real_rtabmap(request: RunRequest, install: RtabmapInstall | None = None) -> RunResult:
     """One candidate's run with real RTAB-Map in any setup (setup 1 replays its own database, never a recording
     of the mimic's frames)."""
-    if recording is not None:
+    if request.recording is not None:
         raise ValueError("real RTAB-Map replays its own database (recording_seed), not a mimic's recording")
-    if mode == "replay":
-        return run_replay(
-            params, world=world, odometry=odometry, seed=seed, time_cap_s=time_cap_s, recording_seed=recording_seed,
-            started=started,
-        )  # fmt: skip
-    return run_closed_loop(
-        params, world=world, mode=mode, odometry=odometry, seed=seed, time_cap_s=time_cap_s, started=started
-    )
-
-
-def run_closed_loop(
-    params: dict[str, float | int | bool],
-    *,
-    world: str,
-    mode: Mode,
-    odometry: str,
-    seed: int,
-    time_cap_s: float,
-    install: RtabmapInstall | None = None,
-    bridge_timeout_s: float = 120.0,
-    started: float | None = None,
-) -> RunResult:
-    """Setups 2 and 3 with real RTAB-Map; the same RunResult as the mimic's."""
-    started = time.perf_counter() if started is None else started
     install = install or require_rtabmap()
-    check_names(params, install)
-    trace, _, outcome = _explore(params, world, mode, odometry, seed, time_cap_s, install, bridge_timeout_s)
-    stats = {
-        "stop_reason": trace.stop_reason,
-        "goals": trace.goals,
-        "blacklisted": trace.blacklisted,
-        "collisions": trace.collisions,
-    }
-    return run_result(
-        outcome, params=params, world=world, loaded=world_and_bank(world)[0], mode=mode, odometry=odometry,
-        seed=seed, sim_time_s=trace.sim_time_s, stats=stats, started=started,
-    )  # fmt: skip
+    check_names(request.params, install)
+    return run_replay(request, install) if request.mode == "replay" else run_closed_loop(request, install)
+
+
+def run_closed_loop(request: RunRequest, install: RtabmapInstall, bridge_timeout_s: float = 120.0) -> RunResult:
+    """Setups 2 and 3 with real RTAB-Map; the same RunResult as the mimic's."""
+    r = request
+    trace, _, outcome = _explore(r.params, r.world, r.mode, r.odometry, r.seed, r.time_cap_s, install, bridge_timeout_s)
+    loaded = world_and_bank(r.world)[0]
+    return run_result(outcome, request, loaded=loaded, sim_time_s=trace.sim_time_s, stats=trace.summary())
 
 
 # --- setup 1 -------------------------------------------------------------------------------------------------
@@ -185,22 +147,10 @@ def installed_tools(install: RtabmapInstall) -> RtabmapTools:
     )
 
 
-def run_replay(
-    params: dict[str, float | int | bool],
-    *,
-    world: str,
-    odometry: str,
-    seed: int,
-    time_cap_s: float,
-    recording_seed: int = 0,
-    install: RtabmapInstall | None = None,
-    started: float | None = None,
-) -> RunResult:
+def run_replay(request: RunRequest, install: RtabmapInstall) -> RunResult:
     """Setup 1 with the real `rtabmap-reprocess` on the recorded database."""
-    started = time.perf_counter() if started is None else started
-    install = install or require_rtabmap()
-    check_names(params, install)
-    database = recording_database(world, odometry, recording_seed, time_cap_s, install)
+    world, odometry, params = request.world, request.odometry, request.params
+    database = recording_database(world, odometry, request.recording_seed, request.time_cap_s, install)
     recorded = json.loads(database.with_suffix(".json").read_text())
     by_stamp = {round(n["stamp"], 3): n for n in recorded["nodes"]}
     tools = installed_tools(install)
@@ -231,18 +181,8 @@ def run_replay(
     outcome = rtabmap_result(
         poses, [], frames, estimated_map, reference_map, {}, objective_map=thesis_map, closure_total=closures
     )
-    return run_result(
-        outcome,
-        params=params,
-        world=world,
-        loaded=loaded,
-        mode="replay",
-        odometry=odometry,
-        seed=seed,
-        sim_time_s=max((f.t_s for f in frames.values()), default=0.0),
-        stats=stats,
-        started=started,
-    )
+    sim_time = max((f.t_s for f in frames.values()), default=0.0)
+    return run_result(outcome, request, loaded=loaded, sim_time_s=sim_time, stats=stats)
 
 
 def _read_poses_format_11(path: Path) -> tuple[dict[int, np.ndarray], dict[int, float]]:

@@ -18,20 +18,25 @@ Same (params, world, odometry, mode, seed) ⇒ byte-identical map, in any proces
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Literal
 
+from slam_runner.backends.robots import BACKENDS, ROBOT_OF_BACKEND
 from slam_runner.runs.gmapping import run_gmapping
 from slam_runner.runs.mimic import run_mimic
 from slam_runner.runs.recording import Recording
+from slam_runner.runs.request import RunRequest
 from slam_runner.runs.result import RunResult
-from slam_runner.runs.rtabmap import run_rtabmap
+from slam_runner.runs.rtabmap import run_real_rtabmap
 from slam_runner.runs.setups import Mode, check_mode
 from slam_runner.runs.world_cache import time_cap
 
 BackendName = Literal["mimic", "rtabmap", "gmapping"]
-BACKENDS: tuple[str, ...] = ("mimic", "rtabmap", "gmapping")
-ROBOT_OF_BACKEND = {"mimic": "turtlebot2", "rtabmap": "turtlebot2", "gmapping": "turtlebot3"}
-"""The robot each back-end maps with: the Kinect's back-ends a TurtleBot2, GMapping a TurtleBot3's LiDAR."""
+RUNS: dict[str, Callable[[RunRequest], RunResult]] = {
+    "mimic": run_mimic,
+    "rtabmap": run_real_rtabmap,
+    "gmapping": run_gmapping,
+}
 
 
 def simulate(
@@ -57,18 +62,12 @@ def simulate(
     started = time.perf_counter()
     time_cap_s = time_cap(world, time_cap_s)
     check_mode(mode)
-    if backend not in BACKENDS:
+    if backend not in RUNS:
         raise ValueError(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
     robot = ROBOT_OF_BACKEND[backend]
     if platform not in (None, robot):
         raise ValueError(f"the {backend} back-end maps with the {robot}, not the {platform}")
-    if backend == "gmapping":
-        return run_gmapping(
-            params, world=world, mode=mode, odometry=odometry, seed=seed, time_cap_s=time_cap_s, recording=recording,
-            recording_seed=recording_seed, robot=robot, started=started,
-        )  # fmt: skip
-    run = run_rtabmap if backend == "rtabmap" else run_mimic
-    return run(
-        params, world=world, mode=mode, odometry=odometry, seed=seed, time_cap_s=time_cap_s, recording=recording,
-        recording_seed=recording_seed, started=started,
-    )  # fmt: skip
+    request = RunRequest(
+        params, world, mode, odometry, seed, time_cap_s, recording, recording_seed, robot=robot, started=started
+    )
+    return RUNS[backend](request)

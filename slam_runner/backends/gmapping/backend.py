@@ -72,11 +72,12 @@ class GmappingBackend:
             trajectory = self.bridge.finish(Path(tmp))
             gmapping_map = read_map_yaml(Path(tmp) / "map.yaml")
             pgm = (Path(tmp) / "map.pgm").read_bytes()
-        rows = [r for r in trajectory if round(float(r["stamp"]), 6) in self._scans]
-        laser = np.array([[r["x"], r["y"], r["yaw"]] for r in rows]).reshape(-1, 3)
-        estimated = compose(laser, inverse(self.laser_in_base)) if len(rows) else laser
-        truth = np.array([self._scans[round(float(r["stamp"]), 6)][0] for r in rows]).reshape(-1, 3)
-        scans = [self._scans[round(float(r["stamp"]), 6)][1] for r in rows]
+        seen = [(r, self._scans.get(round(float(r["stamp"]), 6))) for r in trajectory]
+        rows = [(r, scan) for r, scan in seen if scan is not None]  # the best particle's poses of known scans
+        laser = np.array([[r["x"], r["y"], r["yaw"]] for r, _ in rows]).reshape(-1, 3)
+        estimated = compose(laser, inverse(self.laser_in_base)) if rows else laser
+        truth = np.array([true for _, (true, _) in rows]).reshape(-1, 3)
+        scans = [ranges for _, (_, ranges) in rows]
         bearings, cell = self.lidar.bearings(), gmapping_map.resolution_m
         half = canvas_half_size(estimated, truth)
         reference = assemble(truth, scans, bearings, cell, half, sensor_x_m=self.lidar.x_m)

@@ -11,7 +11,7 @@ import numpy as np
 
 from slam_runner.backends.bridge_process import DEFAULT_REPLY_TIMEOUT_S, BridgeProcess
 from slam_runner.backends.gmapping.locate import GmappingInstall
-from slam_runner.backends.gmapping.params import text
+from slam_runner.backends.launch import rtabmap_text
 from slam_runner.maps.occupancy import OccupancyMap
 from slam_runner.process import RunFailed
 
@@ -44,8 +44,8 @@ class GmappingBridge(BridgeProcess):
 
     def init(self, parameters: dict[str, float], *, seed: int, beams: int, angle_increment: float, range_max_m: float):
         options = {"bridge/seed": seed, "bridge/beams": beams, "bridge/angle_increment": angle_increment}
-        lines = [f"{name}\t{text(value)}" for name, value in {**parameters, **options}.items()]
-        lines.append(f"bridge/range_max\t{text(range_max_m)}")
+        lines = [f"{name}\t{rtabmap_text(value)}" for name, value in {**parameters, **options}.items()]
+        lines.append(f"bridge/range_max\t{rtabmap_text(range_max_m)}")
         return self._request(INIT, "\n".join(lines).encode()).decode()
 
     def scan(self, stamp_s: float, laser_odom: np.ndarray, ranges: np.ndarray, want_map: bool) -> ScanReply:

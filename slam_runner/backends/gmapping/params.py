@@ -50,26 +50,19 @@ def gmapping_parameters(candidate: dict[str, float | int | bool], range_max_m: f
     """The launch's values with the candidate's on top, for a scan reaching `range_max_m`; names checked."""
     unknown = sorted(set(candidate) - GMAPPING_NAMES)
     if unknown:
-        raise ValueError(
-            f"unknown GMapping parameter(s) {', '.join(unknown)}; known: {', '.join(sorted(GMAPPING_NAMES))}"
-        )
-    values = {**TURTLEBOT3_GMAPPING, "maxRange": range_max_m - 0.01, **WRAPPER_PARAMETERS}
-    values.update({name: float(value) for name, value in candidate.items()})
+        known = ", ".join(sorted(GMAPPING_NAMES))
+        raise ValueError(f"unknown GMapping parameter(s) {', '.join(unknown)}; known: {known}")
+    values = {"maxRange": range_max_m - 0.01, **launch_file_values(candidate)}
     bad = sorted(name for name, value in values.items() if not math.isfinite(value))
     if bad:
         raise ValueError(f"GMapping parameter(s) not finite: {', '.join(bad)}")
-    return values
+    return {name: float(value) for name, value in values.items()}
 
 
 def launch_file_values(candidate: dict[str, float | int | bool]) -> dict[str, float | int]:
     """What turtlebot3_slam's gmapping_params.yaml holds, with the candidate's values on top: the file a TurtleBot3
     loads instead of its own (integers stay integers)."""
-    values: dict[str, float | int] = {"map_update_interval": MAP_UPDATE_INTERVAL_S, **TURTLEBOT3_GMAPPING}
+    values: dict[str, float | int] = {**WRAPPER_PARAMETERS, **TURTLEBOT3_GMAPPING}
     for name, value in candidate.items():
         values[name] = int(value) if isinstance(values.get(name), int) else float(value)
     return values
-
-
-def text(value: float) -> str:
-    """A value as the bridge reads it: integers without a point, others as Python writes them."""
-    return str(int(value)) if float(value).is_integer() and abs(value) < 1e15 else repr(float(value))
