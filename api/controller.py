@@ -28,9 +28,11 @@ from rq.serializers import JSONSerializer
 from api import batching, validation, verification
 from api.baseline import BASELINE_CANDIDATE, baseline_request, bound_by_baseline
 from api.batching import EvaluationTimes
-from api.dispatch import Collected
-from api.outcome_check import checked
+from api.custody import Custody, attributed, contested
+from api.dispatch import Collected, Settling
+from api.outcome_check import checked, is_refusal, refused
 from api.schemas import StudyCreate
+from api.seal import broken_seal, seal, seal_key
 from api.settings import Settings
 from api.store import Commit, EvaluationRecord, InFlight, StudyStore
 from ga import Evaluation, EvaluationRequest, StudyState, ask, compact, tell
@@ -81,6 +83,14 @@ class Controller:
         self._lease_fresh_until: dict[str, float] = {}  # study → until when our lease needs no refresh
         self._idle: dict[str, tuple[float, float]] = {}  # study → (when to step it next, the backoff after that)
         self.clock = time.monotonic
+        self.custody = Custody(connection)
+        self._seal_key: bytes | None = None
+
+    def seal_key(self) -> bytes:
+        """The key this controller seals jobs with (api.seal), read from Valkey once."""
+        if self._seal_key is None:
+            self._seal_key = seal_key(self.redis)
+        return self._seal_key
 
     # --- lifecycle -----------------------------------------------------------------------------------------
 
@@ -255,7 +265,7 @@ class Controller:
             )
         reconcile = {j: remaining[j] for j in collected.missing if j in wanted}
         self.enqueue(study, spec, {**fresh, **reconcile}, maybe_enqueued={e.job_of(j) for j, e in reconcile.items()})
-        self.discard([*collected.done_jobs, *stale], collected.leftovers)
+        self.discard([*collected.done_jobs, *stale], collected)
 
     @staticmethod
     def _within(budget: int, requests: dict[str, EvaluationRequest], batch_of: dict[str, str]) -> dict[str, InFlight]:
@@ -291,52 +301,66 @@ class Controller:
     def collect(
         self, scope: str, runner: str, inflight: dict[str, InFlight], objectives: tuple[str, ...] = ()
     ) -> Collected:
-        """Outcomes of the batches whose last member has posted (one MGET for the last members, one for the
-        rest); every SCAN_INTERVAL_S, rq's view of the other batches: failed, lost, or never enqueued. A batch
-        that ended early keeps the outcomes its members posted; the others fail with its reason (or, never
-        enqueued, are enqueued again)."""
+        """Outcomes of the batches whose last member its holder has posted (one round trip for the holders, one
+        MGET for the last members, one for the rest); every SCAN_INTERVAL_S, rq's view of the other batches:
+        failed, lost, or never enqueued. A batch that ended early keeps the outcomes its members posted; the
+        others fail with its reason (or, never enqueued, are enqueued again). A batch two credentials claim to
+        hold is recorded as failed, whatever either posted (api.custody)."""
         collected = Collected()
         if not inflight:
             return collected
         members: dict[str, list[str]] = {}  # rq job id → its members in flight
         for member, entry in inflight.items():
             members.setdefault(entry.job_of(member), []).append(member)
-        lasts = [next((m for m in ms if inflight[m].last), ms[-1]) for ms in members.values()]
-        posted = self.redis.mget([keys.job_outcome(m) for m in lasts])
-        done = [j for j, raw in zip(members, posted, strict=True) if raw is not None]
-        pending = [j for j, raw in zip(members, posted, strict=True) if raw is None]
+        holders = self.custody.holders(list(members), Queue(keys.queue_name(runner), connection=self.redis).key)
+        holder = collected.job_holders = {j: hs[0] for j, hs in holders.items() if len(hs) == 1}
+        collected.held_by = {m: holder[j] for j in holder for m in members[j]}
+        lasts = {j: next((m for m in members[j] if inflight[m].last), members[j][-1]) for j in holder}
+        posted = self.redis.mget([keys.job_outcome(holder[j], m) for j, m in lasts.items()]) if lasts else []
+        done = {j for j, raw in zip(lasts, posted, strict=True) if raw is not None}
+        ended = "its job ended without posting this candidate's outcome"
+        settle = [Settling(m, ended) for j in done for m in members[j]]
+        for j in (j for j, hs in holders.items() if len(hs) > 1):
+            settle += [Settling(m, contested(holders[j]), read_outcome=False) for m in members[j]]
+            if (job := Job.fetch_many([j], connection=self.redis, serializer=JSONSerializer)[0]) is not None:
+                collected.leftovers.append(job)
+        pending = {j: ms for j, ms in members.items() if j not in done and len(holders[j]) <= 1}
         now = time.time()
-        settle = [(m, "its job ended without posting this candidate's outcome", "") for j in done for m in members[j]]
         if pending and time.monotonic() - self._scanned_at.get(scope, 0.0) >= SCAN_INTERVAL_S:
             self._scanned_at[scope] = time.monotonic()
-            settle += self._scan(collected, runner, {j: members[j] for j in pending}, now)
+            settle += self._scan(collected, runner, pending, holder, now)
         self._settle(collected, settle, inflight, now, objectives)
         for jid in collected.done_jobs:
             self._limbo_since.pop(inflight[jid].job_of(jid), None)
         return collected
 
-    def _scan(self, collected: Collected, runner: str, pending: dict[str, list[str]], now: float) -> list:
-        """(member, reason for its failure if it posted nothing — None: enqueue it again —, the worker that had it)
-        for every member of the pending batches that ended; batches still queued or running are left."""
+    def _scan(
+        self, collected: Collected, runner: str, pending: dict[str, list[str]], holder: dict[str, str], now: float
+    ) -> list[Settling]:
+        """How every member of the pending batches that ended settles (its reason if it posted nothing — None:
+        enqueue it again —, the worker that held it); batches still queued or running are left."""
         jobs = Job.fetch_many(list(pending), connection=self.redis, serializer=JSONSerializer)
-        beats = self.redis.mget([keys.job_beat(j) for j in pending])
+        held = [j for j in pending if j in holder]
+        beats = self.redis.mget([keys.job_beat(holder[j], j) for j in held]) if held else []
+        beating = {j for j, beat in zip(held, beats, strict=True) if beat is not None}
         queue = Queue(keys.queue_name(runner), connection=self.redis)
         waiting: set[str] | None = None  # the queue's job ids, read only if a job claims to be queued
-        settle: list[tuple[str, str | None, str]] = []
-        for (jid, members), job, beat in zip(pending.items(), jobs, beats, strict=True):
+        settle: list[Settling] = []
+        for (jid, members), job in zip(pending.items(), jobs, strict=True):
             reason: str | None
-            worker = ""
+            worker = holder.get(jid, "")
             if job is None:  # finished and posted since the MGET, or never enqueued (a crash after the commit)
                 reason = None
             else:
                 status = job.get_status(refresh=False)
-                worker = job.worker_name or ""
+                if worker and (job.worker_name or "").startswith(f"{worker}."):
+                    worker = job.worker_name
                 if status in (JobStatus.FAILED, JobStatus.STOPPED, JobStatus.CANCELED):
                     result = job.latest_result()
                     reason = _reason(result.exc_string if result else None, f"job {status.value}")
                 elif status == JobStatus.STARTED:
                     started = job.started_at.timestamp() if job.started_at else now
-                    if beat is not None or now - started <= LOST_AFTER_S:
+                    if jid in beating or now - started <= LOST_AFTER_S:
                         continue  # running (or just finished: its outcomes are collected next step)
                     reason = f"worker lost: no beat from {worker or 'its worker'} for over {BEAT_TTL_S} s"
                 elif status == JobStatus.QUEUED:
@@ -351,29 +375,43 @@ class Controller:
                 else:
                     continue
                 collected.leftovers.append(job)
-            settle += [(m, reason, worker) for m in members]
+            settle += [Settling(m, reason, worker) for m in members]
         return settle
 
     def _settle(
         self,
         collected: Collected,
-        settle: list[tuple[str, str | None, str]],
+        settle: list[Settling],
         inflight: dict[str, InFlight],
         now: float,
         objectives: tuple[str, ...],
     ) -> None:
-        """Record each member's posted outcome, or its batch's reason; a member with neither is missing."""
+        """Record each member's outcome as its holder posted it, or its batch's reason; a member with neither is
+        missing. A posted outcome is data until checked: its values (api.outcome_check) and its seal (api.seal)."""
         if not settle:
             return
-        outcomes = self.redis.mget([keys.job_outcome(m) for m, _, _ in settle])
-        for (member, reason, worker), raw in zip(settle, outcomes, strict=True):
-            request = inflight[member].request
-            if raw is not None:  # checked first: a worker's word is data (api.outcome_check)
-                self._record(collected, member, request, checked(raw, worker), now, objectives)
-            elif reason is not None:
-                self._record(collected, member, request, EvaluationOutcome(error=reason, worker=worker), now, ())
+        held_by = collected.held_by
+        readable = [s for s in settle if s.read_outcome and s.member in held_by]
+        raws = self.redis.mget([keys.job_outcome(held_by[s.member], s.member) for s in readable]) if readable else []
+        posted = {s.member: raw for s, raw in zip(readable, raws, strict=True) if raw is not None}
+        for entry in settle:
+            request = inflight[entry.member].request
+            if entry.member in posted:
+                outcome = self._checked(posted[entry.member], held_by[entry.member], entry.member, inflight)
+                self._record(collected, entry.member, request, outcome, now, objectives)
+            elif entry.reason is not None:
+                outcome = EvaluationOutcome(error=entry.reason, worker=entry.worker)
+                self._record(collected, entry.member, request, outcome, now, ())
             else:
-                collected.missing.append(member)
+                collected.missing.append(entry.member)
+
+    def _checked(self, raw: bytes, holder: str, member: str, inflight: dict[str, InFlight]) -> EvaluationOutcome:
+        """A posted outcome as it may be recorded: refused if its values or its seal fail, under its holder's name,
+        without the job it echoed."""
+        outcome = checked(raw, holder)
+        if not is_refusal(outcome) and (problem := broken_seal(self.seal_key(), outcome, member, inflight[member])):
+            outcome = refused(problem, outcome.worker)
+        return attributed(outcome, holder).model_copy(update={"job": None, "seal": ""})
 
     @staticmethod
     def _record(
@@ -419,17 +457,7 @@ class Controller:
         data = [
             Queue.prepare_data(
                 EVALUATE,
-                args=(
-                    EvaluationBatch(
-                        study=study,
-                        job_id=jid,
-                        members=[BatchMember(job_id=m, request=entries[m].request) for m in ms],
-                        setup=spec.setup,
-                        runner=spec.runner,
-                        repeats=spec.repeats,
-                        member_timeout_s=math.ceil(spec.evaluation_timeout_s * spec.repeats),
-                    ).model_dump(mode="json"),
-                ),
+                args=(self._payload(study, spec, jid, [(m, entries[m].request) for m in ms]),),
                 job_id=jid,
                 timeout=math.ceil(spec.evaluation_timeout_s * spec.repeats * len(ms)) + JOB_TIMEOUT_MARGIN_S,
                 result_ttl=0,
@@ -444,13 +472,32 @@ class Controller:
                 queue.enqueue_many(data, pipeline=pipe)
                 pipe.execute()
 
-    def discard(self, job_ids: list[str], leftovers: list[Job]) -> None:
-        """Drop what recorded members left behind: posted outcomes, and the beats and rq jobs of batches that
-        failed or were lost (a batch that finished deleted its beat, and rq the job: result_ttl 0)."""
+    def _payload(self, study: str, spec: StudyCreate, jid: str, members: list[tuple[str, EvaluationRequest]]) -> dict:
+        """The batch job's payload, each member sealed over the job its worker will run (api.seal)."""
+        batch = EvaluationBatch(
+            study=study,
+            job_id=jid,
+            members=[BatchMember(job_id=m, request=request) for m, request in members],
+            setup=spec.setup,
+            runner=spec.runner,
+            repeats=spec.repeats,
+            member_timeout_s=math.ceil(spec.evaluation_timeout_s * spec.repeats),
+        )
+        key = self.seal_key()
+        sealed = [m.model_copy(update={"seal": seal(key, j)}) for m, j in zip(batch.members, batch.jobs(), strict=True)]
+        return batch.model_copy(update={"members": sealed}).model_dump(mode="json")
+
+    def discard(self, job_ids: list[str], collected: Collected) -> None:
+        """Drop what recorded members left behind: their holders' posted outcomes, and the beats and rq jobs of
+        batches that failed or were lost (a batch that finished deleted its beat, and rq the job: result_ttl 0)."""
         if not job_ids:
             return
+        held_by, holders, leftovers = collected.held_by, collected.job_holders, collected.leftovers
+        outcomes = [keys.job_outcome(held_by[j], j) for j in job_ids if j in held_by]
+        beats = [keys.job_beat(holders[job.id], job.id) for job in leftovers if job.id in holders]
         with self.redis.pipeline() as pipe:
-            pipe.delete(*[keys.job_outcome(j) for j in job_ids], *[keys.job_beat(job.id) for job in leftovers])
+            if outcomes or beats:
+                pipe.delete(*outcomes, *beats)
             for job in leftovers:
                 with contextlib.suppress(InvalidJobOperation):  # rq deleted it meanwhile: nothing left to drop
                     job.delete(pipeline=pipe)

@@ -5,7 +5,7 @@ it; api.validation and api.verification depend on this seam only, never on the c
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 from rq.job import Job
 
@@ -20,7 +20,21 @@ class Collected:
     done_jobs: list[str] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)
     leftovers: list[Job] = field(default_factory=list)
-    """rq jobs that ended early (failed, lost): deleted once their members are recorded."""
+    """rq jobs that ended early (failed, lost, contested): deleted once their members are recorded."""
+    job_holders: dict[str, str] = field(default_factory=dict)
+    """rq job id → the Valkey user that holds it (api.custody), for the jobs one worker holds."""
+    held_by: dict[str, str] = field(default_factory=dict)
+    """Member id → the Valkey user holding its job: where its outcome is posted."""
+
+
+class Settling(NamedTuple):
+    """How a member of a batch that ended settles: its posted outcome if it has one (and may be read), else
+    `reason` as its failure; neither: it is missing (enqueued again)."""
+
+    member: str
+    reason: str | None
+    worker: str = ""
+    read_outcome: bool = True
 
 
 class Dispatcher(Protocol):
@@ -35,5 +49,5 @@ class Dispatcher(Protocol):
     def enqueue(self, study: str, spec: StudyCreate, entries: dict[str, InFlight], maybe_enqueued: set[str]) -> None:
         """Enqueue `entries` for `spec`'s runner (those in `maybe_enqueued` only if rq does not have them)."""
 
-    def discard(self, job_ids: list[str], leftovers: list[Job]) -> None:
+    def discard(self, job_ids: list[str], collected: Collected) -> None:
         """Drop recorded runs' outcomes and the beats and rq jobs of batches that failed or were lost."""

@@ -1,7 +1,7 @@
 """An outcome is checked before the controller records it: a worker's word is data, not the truth.
 
-Any holder of the worker credential can write an outcome key (issue: a worker credential is not a key to the
-house), and a broken runner can return nonsense. So a posted outcome is recorded only if it reads as the protocol
+Only a job's holder can post its outcome (api.custody), but a holder may be careless or dishonest, and a broken
+runner can return nonsense. So a posted outcome is recorded only if it reads as the protocol
 says, every number in it is finite, its objectives and truth measures lie within what a map can give (counts ≥ 0,
 shares in [0, 1], an error of at most WORLD_SCALE_M), and its map inflates to at most MAX_PGM_BYTES — checked
 before it is inflated further. Anything else becomes a failed evaluation whose reason says why: the study goes on
@@ -31,13 +31,21 @@ def checked(raw: bytes | str, worker: str = "") -> EvaluationOutcome:
     try:
         outcome = EvaluationOutcome.model_validate_json(raw)
     except ValidationError as exc:
-        return _refused(f"unreadable ({exc.error_count()} problem(s))", worker)
+        return refused(f"unreadable ({exc.error_count()} problem(s))", worker)
     problem = _problem(outcome)
-    return outcome if problem is None else _refused(problem, outcome.worker or worker)
+    return outcome if problem is None else refused(problem, outcome.worker or worker)
 
 
-def _refused(reason: str, worker: str) -> EvaluationOutcome:
-    return EvaluationOutcome(error=f"refused outcome: {reason}", worker=worker[:200])
+REFUSED = "refused outcome: "
+
+
+def refused(reason: str, worker: str) -> EvaluationOutcome:
+    """The failure recorded in place of an outcome that may not be recorded."""
+    return EvaluationOutcome(error=f"{REFUSED}{reason}", worker=worker[:200])
+
+
+def is_refusal(outcome: EvaluationOutcome) -> bool:
+    return (outcome.error or "").startswith(REFUSED)
 
 
 def _problem(outcome: EvaluationOutcome) -> str | None:

@@ -26,6 +26,7 @@ def purge_jobs(connection: redis.Redis, study: str) -> int:
     """Remove the study's jobs and their keys; returns how many jobs were removed or stopped."""
     prefix = f"{study}-"
     removed = 0
+    taken = _untake(connection, prefix)
     for queue in Queue.all(connection=connection, serializer=JSONSerializer):
         running = [j for j in StartedJobRegistry(queue=queue).get_job_ids() if j.startswith(prefix)]
         for job_id in running:
@@ -36,11 +37,25 @@ def purge_jobs(connection: redis.Redis, study: str) -> int:
             with contextlib.suppress(NoSuchJobError):
                 Job.fetch(job_id, connection=connection, serializer=JSONSerializer).delete(remove_from_queue=True)
                 removed += 1
+    for job_id in taken:  # taken and not started yet (or its registry entry already cleaned)
+        with contextlib.suppress(NoSuchJobError):
+            Job.fetch(job_id, connection=connection, serializer=JSONSerializer).delete(remove_from_queue=True)
+            removed += 1
     stale = [
         key
-        for pattern in (keys.job_outcome(f"{prefix}*"), keys.job_beat(f"{prefix}*"))
+        for pattern in (keys.job_outcome("*", f"{prefix}*"), keys.job_beat("*", f"{prefix}*"))
         for key in connection.scan_iter(match=pattern, count=1000)
     ]
     if stale:
         connection.unlink(*stale)
     return removed
+
+
+def _untake(connection: redis.Redis, prefix: str) -> set[str]:
+    """Drop the study's job ids from every worker's taken list (api.custody); returns them."""
+    dropped: set[str] = set()
+    for taken in connection.scan_iter(match=keys.worker_taken("*"), count=1000):
+        for job_id in {j.decode() for j in connection.lrange(taken, 0, -1) if j.decode().startswith(prefix)}:
+            connection.lrem(taken, 0, job_id)
+            dropped.add(job_id)
+    return dropped

@@ -258,4 +258,4 @@ def drive(controller: Dispatcher, connection: redis.Redis) -> None:
         reconcile = {j: inflight[j] for j in collected.missing}
         entries = {**{j: InFlight(request=r) for j, r in fresh.items()}, **reconcile}
         controller.enqueue(study, run_spec, entries, maybe_enqueued=set(reconcile))
-        controller.discard(list(recorded), collected.leftovers)
+        controller.discard(list(recorded), collected)

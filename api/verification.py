@@ -390,4 +390,4 @@ def _step(
         entries = {j: InFlight(request=r) for j, (world, r) in fresh.items() if world == w}
         entries |= {j: e for j, e in reconcile.items() if e.request.generation // len(meta.seeds) == w}
         controller.enqueue(study, run_spec, entries, maybe_enqueued=set(reconcile))
-    controller.discard(list(recorded), collected.leftovers)
+    controller.discard(list(recorded), collected)

@@ -39,7 +39,7 @@ def jobs(n: int) -> list[dict]:
 def _runs_s(connection: redis.Redis, payloads: list[dict]) -> float:
     """The members' own run time, from the outcomes they posted (a job returns only how many it evaluated)."""
     members = [m for p in payloads for m in EvaluationBatch.model_validate(p).jobs()]
-    posted = connection.mget([keys.job_outcome(m.job_id) for m in members])
+    posted = connection.mget([keys.job_outcome("default", m.job_id) for m in members])
     return sum(EvaluationOutcome.model_validate_json(raw).duration_s for raw in posted)
 
 

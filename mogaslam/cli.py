@@ -7,7 +7,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 
-from mogaslam import commands_local, commands_service, commands_world
+from mogaslam import commands_credentials, commands_local, commands_service, commands_world
 
 Command = Callable[[argparse.Namespace], int]
 ADDERS = (
@@ -28,6 +28,7 @@ ADDERS = (
     commands_service.add_verify,
     commands_service.add_export,
     commands_service.add_demo,
+    commands_credentials.add_worker_credential,
 )
 
 

@@ -20,9 +20,35 @@ from pathlib import Path
 
 import httpx
 
-from mogaslam.credentials import Credentials, load_or_create, write_acl, write_private_file
+from api.http_protocol import UVICORN_HTTP
+from mogaslam.credentials import LOCAL_WORKER, Credentials, load_or_create, write_acl, write_private_file
 
 DEFAULT_HOME = Path(os.environ.get("MOGASLAM_HOME", Path.home() / ".mogaslam"))
+PORT_FILE = "port"
+"""The running stack's Valkey port, beside its data: `mogaslam worker-credential` applies a change there."""
+
+
+def acl_path(home: Path) -> Path:
+    return home / "valkey" / "users.acl"
+
+
+def running_valkey_port(home: Path) -> int | None:
+    """The port of the Valkey a stack in `home` runs now, or None (no stack holds the home's lock)."""
+    try:
+        with (home / "stack.lock").open("rb") as lock:
+            fcntl.flock(lock, fcntl.LOCK_SH | fcntl.LOCK_NB)  # taken: nobody holds it, so no stack runs
+            fcntl.flock(lock, fcntl.LOCK_UN)
+            return None
+    except BlockingIOError:
+        pass
+    except OSError:
+        return None
+    try:
+        return int((home / "valkey" / PORT_FILE).read_text())
+    except (OSError, ValueError):
+        return None
+
+
 VALKEY_CONFIG = {
     "appendonly": "yes",
     "appendfsync": "everysec",
@@ -153,8 +179,10 @@ class Stack:
     _valkey: object | None = None
     _children: list[Child] = field(default_factory=list)
     _lock: object | None = None
+    local_worker_url: str | None = None
+    """What the stack's own workers connect with: the `local` Valkey user."""
     worker_url: str | None = None
-    """What workers on this machine connect with: the `worker` Valkey user."""
+    """What other workers on this machine connect with (the file `worker-url-127.0.0.1.txt`): the `worker` user."""
     remote_worker_urls: list[str] = field(default_factory=list)
     """The same for workers on other machines, one per `valkey_listen` address."""
     worker_url_files: list[Path] = field(default_factory=list)
@@ -182,10 +210,12 @@ class Stack:
         _require_free_port(self.api_host, self.api_port)
         credentials = self.credentials
         if self.redis_url is None:
-            acl = write_acl(credentials, self.home / "valkey" / "users.acl")
+            acl = write_acl(credentials, acl_path(self.home))
             self._valkey = start_valkey(self.home / "valkey", self.valkey_port, acl, self.valkey_listen)
             port = self._valkey.port  # type: ignore[attr-defined]
+            write_private_file(self.home / "valkey" / PORT_FILE, f"{port}\n")
             self.redis_url = credentials.controller_url("127.0.0.1", port)
+            self.local_worker_url = credentials.worker_url("127.0.0.1", port, LOCAL_WORKER)
             self.worker_url = credentials.worker_url("127.0.0.1", port)
             self.remote_worker_urls = [credentials.worker_url(address, port) for address in self.valkey_listen]
             self.worker_url_files = [
@@ -194,7 +224,7 @@ class Stack:
                     ("127.0.0.1", *self.valkey_listen), (self.worker_url, *self.remote_worker_urls), strict=True
                 )
             ]
-        worker_url = self.worker_url or self.redis_url
+        worker_url = self.local_worker_url or self.redis_url
         env = {**os.environ, "REDIS_URL": self.redis_url, "MOGASLAM_API_TOKEN": credentials.api_token}
         logs = self.home / "logs"
         logs.mkdir(parents=True, exist_ok=True)
@@ -210,6 +240,8 @@ class Stack:
             str(self.api_port),
             "--log-level",
             "warning",
+            "--http",
+            UVICORN_HTTP,
         ]
         # the controller in a process of its own: ranking a generation must not hold the API's GIL mid-reply
         self._children.append(Child("api", api, {**env, "MOGASLAM_CONTROLLER": "false"}, logs / "api.log").start())
@@ -276,7 +308,7 @@ class Stack:
             process.wait(timeout=30)
         port = int(self.redis_url.rsplit(":", 1)[1].split("/")[0])  # type: ignore[union-attr]
         report(f"Valkey exited; restarting it on port {port} (data in {self.home}/valkey)")
-        acl = self.home / "valkey" / "users.acl"
+        acl = acl_path(self.home)
         try:
             self._valkey = start_valkey(self.home / "valkey", port, acl, self.valkey_listen)
         except (RuntimeError, OSError) as exc:  # its port taken meanwhile, say: said, and tried again next round

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import socket
@@ -15,6 +16,8 @@ from urllib.parse import parse_qsl, urlencode, urlsplit
 import httpx
 import pytest
 import redis
+
+from api.http_protocol import UVICORN_HTTP
 
 REAL_MAPS = Path(__file__).resolve().parents[2] / "shared" / "data" / "real-maps"
 """Occupancy maps saved by real robots, in ../shared beside the checkout; a clone without them skips their tests."""
@@ -98,6 +101,10 @@ def clean_redis(redis_url: str) -> Iterator[redis.Redis]:
     connection.close()
 
 
+def _on(port: int) -> list[str]:
+    return ["--host", "127.0.0.1", "--port", str(port)]
+
+
 class Processes:
     """Starts the service's processes and kills whatever is left at the end of the test."""
 
@@ -122,7 +129,7 @@ class Processes:
     def api(self, port: int | None = None, **env: str | None) -> tuple[subprocess.Popen, str]:
         port = port or free_port()
         process = self._spawn(
-            [sys.executable, "-m", "uvicorn", "--factory", "api.app:main", "--host", "127.0.0.1", "--port", str(port)],
+            [sys.executable, "-m", "uvicorn", "--factory", "api.app:main", "--http", UVICORN_HTTP, *_on(port)],
             "api",
             **{"MOGASLAM_CONTROLLER_INTERVAL_S": "0.1", "MOGASLAM_API_TOKEN": API_TOKEN, **env},
         )
@@ -185,3 +192,37 @@ def finish(url: str, study: str, timeout_s: float = 120) -> dict:
         return status if status["status"] != "running" else None
 
     return wait_until(done, timeout_s, f"study {study} to finish", every_s=0.25)
+
+
+def post_as_worker(connection: redis.Redis, member: str, outcome, user: str = "default") -> None:
+    """Post a member's outcome as the worker `user` does: its batch's rq job moved from its queue into the user's
+    taken list (api.custody), the outcome under the user's namespace. An EvaluationOutcome echoes the job and seal
+    the member was enqueued with, as a worker's does; a str or dict is posted as written (a forger's)."""
+    from rq.job import Job
+    from rq.serializers import JSONSerializer
+
+    from worker import keys
+    from worker.protocol import EvaluationBatch
+
+    for key in connection.scan_iter(match="rq:job:*", count=1000):
+        job_id = key.decode().removeprefix("rq:job:")
+        if ":" in job_id:
+            continue
+        job = Job.fetch(job_id, connection=connection, serializer=JSONSerializer)
+        batch = EvaluationBatch.model_validate(job.args[0])
+        found = [(m, j) for m, j in zip(batch.members, batch.jobs(), strict=True) if m.job_id == member]
+        if found:
+            break
+    else:
+        raise LookupError(f"no rq job carries member {member}")
+    if connection.lpos(keys.worker_taken(user), job_id) is None:
+        connection.lrem(job.origin and f"rq:queue:{job.origin}", 0, job_id)
+        connection.rpush(keys.worker_taken(user), job_id)
+    ((sealed, evaluated),) = found
+    if isinstance(outcome, dict):
+        raw = json.dumps(outcome)
+    elif isinstance(outcome, str):
+        raw = outcome
+    else:
+        raw = outcome.model_copy(update={"job": evaluated, "seal": sealed.seal}).model_dump_json()
+    connection.set(keys.job_outcome(user, member), raw)

@@ -8,6 +8,8 @@ from urllib.parse import urlparse
 import httpx
 from conftest import post
 
+from api.http_protocol import MAX_HEADER_BYTES
+
 
 def _raw_request(url: str, head: str) -> bytes:
     """Send only the request head (no body) and read the answer: proves the server answered unread."""
@@ -74,3 +76,17 @@ def test_every_error_is_a_problem_and_the_schema_says_so(processes):
             else:
                 assert operation["security"] == [{"HTTPBearer": []}] and "401" in responses
     assert schema["components"]["schemas"]["StudyCreate"]["properties"]["objectives"]["uniqueItems"] is True
+
+
+def test_the_servers_own_400s_are_problems_and_a_huge_header_is_one_of_them(processes):
+    _, url = processes.api()
+    for head in (
+        "GET /healthz HTTP/1.1\r\nHost: x\r\nContent-Length: abc\r\n\r\n",  # uvicorn answers this one itself
+        "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + "a" * (2 * MAX_HEADER_BYTES) + "\r\n\r\n",
+        "NOT A REQUEST\r\n\r\n",
+    ):
+        answer = _raw_request(url, head)
+        assert answer.startswith(b"HTTP/1.1 400") and b"content-type: application/problem+json" in answer.lower()
+        assert b'"status":400' in answer and b'"title":"Bad Request"' in answer
+    fits = "GET /healthz HTTP/1.1\r\nHost: x\r\nConnection: close\r\nX-Ok: " + "a" * 30_000 + "\r\n\r\n"
+    assert _raw_request(url, fits).startswith(b"HTTP/1.1 200")  # a large but sane header is served

@@ -74,16 +74,18 @@ def test_the_stack_keeps_its_secrets_private_and_valkey_closed(tmp_path):
             worker.zrange(keys.STUDIES, 0, -1)  # ...nor read one
         with pytest.raises(redis.exceptions.NoPermissionError):
             worker.flushall()
-        worker.set(keys.job_beat("probe"), "1", ex=5)  # the keys a job writes are its own
+        worker.set(keys.job_beat("worker", "probe"), "1", ex=5)  # the keys a job writes are its own
 
         client = Client(stack.api_url, token=stack.api_token)
         study = client.submit(SPEC)
         wait_until(lambda: client.study(study)["status"] == "finished", 120, "the study")
         assert client.study(study)["evaluations"]["failed"] == 0
         controller = redis.Redis.from_url(stack.redis_url)
-        denied = {entry["object"] for entry in controller.acl_log() if entry["username"] == "worker"}
-        assert denied <= {keys.study_state("x"), keys.STUDIES, "flushall"}  # only this test's probes: the real
-        # worker's whole study needed nothing beyond its rights
+        denied = {(entry["username"], entry["object"]) for entry in controller.acl_log()}
+        probes = {("worker", keys.study_state("x")), ("worker", keys.STUDIES), ("worker", "flushall")}
+        probes |= {("default", "get"), ("default", "client|setinfo")}  # the anonymous client's, redis-py's hello
+        assert denied <= probes  # only this test's probes: the stack's own worker (user `local`) needed nothing
+        # beyond its least-privilege rights for a whole study
 
         env = {**os.environ, "MOGASLAM_HOME": str(home)}
         cli = [sys.executable, "-m", "mogaslam.cli", "submit", str(tmp_path / "spec.yaml"), "--api", stack.api_url]
@@ -156,9 +158,10 @@ def test_no_secret_is_on_a_command_line_or_in_ups_output_or_logs(tmp_path):
         up = subprocess.Popen(argv, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         wait_until(lambda: healthy(f"http://127.0.0.1:{port}"), 90, "the stack")
-        secrets = list(json.loads((home / "credentials.json").read_text()).values())
+        stored = json.loads((home / "credentials.json").read_text())
+        secrets = [v for v in stored.values() if isinstance(v, str)] + list(stored["workers"].values())
         url_file = home / "worker-url-127.0.0.2.txt"
-        assert stat.S_IMODE(url_file.stat().st_mode) == 0o600 and secrets[2] in url_file.read_text()
+        assert stat.S_IMODE(url_file.stat().st_mode) == 0o600 and stored["worker_password"] in url_file.read_text()
         extra = subprocess.Popen(
             [sys.executable, "-m", "mogaslam.cli", "worker", "--url-file", str(url_file)],
             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,

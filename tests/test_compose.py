@@ -7,6 +7,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from mogaslam.credentials import worker_acl
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -32,6 +34,13 @@ def test_compose_file_wires_valkey_api_and_scalable_workers():
     assert (ROOT / "Dockerfile").is_file()
 
 
+def test_compose_gives_its_worker_user_the_stacks_least_privilege_acl():
+    command = yaml.safe_load((ROOT / "docker-compose.yml").read_text())["services"]["valkey"]["command"]
+    rules = command[command.index("--user") + 1 :]
+    stack = worker_acl("worker", "PASSWORD").split()[1:]
+    assert rules[:2] == stack[:2] and rules[2].startswith(">${VALKEY_WORKER_PASSWORD") and rules[3:] == stack[3:]
+
+
 def test_compose_refuses_to_start_without_its_secrets():
     """No default password anywhere: every secret is `${NAME:?...}` (compose stops when it is unset)."""
     text = (ROOT / "docker-compose.yml").read_text()
@@ -42,7 +51,12 @@ def test_compose_refuses_to_start_without_its_secrets():
     assert services["worker"]["environment"]["REDIS_URL"].startswith("redis://worker:")  # the restricted user
     command = services["valkey"]["command"]
     user = command[command.index("--user") :]
-    assert "~rq:*" in user and "-@dangerous" in user and "~*" not in user
+    assert (
+        "-@all" in user
+        and "~*" not in user
+        and "+@all" not in user
+        and not any(r.startswith("~mogaslam:s") for r in user)
+    )
 
 
 @pytest.mark.skipif(_compose_command() is None, reason="neither `docker compose` nor `docker-compose` is installed")

@@ -3,6 +3,8 @@ Valkey; two controllers driven by hand, as two processes would be)."""
 
 from __future__ import annotations
 
+from conftest import post_as_worker
+
 from api.controller import Controller
 from api.schemas import StudyCreate
 from api.settings import Settings
@@ -24,7 +26,7 @@ def test_the_state_kept_from_a_commit_is_used_only_while_it_is_the_stored_one(cl
 
     member = next(iter(clean_redis.hkeys(keys.study_inflight(study)))).decode()
     outcome = EvaluationOutcome(objectives={"n_c": 40.0, "n_e": 20.0, "eta": 0.2}, duration_s=0.1)
-    clean_redis.set(keys.job_outcome(member), outcome.model_dump_json())
+    post_as_worker(clean_redis, member, outcome)
     second.step(study)  # another process records that outcome and commits
 
     current = first._state(study, clean_redis)

@@ -4,7 +4,7 @@ of its jobs and its own keys all go; a worker started afterwards finds nothing o
 from __future__ import annotations
 
 import httpx
-from conftest import AUTH, wait_until
+from conftest import AUTH, post_as_worker, wait_until
 from rq import Queue
 
 from api.controller import Controller
@@ -29,7 +29,7 @@ def test_delete_removes_queued_validations_verifications_and_every_key(processes
     controller.step(study)
     outcome = EvaluationOutcome(objectives={"n_c": 40.0, "n_e": 20.0, "eta": 0.2}, worker="w")
     for member in clean_redis.hkeys(keys.study_inflight(study)):
-        clean_redis.set(keys.job_outcome(member.decode()), outcome.model_dump_json())
+        post_as_worker(clean_redis, member.decode(), outcome)
     wait_until(lambda: controller.step(study) or store.meta(study)["status"] == "finished", 30, "the study")
     best = store.generation(study, 0).best
     VerificationStore(clean_redis).create(study, VerificationCreate(seeds=3), best, store.candidate(study, best).params)
@@ -38,8 +38,8 @@ def test_delete_removes_queued_validations_verifications_and_every_key(processes
     queue = Queue(keys.queue_name("simulator"), connection=clean_redis)
     queued = [j for j in queue.get_job_ids() if j.startswith(f"{study}-")]
     assert len(queued) >= 2 * 3 + 2 * 2  # verification: 3 seeds × 2 roles; validation: 2 roles × 2 repeats
-    clean_redis.set(keys.job_outcome(f"{queued[0]}"), outcome.model_dump_json())  # as if a worker had posted
-    clean_redis.set(keys.job_beat(f"{queued[1]}"), "1", ex=60)
+    post_as_worker(clean_redis, queued[0], outcome)  # as if a worker had taken it and posted
+    clean_redis.set(keys.job_beat("default", queued[1]), "1", ex=60)
     assert len(_keys_naming(clean_redis, study)) > 20
 
     assert httpx.delete(f"{url}/studies/{study}", headers=AUTH).status_code == 204

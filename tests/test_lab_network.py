@@ -23,6 +23,11 @@ from lab_network import RemoteHost, namespaces_available, remote_host
 from test_service import reference, spec
 
 from mogaslam.embedded import Stack
+from worker import keys
+from worker.identity import worker_name
+
+USER = "worker"
+"""The remote workers' Valkey user: the stack's shared `worker` credential of its `--valkey-listen` URL files."""
 
 PARTITION_S = 30
 
@@ -44,9 +49,13 @@ def _remote_worker(host: RemoteHost, url: str, name: str, logs: Path) -> None:
 
 def _running_job_of(connection: redis.Redis, worker_prefix: str) -> str | None:
     """A job that a worker named worker_prefix… is running now (its beat key exists), or None."""
-    for beat in connection.scan_iter("mogaslam:beat:*"):
-        job = beat.decode().removeprefix("mogaslam:beat:")
-        if (connection.hget(f"rq:job:{job}", "worker_name") or b"").decode().startswith(worker_prefix):
+    for beat in connection.scan_iter(keys.job_beat(USER, "*")):
+        job = beat.decode().removeprefix(keys.job_beat(USER, ""))
+        if (
+            (connection.hget(f"rq:job:{job}", "worker_name") or b"")
+            .decode()
+            .startswith(worker_name(USER, worker_prefix))
+        ):
             return job
     return None
 
@@ -57,7 +66,7 @@ def _cut_mid_job(connection: redis.Redis, host: RemoteHost, worker: str, attempt
     for _ in range(attempts):
         job = wait_until(lambda: _running_job_of(connection, worker), 60, f"{worker} to run a job", every_s=0.002)
         host.link(up=False)
-        if not connection.exists(f"mogaslam:outcome:{job}"):
+        if not connection.exists(keys.job_outcome(USER, job)):
             return job
         host.link(up=True)
     raise AssertionError(f"{worker} finished every job before its link could be cut")
@@ -112,7 +121,7 @@ def test_a_partitioned_host_and_a_host_that_never_returns_lose_nothing(tmp_path,
                 for e in httpx.get(f"{url}/studies/{study}/candidates/{cid}").json().get("evaluations", [])
             ]
             failed = [e for _, e in evaluations if e["error"]]
-            assert {e["worker"] for e in failed} >= {"host-b", "host-c"}, failed
+            assert {e["worker"] for e in failed} >= {worker_name(USER, "host-b"), worker_name(USER, "host-c")}, failed
             assert all("worker lost" in e["error"] for e in failed), failed
             succeeded = [(e["generation"], cid) for cid, e in evaluations if not e["error"]]
             assert len(succeeded) == len(set(succeeded))  # every candidate of every generation counted once
@@ -131,8 +140,8 @@ def test_a_partitioned_host_and_a_host_that_never_returns_lose_nothing(tmp_path,
             # from before the cut, has not yet lapsed), and through 3 (B's old registration beside its new one)
             def b_back_c_out() -> bool:
                 live = httpx.get(f"{url}/workers").json()
-                b_beating = [w for w in live if w["name"].startswith("host-b") and _beat_since(w, back_at)]
-                return len(live) == 2 and len(b_beating) == 1 and not any(w["name"].startswith("host-c") for w in live)
+                b_beating = [w for w in live if ".host-b" in w["name"] and _beat_since(w, back_at)]
+                return len(live) == 2 and len(b_beating) == 1 and not any(".host-c" in w["name"] for w in live)
 
             wait_until(b_back_c_out, 90, "host B back and host C counted out")
             assert _health(url)["workers"] == 2
@@ -144,7 +153,7 @@ def test_a_partitioned_host_and_a_host_that_never_returns_lose_nothing(tmp_path,
             )
             assert final["status"] == "finished" and final["evaluations"]["failed"] == 0
             members = httpx.get(f"{url}/studies/{again.json()['id']}/generations/2").json()["members"]
-            assert any((m["worker"] or "").startswith("host-b") for m in members)  # B serves again
-            assert controller.keys("mogaslam:outcome:*") == []  # no late outcome left behind
+            assert any(".host-b" in (m["worker"] or "") for m in members)  # B serves again
+            assert controller.keys(keys.job_outcome("*", "*")) == []  # no late outcome left behind
         finally:
             stack.stop()

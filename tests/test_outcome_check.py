@@ -11,7 +11,7 @@ import zlib
 
 import httpx
 import pytest
-from conftest import wait_until
+from conftest import post_as_worker, wait_until
 
 from api.controller import Controller
 from api.outcome_check import checked
@@ -81,7 +81,7 @@ def test_forged_outcomes_for_every_job_are_refused_and_every_read_answers(proces
     ]
     controller.step(study)
     for i, member in enumerate(sorted(m.decode() for m in clean_redis.hkeys(keys.study_inflight(study)))):
-        clean_redis.set(keys.job_outcome(member), json.dumps(forged[i % len(forged)]))  # the attack
+        post_as_worker(clean_redis, member, forged[i % len(forged)])  # the attack
     started = time.monotonic()
     wait_until(lambda: controller.step(study) or store.meta(study)["status"] != "running", 30, "the study to stop")
     assert time.monotonic() - started < 30
@@ -104,7 +104,7 @@ def test_a_map_stored_before_outcomes_were_checked_is_a_409_not_a_500(processes,
     pgm = b"P5\n2 1\n255\n" + bytes([0, 254])
     for member in clean_redis.hkeys(keys.study_inflight(study)):
         outcome = EvaluationOutcome(**GOOD, map_pgm_zlib=zlib_from_pgm(pgm))
-        clean_redis.set(keys.job_outcome(member.decode()), outcome.model_dump_json())
+        post_as_worker(clean_redis, member.decode(), outcome)
     wait_until(lambda: controller.step(study) or store.meta(study)["status"] != "running", 30, "the study to end")
     for field in clean_redis.hkeys(keys.study_maps(study)):  # as a bomb recorded by an older version would lie
         clean_redis.hset(keys.study_maps(study), field, _bomb())

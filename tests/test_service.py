@@ -121,8 +121,8 @@ def _kill_mid_job(connection: redis.Redis, worker: object, timeout_s: float = 60
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         names = _rq_names(connection, worker.pid)
-        for beat in connection.scan_iter("mogaslam:beat:*"):
-            job = beat.decode().removeprefix("mogaslam:beat:")
+        for beat in connection.scan_iter(keys.job_beat("default", "*")):
+            job = beat.decode().removeprefix(keys.job_beat("default", ""))
             if connection.hget(f"rq:job:{job}", "worker_name") in names:
                 horses = _children(worker.pid)
                 os.kill(worker.pid, signal.SIGKILL)
@@ -166,8 +166,8 @@ def _kill_mid_batch(connection: redis.Redis, worker: object, study: str, timeout
             if connection.hget(f"rq:job:{batch}", "worker_name") not in names:
                 continue
             members = [e.request for e in inflight if e.job == batch]
-            posted = [r for r in members if connection.exists(keys.job_outcome(job_id(study, r)))]
-            if 0 < len(posted) < len(members) and connection.exists(keys.job_beat(batch)):
+            posted = [r for r in members if connection.exists(keys.job_outcome("default", job_id(study, r)))]
+            if 0 < len(posted) < len(members) and connection.exists(keys.job_beat("default", batch)):
                 os.kill(worker.pid, signal.SIGKILL)
                 return posted, [r for r in members if r not in posted]
         time.sleep(0.002)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import httpx
 import pytest
-from conftest import API_TOKEN, finish, post, wait_until
+from conftest import API_TOKEN, finish, post, post_as_worker, wait_until
 from rq import Queue
 from rq.serializers import JSONSerializer
 
@@ -38,7 +38,7 @@ def _post_outcomes(connection, study: str) -> None:
     """Every in-flight member's outcome, as a worker posts it (so the controller can advance the generation)."""
     outcome = EvaluationOutcome(objectives={"n_c": 40.0, "n_e": 20.0, "eta": 0.2}, measures={"ate": 0.02})
     for member in connection.hkeys(keys.study_inflight(study)):
-        connection.set(keys.job_outcome(member.decode()), outcome.model_dump_json())
+        post_as_worker(connection, member.decode(), outcome)
 
 
 def test_a_paired_generations_jobs_share_one_seed_and_the_next_generation_gets_another(clean_redis):

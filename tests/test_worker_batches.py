@@ -41,7 +41,7 @@ def _batch(candidates: list[int], member_timeout_s: int | None) -> EvaluationBat
 
 
 def _outcome(connection, member: str) -> EvaluationOutcome:
-    return EvaluationOutcome.model_validate_json(connection.get(keys.job_outcome(member)))
+    return EvaluationOutcome.model_validate_json(connection.get(keys.job_outcome("default", member)))
 
 
 def test_each_member_posts_its_outcome_and_a_failing_one_fails_alone(clean_redis):
@@ -59,7 +59,7 @@ def test_each_member_posts_its_outcome_and_a_failing_one_fails_alone(clean_redis
     assert hung.error == "timed out after 1 s (the study's evaluation_timeout_s)" and hung.duration_s >= 1
     assert Job.fetch(batch.job_id, connection=clean_redis, serializer=JSONSerializer).get_status() == JobStatus.FINISHED
     assert clean_redis.llen(keys.WAKE) == 1  # the controller is woken once, by the last member
-    assert clean_redis.get(keys.job_beat(batch.job_id)) is None
+    assert clean_redis.get(keys.job_beat("default", batch.job_id)) is None
 
 
 class DeclaredLostAfterFirst(Runner):
@@ -86,5 +86,5 @@ def test_a_batch_declared_lost_posts_nothing_more(clean_redis):
 
     make_worker(clean_redis, ["simulator"], "simple").work(burst=True)
 
-    posted = [clean_redis.get(keys.job_outcome(m.job_id)) is not None for m in batch.members]
+    posted = [clean_redis.get(keys.job_outcome("default", m.job_id)) is not None for m in batch.members]
     assert posted == [True, False, False]

@@ -59,7 +59,7 @@ def test_the_outcome_is_posted_before_the_beat_is_deleted(clean_redis):
 
     commands = _commands_during(clean_redis, lambda: worker.work(burst=True))
 
-    outcome, beat = keys.job_outcome(job.job_id), keys.job_beat(job.job_id)
+    outcome, beat = keys.job_outcome("default", job.job_id), keys.job_beat("default", job.job_id)
     posted = next(i for i, c in enumerate(commands) if c.startswith(f"SET {outcome}"))
     stopped = next(i for i, c in enumerate(commands) if c.startswith("DEL") and beat in c)
     assert posted < stopped

@@ -22,11 +22,14 @@ from rq.serializers import JSONSerializer
 from ga import EvaluationRequest
 from mogaslam.embedded import start_valkey
 from worker import jobs, keys
+from worker.identity import worker_name
 from worker.protocol import EVALUATE, EvaluationBatch, EvaluationJob, RunnerChoice, job_id
 from worker.rqworker import make_worker, serve
 from worker.runners import Runner
 
 NAME = "reconnecting"
+USER = "default"
+"""Every client of a Valkey without users is `default`: rq names its workers `default.<name>` (worker.identity)."""
 
 
 class _StopsValkey(Runner):
@@ -84,7 +87,7 @@ def _waits_for_jobs(connection: redis.Redis, name: str) -> bool:
 
 @pytest.mark.filterwarnings("error::pytest.PytestUnhandledThreadExceptionWarning")  # the beat thread must not die
 def test_a_reconnected_worker_leaves_no_trace_of_its_previous_self(tmp_path, waiting):
-    port, data, successor = free_port(), tmp_path / "valkey", f"{NAME}-1"
+    port, data, successor = free_port(), tmp_path / "valkey", worker_name(USER, f"{NAME}-1")
     servers = [start_valkey(data, port)]
     connection = redis.Redis(port=port)
     stop, seen = threading.Event(), {}
@@ -98,7 +101,7 @@ def test_a_reconnected_worker_leaves_no_trace_of_its_previous_self(tmp_path, wai
         servers.append(start_valkey(data, port))
         wait_until(lambda: _waits_for_jobs(connection, successor), 60, "the successor")
         seen["registered"] = {w.name for w in Worker.all(connection=connection)}
-        seen["subscribed"] = _subscribers(connection, _channel(NAME))
+        seen["subscribed"] = _subscribers(connection, _channel(worker_name(USER, NAME)))
         send_shutdown_command(connection, successor)
 
     jobs.configure({"simulator": _StopsValkey(servers[0])})
@@ -119,7 +122,7 @@ def test_a_reconnected_worker_leaves_no_trace_of_its_previous_self(tmp_path, wai
 
 def test_an_idle_worker_asked_to_stop_stops(processes, clean_redis):
     worker = processes.worker("--name", "asked")
-    wait_until(lambda: _waits_for_jobs(clean_redis, "asked"), 60, "the worker")
+    wait_until(lambda: _waits_for_jobs(clean_redis, worker_name(USER, "asked")), 60, "the worker")
     worker.send_signal(signal.SIGTERM)
     assert worker.wait(timeout=60) == 0
     assert "starting a new worker" not in (processes.logs / "worker-0.log").read_text()
@@ -135,7 +138,8 @@ def test_a_worker_whose_registration_expired_registers_again(clean_redis):
     worker.heartbeat()
 
     [seen] = Worker.all(connection=clean_redis)
-    assert (seen.name, seen.queue_names(), seen.get_state()) == ("forgotten", [keys.queue_name("simulator")], "idle")
+    expected = (worker_name(USER, "forgotten"), [keys.queue_name("simulator")], "idle")
+    assert (seen.name, seen.queue_names(), seen.get_state()) == expected
     assert 0 < clean_redis.ttl(worker.key) <= worker.worker_ttl + 60
     clean_redis.hset(worker.key, "pid", -1)
     worker.heartbeat()  # still registered: the heartbeat writes nothing else

@@ -70,7 +70,7 @@ def test_a_foreign_job_is_refused_and_the_worker_goes_on(clean_redis, queue, enq
     assert reason in _refused(clean_redis, foreign.id)
     assert not CALLED and not Path("/tmp/mogaslam-pwned").exists()
     assert honest.get_status(refresh=True) == JobStatus.FINISHED  # the same worker then ran the next job
-    assert clean_redis.get(keys.job_outcome(payload["job_id"])) is not None
+    assert clean_redis.get(keys.job_outcome("default", payload["job_id"])) is not None
 
 
 def test_a_job_with_a_dependency_is_refused(clean_redis, queue):
@@ -148,4 +148,4 @@ def test_rq_repeats_retries_and_rate_limits_are_refused(clean_redis, queue, opti
     job = queue.enqueue(EVALUATE, _valid("scheduled"), **option)
     _work(clean_redis)
     assert reason in _refused(clean_redis, job.id)
-    assert clean_redis.get(keys.job_outcome(_valid("scheduled")["job_id"])) is None  # it never ran
+    assert clean_redis.get(keys.job_outcome("default", _valid("scheduled")["job_id"])) is None  # it never ran

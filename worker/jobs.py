@@ -7,6 +7,7 @@ the controller keeps the first result per (generation, candidate, attempt), so a
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import socket
 import threading
@@ -20,12 +21,15 @@ from rq.job import Job
 from rq.timeouts import JobTimeoutException, UnixSignalDeathPenalty
 
 from worker import keys
+from worker.identity import whoami
 from worker.keys import BEAT_TTL_S
 from worker.protocol import ERROR_CHARS, EvaluationBatch, EvaluationJob, EvaluationOutcome
 from worker.repeats import run_repeated
 from worker.runners import BUILTIN_RUNNERS, Runner
 
 BEAT_INTERVAL_S = 2.0
+
+log = logging.getLogger(__name__)
 
 _runners: dict[str, Runner] = {}
 
@@ -43,18 +47,16 @@ def offered() -> dict[str, Runner]:
 
 
 @contextmanager
-def beating(job_id: str) -> Iterator[None]:
-    """Refresh the job's beat key every BEAT_INTERVAL_S from a thread while the body runs.
+def beating(connection: redis.Redis | None, key: str) -> Iterator[None]:
+    """Refresh the job's beat `key` every BEAT_INTERVAL_S from a thread while the body runs.
 
     On success the beat is deleted after the body, which posts the outcome first: the controller never sees a
     started job with neither beat nor outcome (it would call it lost). On an exception the beat is left to expire
     (BEAT_TTL_S): rq marks the job failed meanwhile, so the controller records the real reason, not "lost"."""
-    current = get_current_job()
-    connection = current.connection if current is not None else None
     if connection is None:
         yield
         return
-    key, stop = keys.job_beat(job_id), threading.Event()
+    stop = threading.Event()
     connection.set(key, "1", ex=BEAT_TTL_S)
 
     def beat() -> None:
@@ -63,7 +65,7 @@ def beating(job_id: str) -> Iterator[None]:
             with contextlib.suppress(redis.exceptions.RedisError):
                 connection.set(key, "1", ex=BEAT_TTL_S)
 
-    thread = threading.Thread(target=beat, name=f"beat-{job_id}", daemon=True)
+    thread = threading.Thread(target=beat, name=f"beat-{key}", daemon=True)
     thread.start()
     try:
         yield
@@ -91,12 +93,14 @@ def evaluate(payload: dict) -> dict:
         raise LookupError(f"this worker does not offer runner {batch.runner.name!r} (it offers {sorted(offered())})")
     current = get_current_job()
     worker = (current.worker_name if current is not None else None) or f"{socket.gethostname()}:{os.getpid()}"
+    user = whoami(current.connection) if current is not None else ""
     jobs = batch.jobs()
-    with beating(batch.job_id):
-        for index, job in enumerate(jobs):
-            outcome = _evaluate_one(runner, job, batch.member_timeout_s).model_copy(update={"worker": worker})
+    with beating(current.connection if current is not None else None, keys.job_beat(user, batch.job_id)):
+        for index, (member, job) in enumerate(zip(batch.members, jobs, strict=True)):
+            outcome = _evaluate_one(runner, job, batch.member_timeout_s)
+            outcome = outcome.model_copy(update={"worker": worker, "job": job, "seal": member.seal})
             if current is not None:  # posted while the beat still runs: see beating()
-                _post(current, job.job_id, outcome, wake=index == len(jobs) - 1)
+                _post(current, keys.job_outcome(user, job.job_id), outcome, wake=index == len(jobs) - 1)
     return {"evaluated": len(jobs)}
 
 
@@ -128,25 +132,29 @@ def _time_limit(seconds: int | None) -> contextlib.AbstractContextManager:
     return UnixSignalDeathPenalty(seconds, MemberTimeout)
 
 
-POST_WHILE_AWAITED = """
-if redis.call('EXISTS', KEYS[1]) == 0 then return 0 end
-redis.call('SET', KEYS[2], ARGV[1], 'EX', ARGV[2])
-return 1
-"""
-"""Lua: post a member's outcome only while its batch's rq job exists (rq keeps it, persisted, while it runs). The
-controller deletes the job of a batch it declared lost and retried; that batch's worker, back from a partition,
-then posts nothing: its outcome would never be collected and would stay OUTCOME_TTL_S."""
+POST_ATTEMPTS = 5
 
 
-def _post(batch: Job, member_id: str, outcome: EvaluationOutcome, wake: bool) -> None:
-    """One round trip: the outcome (if its batch is still awaited) and, after a batch's last member, a wake."""
+def _post(batch: Job, key: str, outcome: EvaluationOutcome, wake: bool) -> None:
+    """Post a member's outcome (and, after a batch's last member, a wake) only while its batch's rq job exists:
+    the controller deletes the job of a batch it declared lost and retried, and that batch's worker, back from a
+    partition, then posts nothing (its outcome would never be collected). A transaction watching the job's hash,
+    not a Lua script: a worker user may run no script at all. rq writing the hash meanwhile only means a retry."""
     with batch.connection.pipeline() as pipe:
-        pipe.eval(
-            POST_WHILE_AWAITED, 2, batch.key, keys.job_outcome(member_id), outcome.model_dump_json(), keys.OUTCOME_TTL_S
-        )
-        if wake:
-            keys.wake(pipe)
-        pipe.execute()
+        for _ in range(POST_ATTEMPTS):
+            try:
+                pipe.watch(batch.key)
+                if not pipe.exists(batch.key):
+                    return
+                pipe.multi()
+                pipe.set(key, outcome.model_dump_json(), ex=keys.OUTCOME_TTL_S)
+                if wake:
+                    keys.wake(pipe)
+                pipe.execute()
+                return
+            except redis.WatchError:
+                continue
+        log.warning("job %s: its hash kept changing; outcome for %s not posted", batch.id, key)
 
 
 __all__ = ["EvaluationOutcome", "configure", "evaluate", "offered"]

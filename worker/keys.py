@@ -1,8 +1,10 @@
 """Every Redis key and queue name mogaslam uses, in one place (rq's own keys aside).
 
 The controller owns the study keys; rq job hashes are transient (their TTLs expire), so nothing the study
-needs lives only there. A worker touches its job's liveness beat, its members' outcomes and the wake list (and
-posts an outcome only while its rq job exists: see worker.jobs.POST_WHILE_AWAITED).
+needs lives only there. A worker writes only under its own name — the Valkey user it connects as
+(worker.identity) — the jobs it took, their liveness beats and their members' outcomes, plus the shared wake
+list. The stack's ACL lets each user write its own namespace alone, so a key's place says who wrote it
+(api.custody), and no worker can write for another.
 """
 
 from __future__ import annotations
@@ -85,19 +87,40 @@ def wake(pipe: Pipeline) -> None:
 OUTCOME_TTL_S = 7 * 86_400
 
 
-def job_outcome(job_id: str) -> str:
-    """String: a finished job's EvaluationOutcome JSON, posted by the job for the controller to collect (rq keeps
-    no result: result_ttl 0). Kept OUTCOME_TTL_S, so a controller that was down for days still finds it."""
-    return f"{PREFIX}:outcome:{job_id}"
+def worker_namespace(user: str) -> str:
+    """The prefix of every key the Valkey user `user` may write (its ACL's key pattern is this and `*`)."""
+    return f"{PREFIX}:w:{user}:"
+
+
+TAKEN_KEPT = 512
+"""Job ids a worker's taken list keeps (the newest): far more than a worker has in flight at once."""
+
+
+def worker_taken(user: str) -> str:
+    """List: the rq jobs `user` took, each moved here from its queue in one atomic LMOVE (worker.rqworker), so the
+    controller finds a job's holder by its place and nobody can take a job in another's name."""
+    return f"{worker_namespace(user)}taken"
+
+
+def job_outcome(user: str, job_id: str) -> str:
+    """String: a finished member's EvaluationOutcome JSON, posted by the worker `user` that holds its batch, for
+    the controller to collect (rq keeps no result: result_ttl 0). Kept OUTCOME_TTL_S, so a controller that was
+    down for days still finds it."""
+    return f"{worker_namespace(user)}outcome:{job_id}"
 
 
 BEAT_TTL_S = 6
 """A job whose beat is missing for this long is declared lost by the controller (worker SIGKILLed, partitioned)."""
 
 
-def job_beat(job_id: str) -> str:
-    """String with a short TTL, refreshed by the job while it runs: its absence means the worker died."""
-    return f"{PREFIX}:beat:{job_id}"
+def job_beat(user: str, job_id: str) -> str:
+    """String with a short TTL, refreshed by the job's holder `user` while it runs: its absence means the worker
+    died."""
+    return f"{worker_namespace(user)}beat:{job_id}"
+
+
+SEAL_KEY = f"{PREFIX}:seal-key"
+"""String: the controllers' secret that seals each job they enqueue (api.seal); no worker user may read it."""
 
 
 def queue_name(runner: str) -> str:

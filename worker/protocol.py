@@ -112,6 +112,9 @@ class BatchMember(BaseModel):
 
     job_id: str
     request: EvaluationRequest
+    seal: str = Field(default="", max_length=128)
+    """The controller's seal over this member's EvaluationJob (api.seal), echoed with its outcome: a job altered in
+    the queue no longer matches it."""
 
 
 class EvaluationBatch(BaseModel):
@@ -170,6 +173,10 @@ class EvaluationOutcome(BaseModel):
     """The run's truth measures (slam_runner.truth.measures: losses such as ate, occupied_error), for objectives,
     constraints and verification; empty from a runner that knows no truth."""
     map_pgm_zlib: str | None = None
+    job: EvaluationJob | None = None
+    """The job as the worker ran it, and the seal it came with: the controller records the outcome only if the
+    seal is its own over exactly this job (api.seal), and drops both once checked."""
+    seal: str = Field(default="", max_length=128)
 
 
 def job_id(study: str, request: EvaluationRequest) -> str:

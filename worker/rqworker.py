@@ -6,6 +6,10 @@ imports anything for it, a job that is not exactly the protocol: another functio
 dotted path a job names), success/failure/stopped callbacks (rq would import and call those too), webhooks (rq
 would send HTTP requests to the job's URLs), dependencies, rq's own repeats, retries and rate limits, or a payload
 that is not one EvaluationBatch. A refused job is marked failed with the reason; the worker goes on.
+
+Both take a job by moving its id from the queue into the worker's own taken list in one LMOVE (TakingQueue), and
+register under their Valkey user's name: that is how the controller knows which worker holds a job, and why no
+other credential can answer for it (api.custody).
 """
 
 from __future__ import annotations
@@ -14,15 +18,20 @@ import contextlib
 import itertools
 import logging
 import threading
+import time
+import uuid
+from collections.abc import Sequence
 from datetime import UTC, datetime
 
 import redis
 from pydantic import ValidationError
 from rq import Queue, SimpleWorker, Worker
+from rq.exceptions import DequeueTimeout
 from rq.job import Job, JobStatus
 from rq.serializers import JSONSerializer
 
 from worker import keys
+from worker.identity import whoami, worker_name
 from worker.protocol import EVALUATE, EvaluationBatch
 
 log = logging.getLogger(__name__)
@@ -147,6 +156,51 @@ class _StaysRegistered:
         self.set_state(self._state)  # type: ignore[attr-defined]
 
 
+MULTI_QUEUE_WAIT_S = 1
+"""A worker on several queues blocks on its first and looks at the others this often (Valkey has no blocking
+move from several lists)."""
+
+
+class TakingQueue(Queue):
+    """Dequeues by moving the job id into the worker's taken list (`taken_key`, set per worker by
+    `taking_queue`) in one atomic LMOVE: the job is never out of every list, and its place names its holder. rq's
+    own single-queue path moves it to a shared intermediate list, and its several-queue path pops it into nowhere."""
+
+    taken_key = ""
+
+    @classmethod
+    def lmove(cls, connection: redis.Redis, queue_key: str, timeout: int | None):
+        return cls.lpop([queue_key], timeout, connection=connection)
+
+    @classmethod
+    def lpop(cls, queue_keys: Sequence[str], timeout: int | None, connection: redis.Redis | None = None):
+        assert connection is not None and cls.taken_key
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            for queue_key in queue_keys:
+                if (job_id := connection.lmove(queue_key, cls.taken_key, "LEFT", "RIGHT")) is not None:
+                    return cls._taken(connection, queue_key, job_id)
+            if deadline is None:
+                return None
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise DequeueTimeout(timeout, queue_keys)
+            wait = left if len(queue_keys) == 1 else min(left, MULTI_QUEUE_WAIT_S)
+            job_id = connection.blmove(queue_keys[0], cls.taken_key, wait, "LEFT", "RIGHT")
+            if job_id is not None:
+                return cls._taken(connection, queue_keys[0], job_id)
+
+    @classmethod
+    def _taken(cls, connection: redis.Redis, queue_key: str, job_id):
+        connection.ltrim(cls.taken_key, -keys.TAKEN_KEPT, -1)
+        return queue_key, job_id
+
+
+def taking_queue(user: str) -> type[TakingQueue]:
+    """The queue class of a worker logged in as `user`."""
+    return type(f"TakingQueue[{user}]", (TakingQueue,), {"taken_key": keys.worker_taken(user)})
+
+
 class EvaluationWorker(_StaysRegistered, _QuickReconnect, _QuickListener, _WakesOnFailure, _AllowList, SimpleWorker):
     """No fork: the job runs in the worker process."""
 
@@ -162,13 +216,16 @@ WORKER_CLASSES: dict[str, type[Worker] | type[SimpleWorker]] = {
 
 
 def make_worker(connection, runners: list[str], worker_class: str = "simple", name: str | None = None):
-    """An rq worker listening on the queues of `runners`."""
-    queues = [Queue(keys.queue_name(r), connection=connection, serializer=JSONSerializer) for r in runners]
+    """An rq worker listening on the queues of `runners`, named `<its Valkey user>.<name or a random id>`."""
+    user = whoami(connection)
+    queue_class = taking_queue(user)
+    queues = [queue_class(keys.queue_name(r), connection=connection, serializer=JSONSerializer) for r in runners]
     return WORKER_CLASSES[worker_class](
         queues,
         connection=connection,
         serializer=JSONSerializer,
-        name=name,
+        name=worker_name(user, name or uuid.uuid4().hex),
+        queue_class=queue_class,
         worker_ttl=WORKER_TTL_S,
         job_monitoring_interval=JOB_MONITORING_INTERVAL_S,
         maintenance_interval=MAINTENANCE_INTERVAL_S,

@@ -27,7 +27,8 @@ def _alive(worker: Worker, connection, now: datetime) -> bool:
         if (now - beat).total_seconds() <= WORKER_TTL_S:
             return True
     job = worker.get_current_job_id()
-    return job is not None and bool(connection.exists(keys.job_beat(job)))
+    user = worker.name.partition(".")[0]  # rq names a worker `<its Valkey user>.…` (worker.identity)
+    return job is not None and bool(connection.exists(keys.job_beat(user, job)))
 
 
 def live_workers(connection) -> list[WorkerPublic]:
