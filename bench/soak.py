@@ -84,6 +84,8 @@ def main() -> None:
                 kills, next_kill = kills + 1, next_kill + args.kill_every_min * 60
                 print(f"         killed worker pid {victim}", flush=True)
             time.sleep(60 - (time.monotonic() - started) % 60)
+        pids = stack.pids()
+        samples.append((args.minutes, rss_mb(pids["API"][0]), rss_mb(pids["controller"][0])))
         stop.set()
         reader.join(70)
         summary = [client.study(s) for s in studies]
