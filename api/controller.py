@@ -322,6 +322,8 @@ class Controller:
         settle = [Settling(m, ended) for j in done for m in members[j]]
         for j in (j for j, hs in holders.items() if len(hs) > 1):
             settle += [Settling(m, contested(holders[j]), read_outcome=False) for m in members[j]]
+            collected.stale_keys += [keys.job_outcome(u, m) for u in holders[j] for m in members[j]]
+            collected.stale_keys += [keys.job_beat(u, j) for u in holders[j]]
             if (job := Job.fetch_many([j], connection=self.redis, serializer=JSONSerializer)[0]) is not None:
                 collected.leftovers.append(job)
         pending = {j: ms for j, ms in members.items() if j not in done and len(holders[j]) <= 1}
@@ -488,16 +490,17 @@ class Controller:
         return batch.model_copy(update={"members": sealed}).model_dump(mode="json")
 
     def discard(self, job_ids: list[str], collected: Collected) -> None:
-        """Drop what recorded members left behind: their holders' posted outcomes, and the beats and rq jobs of
-        batches that failed or were lost (a batch that finished deleted its beat, and rq the job: result_ttl 0)."""
+        """Drop what recorded members left behind: their holders' posted outcomes, the beats and rq jobs of batches
+        that failed, were lost or contested (a batch that finished deleted its beat, and rq the job: result_ttl 0),
+        and whatever both claimants of a contested batch posted."""
         if not job_ids:
             return
         held_by, holders, leftovers = collected.held_by, collected.job_holders, collected.leftovers
         outcomes = [keys.job_outcome(held_by[j], j) for j in job_ids if j in held_by]
         beats = [keys.job_beat(holders[job.id], job.id) for job in leftovers if job.id in holders]
         with self.redis.pipeline() as pipe:
-            if outcomes or beats:
-                pipe.delete(*outcomes, *beats)
+            if outcomes or beats or collected.stale_keys:
+                pipe.delete(*outcomes, *beats, *collected.stale_keys)
             for job in leftovers:
                 with contextlib.suppress(InvalidJobOperation):  # rq deleted it meanwhile: nothing left to drop
                     job.delete(pipeline=pipe)

@@ -25,6 +25,8 @@ class Collected:
     """rq job id → the Valkey user that holds it (api.custody), for the jobs one worker holds."""
     held_by: dict[str, str] = field(default_factory=dict)
     """Member id → the Valkey user holding its job: where its outcome is posted."""
+    stale_keys: list[str] = field(default_factory=list)
+    """Outcome and beat keys nobody will read (those of a contested batch's claimants): deleted with the rest."""
 
 
 class Settling(NamedTuple):

@@ -105,6 +105,7 @@ def test_a_claim_on_a_queued_job_holds_nothing_and_two_holders_record_neither(st
     assert all(m["objectives"] is None for m in _members(client, study))
     failures = client.get_json(f"/studies/{study}/failures")
     assert failures and all("taken by more than one worker credential (local, worker)" in f["error"] for f in failures)
+    assert redis.Redis.from_url(stack.redis_url).keys(keys.job_outcome("*", "*")) == []  # neither's left behind
 
 
 def test_a_job_altered_in_the_queue_is_refused_by_its_seal(stack):

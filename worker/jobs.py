@@ -81,8 +81,9 @@ def beating(connection: redis.Redis | None, key: str) -> Iterator[None]:
 def evaluate(payload: dict) -> dict:
     """rq entry point: an EvaluationBatch's JSON in; each member's EvaluationOutcome posted as it finishes.
 
-    A member's outcome goes to its own key (one round trip, no rq result fetch), so the controller collects a
-    batch with one MGET and a worker lost mid-batch loses only the members it had not finished. A member that
+    A member's outcome goes to its own key under this worker's Valkey user (no rq result fetch), echoing the job
+    it ran and the controller's seal over it (api.seal), so the controller collects a batch with one MGET and a
+    worker lost mid-batch loses only the members it had not finished. A member that
     raises is posted as failed with its reason and the batch goes on; the controller is woken once, after the last
     member (it collects a batch when its last member is in). Only a timeout or a runner this worker lacks fails
     the whole job.
