@@ -37,8 +37,9 @@ class FieldError(Exception):
 
 
 class StateConflict(FieldError):
-    """A valid request the current state cannot take — no live worker offers the runner, the generation has not
-    finished — a 409 naming the field (the same request may succeed later)."""
+    """A valid request the state of what it names cannot take — no live worker offers the runner, the generation
+    has not finished (the same request may succeed later), the study tunes another package than the export format
+    is for — a 409 naming the field."""
 
     status = 409
     title = "Conflict"

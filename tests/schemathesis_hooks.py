@@ -16,6 +16,7 @@ from typing import Any
 import schemathesis
 
 from ga.space import PRESETS
+from slam_runner import GMAPPING_PARAMETERS
 from slam_runner import MIMIC_PARAMETERS as SIMULATOR_PARAMETERS
 from slam_runner import RTABMAP_NAME_PATTERN as RTABMAP_NAME
 
@@ -52,6 +53,22 @@ def _measures_are_measurable(body: dict[str, Any], runner: str) -> bool:
     return not (names & SOURCE_PAIR and world in WORLDS_WITHOUT_SOURCE_MAP)
 
 
+ROBOT_OF_RUNNER = {"simulator": "turtlebot2", "rtabmap_sim": "turtlebot2", "gmapping_sim": "turtlebot3"}
+OTHER_ROBOTS_DRIFT = {"turtlebot2": "real", "turtlebot3": "kobuki"}
+
+
+def _robot_is_consistent(runner: dict[str, Any]) -> bool:
+    """A simulated runner maps with one robot: the platform, if given, is that robot, and the odometry is not the
+    other robot's real drift."""
+    robot = ROBOT_OF_RUNNER.get(runner.get("name", "simulator"))
+    if robot is None:
+        return True
+    options = runner.get("simulator") or {}
+    if options.get("platform") not in (None, robot):
+        return False
+    return options.get("odometry") != OTHER_ROBOTS_DRIFT[robot]
+
+
 def spec_is_consistent(body: dict[str, Any]) -> bool:
     """Whether a schema-valid spec also keeps the rules between its fields."""
     space = body.get("space", "rtabmap")
@@ -65,9 +82,13 @@ def spec_is_consistent(body: dict[str, Any]) -> bool:
     runner = body.get("runner", {}).get("name", "simulator")
     if not _measures_are_measurable(body, runner):
         return False
+    if not _robot_is_consistent(body.get("runner") or {}):
+        return False
     names = _names(space)
     if runner == "simulator" and not set(names) <= set(SIMULATOR_PARAMETERS):
         return False  # the built-in simulator knows RTAB-Map's parameters only
+    if runner == "gmapping_sim" and (not set(names) <= set(GMAPPING_PARAMETERS) or body.get("setup", 3) == 1):
+        return False  # GMapping's own parameters, and no setup 1 (it has no database to reprocess)
     return runner != "rtabmap_sim" or all(RTABMAP_NAME.match(n) for n in names)
 
 
@@ -84,7 +105,7 @@ def filter_case(context: schemathesis.HookContext, case: schemathesis.Case) -> b
         return True
     try:
         if route == ("POST", "/studies/{study}/validate"):
-            return not _inline_world(case.body)
+            return not _inline_world(case.body) and _robot_is_consistent(case.body.get("runner") or {})
         return spec_is_consistent(case.body)
     except (KeyError, TypeError, AttributeError, ValueError):  # not the schema's shape after all: let it be judged
         return True

@@ -163,7 +163,7 @@ def test_a_study_on_real_gmapping_through_the_service_and_its_export(gmapping, p
     exported = httpx.get(f"{url}/studies/{study}/export", params={"format": "gmapping-params"})
     assert exported.status_code == 200 and "particles: " in exported.text and "maxUrange: 3.0" in exported.text
     wrong = httpx.get(f"{url}/studies/{study}/export", params={"format": "rtabmap-ini"})
-    assert wrong.status_code == 422 and "format" in wrong.text
+    assert wrong.status_code == 409 and "format" in wrong.text  # valid, but the study tunes GMapping
 
 
 def test_a_bridge_crash_in_a_study_is_recorded_and_the_worker_lives(gmapping, processes, tmp_path):

@@ -54,7 +54,7 @@ class SimulatorOptions(BaseModel):
         """The world's name for people: the name given, or the inline world's own."""
         return self.world if isinstance(self.world, str) else self.world.name
 
-    platform: Literal["turtlebot2", "turtlebot3"] | None = Field(default=None, examples=["turtlebot3"])
+    platform: Literal["turtlebot2", "turtlebot3"] | None = Field(default=None, examples=["turtlebot2"])
     """The robot: a TurtleBot2 with its Kinect (runners simulator and rtabmap_sim) or a TurtleBot3 Burger with its
     LDS-01 LiDAR (gmapping_sim); None: the runner's own."""
     odometry: Literal["gazebo", "kobuki", "real"] = Field(default="gazebo", examples=["kobuki"])

@@ -9,7 +9,7 @@ from fastapi import APIRouter, HTTPException, Query, Response
 
 from api.deps import StoreDep
 from api.export import FILE_NAMES, MEDIA_TYPES, ExportFormat, render
-from api.problems import PROBLEM_RESPONSES, FieldError
+from api.problems import PROBLEM_RESPONSES, StateConflict
 from api.store import StudyStore
 from slam_runner import GMAPPING_PARAMETERS, RTABMAP_NAME_PATTERN
 
@@ -33,12 +33,13 @@ def _chosen(store: StudyStore, study: str, candidate: int | None) -> tuple[int, 
 
 
 def _check_package(params: dict, format: str) -> None:
-    """A file for the package whose parameters these are: a 422 naming `format` otherwise."""
+    """A file for the package whose parameters these are: a 409 naming `format` otherwise (the request is valid;
+    the study's parameters are another package's)."""
     gmapping = format == "gmapping-params"
     fits = all(n in GMAPPING_PARAMETERS for n in params) if gmapping else all(map(RTABMAP_NAME_PATTERN.match, params))
     if not fits:
         wanted = "RTAB-Map's (rtabmap-ini, ros-params, launch-args)" if gmapping else "GMapping's (gmapping-params)"
-        raise FieldError("format", f"these parameters need {wanted} format")
+        raise StateConflict("format", f"these parameters need {wanted} format")
 
 
 @router.get(
