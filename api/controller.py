@@ -312,7 +312,8 @@ class Controller:
         members: dict[str, list[str]] = {}  # rq job id → its members in flight
         for member, entry in inflight.items():
             members.setdefault(entry.job_of(member), []).append(member)
-        holders = self.custody.holders(list(members), Queue(keys.queue_name(runner), connection=self.redis).key)
+        queue = Queue(keys.queue_name(runner), connection=self.redis)
+        holders = self.custody.holders(list(members), queue.key)
         holder = collected.job_holders = {j: hs[0] for j, hs in holders.items() if len(hs) == 1}
         collected.held_by = {m: holder[j] for j in holder for m in members[j]}
         lasts = {j: next((m for m in members[j] if inflight[m].last), members[j][-1]) for j in holder}
@@ -330,14 +331,14 @@ class Controller:
         now = time.time()
         if pending and time.monotonic() - self._scanned_at.get(scope, 0.0) >= SCAN_INTERVAL_S:
             self._scanned_at[scope] = time.monotonic()
-            settle += self._scan(collected, runner, pending, holder, now)
+            settle += self._scan(collected, queue, pending, holder, now)
         self._settle(collected, settle, inflight, now, objectives)
         for jid in collected.done_jobs:
             self._limbo_since.pop(inflight[jid].job_of(jid), None)
         return collected
 
     def _scan(
-        self, collected: Collected, runner: str, pending: dict[str, list[str]], holder: dict[str, str], now: float
+        self, collected: Collected, queue: Queue, pending: dict[str, list[str]], holder: dict[str, str], now: float
     ) -> list[Settling]:
         """How every member of the pending batches that ended settles (its reason if it posted nothing — None:
         enqueue it again —, the worker that held it); batches still queued or running are left."""
@@ -345,7 +346,6 @@ class Controller:
         held = [j for j in pending if j in holder]
         beats = self.redis.mget([keys.job_beat(holder[j], j) for j in held]) if held else []
         beating = {j for j, beat in zip(held, beats, strict=True) if beat is not None}
-        queue = Queue(keys.queue_name(runner), connection=self.redis)
         waiting: set[str] | None = None  # the queue's job ids, read only if a job claims to be queued
         settle: list[Settling] = []
         for (jid, members), job in zip(pending.items(), jobs, strict=True):
