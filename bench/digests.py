@@ -30,8 +30,8 @@ MACHINE_STATISTICS = ("rtabmap_ms_per_frame",)
 
 
 def digest(result) -> str:
-    """The run's result without its wall time and RTAB-Map's timings, hashed."""
-    data = json.loads(result.model_dump_json(exclude={"duration_s"}))
+    """The run's result without its wall time and timings (RTAB-Map's own among them), hashed."""
+    data = json.loads(result.model_dump_json(exclude={"duration_s", "timings"}))
     for key in MACHINE_STATISTICS:
         data["stats"].pop(key, None)
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]

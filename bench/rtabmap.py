@@ -1,102 +1,268 @@
-"""Real RTAB-Map beside the mimic: what it costs and what it sees. Prints, never asserts.
+"""Real RTAB-Map's cost, and where it goes: the new code beside an old commit's, in one run on one machine.
+Prints, never asserts.
 
-    python bench/rtabmap.py [--seeds 3] [--world roboticslab]
+    git worktree add /tmp/old <commit>          # the code to compare with (optional)
+    python bench/rtabmap.py [--old /tmp/old] [--seeds 3] [--building-seeds 1]
+                            [--worlds roboticslab,qbot2_room,tb3_office] [--throughput 16]
 
-- install: the seconds `mogaslam rtabmap install` recorded for each step's last run (its stamp file);
-- the Kinect renderer: milliseconds per 640×480 RGB-D frame along a real exploration, both platforms;
-- per frame: GFTT keypoints OpenCV finds in the rendered image (RTAB-Map's detector, before its 500 cap), the
-  words RTAB-Map's statistics report (Keypoint/Current_frame/words) and RTAB-Map's own time (Timing/Total/ms);
-- per evaluation: wall seconds of the mimic and of real RTAB-Map in setups 1 (replay), 2 and 3, median over
-  seeds, and the ratio.
+Each code version runs in a child process of its own that works as a worker does (numba's caches and the world
+loaded, one run before timing; then runs one after another in the same process), the versions alternating run
+by run. Both use the one RTAB-Map build installed (`mogaslam rtabmap install`); an old commit's code starts its
+bridge and tools its own way.
+
+- per world (setup 3: closed loop, Kobuki odometry, noisy, default parameters; `tb3_office` is the world
+  `mogaslam world from-map` derives from ../shared/data/real-maps/tb3_office_raw.yaml, built in): wall seconds
+  per evaluation, old and new, and the new code's split of them (RunResult.timings: render, scan, bridge I/O,
+  RTAB-Map's own time and its largest parts, the global grid, planning, Python) with the wall time per node in
+  the first, middle and last tenth of the run;
+- setup 1 (rtabmap-reprocess -g2 of a recorded database, then rtabmap-export): wall seconds, old and new;
+- the Kinect renderer: milliseconds per frame, old and new;
+- throughput: evaluations per minute with 2 worker processes against 1 (the new code).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import selectors
 import statistics
+import subprocess
+import sys
 import time
+from pathlib import Path
 
-import cv2
-import numpy as np
+HERE = Path(__file__).resolve().parent
+CLOSED_LOOP = {"mode": "noisy", "odometry": "kobuki"}
+SPLIT = [
+    ("render", ("render_s",)),
+    ("scan", ("scan_s",)),
+    ("bridge I/O", ("bridge_encode_s", "bridge_decode_s", "bridge_overhead_s")),
+    ("RTAB-Map", ("rtabmap_s",)),
+    ("grid update", ("grid_update_s",)),
+    ("planning", ("plan_s",)),
+    ("python", ("python_s",)),
+]
+PARTS = ("features", "dictionary", "compression", "local_grid", "proximity", "closure_links", "optimisation")
 
-from slam_runner import simulate
-from slam_runner.backends.launch import DEMO_TURTLEBOT_MAPPING
-from slam_runner.backends.rtabmap.locate import require_rtabmap
-from slam_runner.runs.world_cache import world_and_bank
-from slam_runner.se2 import compose
-from slam_runner.sensors.kinect import render_rgbd
-from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, platform
+
+# --- the child: one code version, driven over stdin/stdout ------------------------------------------------------
+
+
+def child() -> None:
+    """Answer one JSON request per line: {"run": {...simulate kwargs}} or {"render": world}."""
+    from slam_runner import simulate
+
+    for line in sys.stdin:
+        request = json.loads(line)
+        if "run" in request:
+            r = simulate({}, backend="rtabmap", **request["run"])
+            answer = {"wall_s": r.duration_s, "nodes": r.stats.get("nodes", 0), "timings": getattr(r, "timings", {})}
+        else:
+            answer = {"ms": render_ms(request["render"])}
+        print(json.dumps(answer), flush=True)
+
+
+def render_ms(world: str) -> float:
+    """Median milliseconds of one Kobuki RGB-D frame at 20 poses spread over the world's floor."""
+    import numpy as np
+
+    from slam_runner.runs.world_cache import world_and_bank
+    from slam_runner.sensors.kinect import render_rgbd
+    from slam_runner.sensors.platform import platform
+
+    loaded = world_and_bank(world)[0]
+    camera = platform("kobuki").camera
+    x0, y0, x1, y1 = loaded.floor_extent
+    rng = np.random.default_rng(3)
+    poses = [np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(-3, 3)]) for _ in range(20)]
+    render_rgbd(loaded, camera, poses[0], np.random.default_rng(0))  # compiled or loaded from numba's cache
+    times = []
+    for k, pose in enumerate(poses):
+        started = time.perf_counter()
+        render_rgbd(loaded, camera, pose, np.random.default_rng([1, k]))
+        times.append((time.perf_counter() - started) * 1000)
+    return statistics.median(times)
+
+
+class Version:
+    """A child process running one tree's code."""
+
+    def __init__(self, name: str, tree: Path | None, env: dict[str, str] | None = None) -> None:
+        self.name = name
+        path = os.pathsep.join([*([str(tree)] if tree else []), os.environ.get("PYTHONPATH", "")])
+        environ = {**os.environ, **(env or {}), "PYTHONPATH": path}
+        self.process = subprocess.Popen(
+            [sys.executable, str(HERE / "rtabmap.py"), "--child"],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=environ, cwd=tree or HERE.parent,
+        )  # fmt: skip
+
+    def ask(self, request: dict) -> dict:
+        self.send(request)
+        return self.receive()
+
+    def send(self, request: dict) -> None:
+        assert self.process.stdin is not None
+        self.process.stdin.write(json.dumps(request) + "\n")
+        self.process.stdin.flush()
+
+    def receive(self) -> dict:
+        assert self.process.stdout is not None
+        line = self.process.stdout.readline()
+        if not line:
+            raise RuntimeError(f"the {self.name} child died")
+        return json.loads(line)
+
+    def close(self) -> None:
+        assert self.process.stdin is not None
+        self.process.stdin.close()
+        self.process.wait()
+
+
+# --- the comparisons ---------------------------------------------------------------------------------------------
+
+
+def closed_loop(versions: list[Version], world: str, seeds: list[int]) -> None:
+    for v in versions:  # warm, as a worker is after its first job: numba, the world, the bridge, the tables
+        v.ask({"run": {"world": world, "seed": 1000, "time_cap_s": 20, **CLOSED_LOOP}})
+    results: dict[str, list[dict]] = {v.name: [] for v in versions}
+    for seed in seeds:
+        for v in versions:
+            results[v.name].append(v.ask({"run": {"world": world, "seed": seed, **CLOSED_LOOP}}))
+    print(f"\n{world}: setup 3 (Kobuki odometry, noisy, defaults), seeds {seeds}, one evaluation after another")
+    print(f"  {'code':<5} {'wall s (each seed)':<32} {'median':>7} {'nodes':>6} {'s/node':>7}")
+    for name, runs in results.items():
+        walls = [r["wall_s"] for r in runs]
+        nodes, median = statistics.median(r["nodes"] for r in runs), statistics.median(walls)
+        each = " ".join(f"{w:.2f}" for w in walls)
+        print(f"  {name:<5} {each:<32} {median:>7.2f} {nodes:>6.0f} {median / nodes:>7.3f}")
+    if len(results) == 2:
+        old, new = (statistics.median(r["wall_s"] for r in runs) for runs in results.values())
+        print(f"  old / new: {old / new:.2f}x")
+    split(results["new"])
+
+
+def split(runs: list[dict]) -> None:
+    """The new code's wall time, part by part (median over the seeds)."""
+    timed = [r for r in runs if r["timings"]]
+    if not timed:
+        return
+    median = {key: statistics.median(r["timings"].get(key, 0.0) for r in timed) for key in timed[0]["timings"]}
+    wall = statistics.median(r["wall_s"] for r in timed)
+    parts = {label: sum(median.get(k, 0.0) for k in keys) for label, keys in SPLIT}
+    parts["result, setup"] = max(0.0, wall - sum(parts.values()))
+    print("  new code, where the time goes (median s per evaluation; share of the wall time):")
+    print("   " + "  ".join(f"{label} {seconds:.2f} ({seconds / wall:.0%})" for label, seconds in parts.items()))
+    print("   RTAB-Map's parts: " + "  ".join(f"{p} {median.get(f'rtabmap_{p}_s', 0.0):.2f}" for p in PARTS))
+    floor = median.get("rtabmap_s", 0.0) + median.get("render_s", 0.0)
+    print(f"   RTAB-Map's own + render = {floor:.2f} s; wall / that = {wall / floor:.2f}")
+    for label, prefix in (("wall", "per_node"), ("RTAB-Map's own", "rtabmap_per_node")):
+        tenths = [median.get(f"{prefix}_{t}_tenth_s") for t in ("first", "middle", "last")]
+        if None not in tenths:
+            first, middle, last = tenths
+            print(
+                f"   per node, {label}: first tenth {first:.3f} s, middle {middle:.3f} s, last {last:.3f} s "
+                f"(last / first {last / first:.2f})"
+            )
+
+
+def replay(versions: list[Version], seeds: list[int]) -> None:
+    request = {"world": "roboticslab", "mode": "replay", "odometry": "gazebo"}
+    for v in versions:
+        v.ask({"run": {**request, "seed": 1000}})  # the recording exists (made once per machine) and warm
+    walls: dict[str, list[float]] = {v.name: [] for v in versions}
+    for seed in seeds:
+        for v in versions:
+            walls[v.name].append(v.ask({"run": {**request, "seed": seed}})["wall_s"])
+    print("\nsetup 1 (rtabmap-reprocess -g2 + rtabmap-export, roboticslab, Gazebo odometry), wall s:")
+    for name, w in walls.items():
+        print(f"  {name:<5} {' '.join(f'{x:.2f}' for x in w):<32} median {statistics.median(w):.2f}")
+
+
+def renderer(versions: list[Version], worlds: list[str]) -> None:
+    print("\nKinect renderer (640x480, Kobuki's noisy camera), median ms per frame:")
+    for world in worlds:
+        row = "  ".join(f"{v.name} {v.ask({'render': world})['ms']:.1f}" for v in versions)
+        print(f"  {world:<12} {row}")
+
+
+def throughput(evaluations: int) -> None:
+    """The same evaluations by 1 worker process and by 2 at once (each warm), each worker taking the next one
+    when it is done, as workers take jobs from a queue."""
+    print(f"\nthroughput, {evaluations} evaluations (roboticslab, setup 3, Kobuki), new code:")
+    rates = {}
+    for workers in (1, 2):
+        children = [Version("new", None) for _ in range(workers)]
+        for c in children:
+            c.ask({"run": {"world": "roboticslab", "seed": 1000, "time_cap_s": 20, **CLOSED_LOOP}})
+        started = time.perf_counter()
+        jobs = [{"run": {"world": "roboticslab", "seed": s, **CLOSED_LOOP}} for s in range(evaluations)]
+        _take_in_turn(children, jobs)
+        elapsed = time.perf_counter() - started
+        for c in children:
+            c.close()
+        rates[workers] = evaluations / elapsed * 60
+        print(f"  {workers} worker(s): {elapsed:.1f} s, {rates[workers]:.1f} evaluations/min")
+    print(f"  2 workers / 1: {rates[2] / rates[1]:.2f}x")
+
+
+def _take_in_turn(children: list[Version], requests: list[dict]) -> None:
+    """Each child gets the next request as soon as it answers its last."""
+    pending = list(reversed(requests))
+    with selectors.DefaultSelector() as selector:
+        for c in children:
+            if pending:
+                c.send(pending.pop())
+                selector.register(c.process.stdout, selectors.EVENT_READ, c)
+        busy = len(selector.get_map())
+        while busy:
+            for key, _ in selector.select():
+                child = key.data
+                child.receive()
+                if pending:
+                    child.send(pending.pop())
+                else:
+                    selector.unregister(key.fileobj)
+                    busy -= 1
 
 
 def install_seconds() -> None:
+    from slam_runner.backends.rtabmap.locate import require_rtabmap
+
     stamp = require_rtabmap().prefix / "mogaslam-install.json"
     seconds = json.loads(stamp.read_text()).get("seconds", {}) if stamp.is_file() else {}
     print("install (mogaslam rtabmap install: seconds of each step's last run; make is incremental, so a re-run")
-    print("after a configure change shows a relink, not a full build):")
+    print("after a change shows a rebuild of what changed, not a full build):")
     for step in ("packages", "rtabmap", "bridge"):
         print(f"  {step:<10} {seconds[step]:>8.1f}" if step in seconds else f"  {step:<10} not recorded")
 
 
-def render_and_keypoints(world: str, poses: np.ndarray) -> None:
-    loaded, _ = world_and_bank(world)
-    gftt_quality = float(DEMO_TURTLEBOT_MAPPING.get("GFTT/QualityLevel", 0.001))
-    print(f"\nKinect renderer, {len(poses)} frames along a real route in {world} (640x480, one core):")
-    print(f"  {'platform':<9} {'median ms':>10} {'min':>7} {'max':>7} {'GFTT keypoints/frame':>22}")
-    for name in ("gazebo", "kobuki"):
-        camera = platform(name).camera
-        render_rgbd(loaded, camera, np.array([1.0, 1.0, 0.0]), np.random.default_rng(0))  # compiled already
-        times, keypoints = [], []
-        for k, pose in enumerate(poses):
-            at = compose(pose, np.array([CAMERA_OFFSET_X_M, 0.0, 0.0]))
-            started = time.perf_counter()
-            frame = render_rgbd(loaded, camera, at, np.random.default_rng([1, k]))
-            times.append((time.perf_counter() - started) * 1000)
-            grey = cv2.cvtColor(frame.bgr, cv2.COLOR_BGR2GRAY)
-            found = cv2.goodFeaturesToTrack(grey, 5000, gftt_quality, 7, mask=(frame.depth_mm > 0).astype(np.uint8))
-            keypoints.append(0 if found is None else len(found))
-        print(
-            f"  {name:<9} {statistics.median(times):>10.1f} {min(times):>7.1f} {max(times):>7.1f} "
-            f"{statistics.median(keypoints):>22.0f}"
-        )
-
-
-def evaluations(world: str, seeds: int) -> np.ndarray:
-    print(f"\nseconds per evaluation, {world}, gazebo odometry, default parameters, median of {seeds} seeds:")
-    print(f"  {'setup':<16} {'mimic s':>8} {'rtabmap s':>10} {'ratio':>7} {'words/frame':>12} {'rtabmap ms/frame':>17}")
-    route = None
-    for setup, mode in ((1, "replay"), (2, "deterministic"), (3, "noisy")):
-        cost = {}
-        for backend in ("mimic", "rtabmap"):
-            runs = [simulate({}, backend=backend, world=world, mode=mode, seed=s) for s in range(seeds)]
-            if backend == "rtabmap" and mode == "replay":
-                simulate({}, backend=backend, world=world, mode=mode, seed=0)  # the recording exists now: time again
-                runs = [simulate({}, backend=backend, world=world, mode=mode, seed=s) for s in range(seeds)]
-            cost[backend] = statistics.median(r.duration_s for r in runs)
-            if backend == "rtabmap":
-                words = statistics.median(r.stats.get("words_per_frame", 0) for r in runs)
-                per_frame = statistics.median(r.stats.get("rtabmap_ms_per_frame", 0) for r in runs)
-                if mode == "noisy":
-                    route = np.array(runs[0].true_path)
-        words_text = f"{words:>12.0f}" if mode != "replay" else f"{'(reprocess)':>12}"
-        frame_text = f"{per_frame:>17.1f}" if mode != "replay" else f"{'':>17}"
-        print(
-            f"  {setup} ({mode}){'':<{13 - len(mode)}} {cost['mimic']:>8.2f} {cost['rtabmap']:>10.2f} "
-            f"{cost['rtabmap'] / cost['mimic']:>6.1f}x{words_text}{frame_text}"
-        )
-    assert route is not None
-    start = np.array(world_and_bank(world)[0].start_pose)
-    return np.array([compose(start, p) for p in route])  # node poses back in world coordinates
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--seeds", type=int, default=3)
-    parser.add_argument("--world", default="roboticslab")
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--old", type=Path, help="a checkout of the code to compare with")
+    parser.add_argument("--seeds", type=int, default=3, help="seeds per room")
+    parser.add_argument("--building-seeds", default="1", help="seeds of tb3_office, comma-separated")
+    parser.add_argument("--worlds", default="roboticslab,qbot2_room,tb3_office")
+    parser.add_argument("--throughput", type=int, default=16, help="evaluations for 1 vs 2 workers (0: skip)")
     args = parser.parse_args()
+    if args.child:
+        child()
+        return
     install_seconds()
-    route = evaluations(args.world, args.seeds)
-    render_and_keypoints(args.world, route)
+    cpu = os.cpu_count()
+    print(f"machine: {cpu} cores; load average {os.getloadavg()[0]:.2f} at the start")
+    versions = ([Version("old", args.old.resolve())] if args.old else []) + [Version("new", None)]
+    worlds = args.worlds.split(",")
+    renderer(versions, worlds)
+    for world in worlds:
+        building = [int(s) for s in args.building_seeds.split(",")]
+        closed_loop(versions, world, building if world == "tb3_office" else list(range(1, args.seeds + 1)))
+    replay(versions, list(range(1, args.seeds + 1)))
+    for v in versions:
+        v.close()
+    if args.throughput:
+        throughput(args.throughput)
 
 
 if __name__ == "__main__":

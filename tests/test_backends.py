@@ -23,11 +23,12 @@ PROTOCOL = [name for name, member in vars(Backend).items() if inspect.isfunction
 def test_both_back_ends_implement_the_protocol_as_it_is_written():
     assert PROTOCOL == ["process", "estimate", "live_window", "finish"]
     for backend in (RtabmapMimic, RtabmapBackend):
-        assert isinstance(backend.wants_images, bool)
+        assert isinstance(backend.wants_images, bool) and isinstance(backend.wants_mimic_inputs, bool)
         for name in PROTOCOL:
             wanted = inspect.signature(getattr(Backend, name))
             assert list(inspect.signature(getattr(backend, name)).parameters) == list(wanted.parameters), name
     assert RtabmapBackend.wants_images and not RtabmapMimic.wants_images
+    assert RtabmapMimic.wants_mimic_inputs and not RtabmapBackend.wants_mimic_inputs
 
 
 def test_a_closure_is_wrong_beyond_20_cm_or_5_degrees():

@@ -15,12 +15,13 @@ PACKAGES = ("ga", "slam_runner", "worker", "api")
 SLAM_RUNNER_LAYERS = {
     "se2": set(),
     "process": set(),
+    "stopwatch": set(),
     "maps": {"se2"},
     "world": {"maps", "se2"},
     "sensors": {"world", "maps", "se2"},
     "truth": {"world", "maps", "se2"},
-    "backends": {"sensors", "world", "maps", "truth", "se2", "process"},
-    "runs": {"backends", "sensors", "world", "maps", "truth", "se2", "process"},
+    "backends": {"sensors", "world", "maps", "truth", "se2", "process", "stopwatch"},
+    "runs": {"backends", "sensors", "world", "maps", "truth", "se2", "process", "stopwatch"},
     "external": {"backends", "maps", "process"},
 }
 """What each part of slam_runner may import besides itself: runs → backends → sensors/world/truth → maps."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 import pytest
 
@@ -12,8 +13,8 @@ from slam_runner.backends.rtabmap.backend import live_window_of
 from slam_runner.backends.rtabmap.bridge import GridMap
 from slam_runner.maps.grid import LogOddsGrid, assemble, local_grid_counts, local_map_eta
 from slam_runner.maps.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, on_canvas, planning_window
-from slam_runner.sensors.kinect import render_rgbd
-from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, platform
+from slam_runner.sensors.kinect import _noise, render_kernel, render_rgbd, scene_of, sensor_images
+from slam_runner.sensors.platform import CAMERA_HEIGHT_M, CAMERA_OFFSET_X_M, platform
 from slam_runner.sensors.scan import scan_from_depth
 from slam_runner.world.model import load_world
 
@@ -37,6 +38,46 @@ def test_rendering_is_deterministic_and_noise_follows_the_seed():
     assert not np.array_equal(a.depth_mm, c.depth_mm)  # the Kinect's noise is drawn from the seed
     g1, g2 = (render_rgbd(world, GAZEBO, pose, np.random.default_rng(s)) for s in (5, 6))
     assert np.array_equal(g1.depth_mm, g2.depth_mm)  # Gazebo's camera has none
+
+
+def _raw_view(world_name: str, pose: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+    s = scene_of(load_world(world_name))
+    return render_kernel(
+        s.edges, s.edge_part, s.edge_s0, s.edge_shade, s.part_z, s.part_texture, s.part_seed, s.part_frame,
+        s.texture, s.colour, s.ceiling_m, *pose, CAMERA_HEIGHT_M, GAZEBO.fx, GAZEBO.fx, GAZEBO.cx, GAZEBO.cy,
+        GAZEBO.width_px, GAZEBO.height_px,
+    )  # fmt: skip
+
+
+def test_columns_rendered_in_parallel_are_the_columns_rendered_alone():
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        alone = _raw_view("tb3_office", (0.5, 2.4, 0.3))
+        numba.set_num_threads(max(2, threads))
+        parallel = _raw_view("tb3_office", (0.5, 2.4, 0.3))
+    finally:
+        numba.set_num_threads(threads)
+    assert all(np.array_equal(a, b) for a, b in zip(alone, parallel, strict=True))
+
+
+def test_a_noiseless_frame_is_numpys_rounding_of_the_render():
+    """Gazebo's camera: depth in mm (round half to even, 0 outside 0.4–5 m) and BGR8 (clip(v·255 + 0.5)) as the
+    NumPy expressions the renderer used before computing them in its kernel give them, pixel for pixel."""
+    image, depth = _raw_view("roboticslab", (2.0, 2.5, 0.7))
+    valid = (depth > GAZEBO.depth_min_m) & (depth < GAZEBO.depth_max_m)
+    expected_mm = np.where(valid, np.round(depth * 1000.0), 0).astype(np.uint16)
+    expected_bgr = np.clip(image * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    bgr, depth_mm = sensor_images(image, depth, np.uint64(0), 0.0, 0.0, GAZEBO.depth_min_m, GAZEBO.depth_max_m)
+    assert np.array_equal(depth_mm, expected_mm) and np.array_equal(bgr, expected_bgr)
+    assert 0 < valid.mean() < 1  # both sides of the range are in the view
+
+
+def test_pixel_noise_is_a_unit_normal_per_pixel_and_channel():
+    draws = np.array([_noise(np.uint64(5), pixel, channel) for pixel in range(40_000) for channel in range(2)])
+    assert abs(draws.mean()) < 0.02 and draws.std() == pytest.approx(1.0, abs=0.02)
+    assert np.abs(draws).max() <= 2 * math.sqrt(3)  # four uniform slices, centred and scaled: at most ±3.46
+    assert np.corrcoef(draws[0::2], draws[1::2])[0, 1] == pytest.approx(0.0, abs=0.03)  # channels independent
 
 
 def test_identical_objects_look_identical():

@@ -32,6 +32,7 @@ from slam_runner.backends.rtabmap.params import bridge_parameters, check_names
 from slam_runner.backends.rtabmap.tools import reprocess_argv
 from slam_runner.maps.files import read_rtabmap_g2_pgm
 from slam_runner.process import RunFailed
+from slam_runner.runs.rtabmap import BRIDGES
 
 INSTALLED = find_rtabmap()
 SHORT_S = 12.0  # simulated seconds: a dozen keyframes, enough for a map
@@ -64,6 +65,42 @@ def test_bridge_round_trip_makes_rtabmap_maps(rtabmap, tmp_path):
     truth = result.ground_truth  # RTAB-Map may close a wrong loop: the plumbing is checked, not the quality
     assert truth.ate_m >= 0 and 0 < truth.occupied_precision <= 1 and truth.exploration_time_s > 0
     assert len(result.estimated_path) == len(result.true_path) == result.stats["nodes"]
+
+
+def _result_of(run) -> dict:
+    """A run's result without what measures the machine (its wall time, timings, RTAB-Map's ms per frame)."""
+    data = run.model_dump(exclude={"duration_s", "timings"})
+    data["stats"].pop("rtabmap_ms_per_frame")
+    return data
+
+
+def test_a_run_is_the_same_map_in_a_fresh_bridge_and_in_one_that_served_runs_before(rtabmap):
+    """Kobuki odometry on a route that closes loops, where TORO's edge order and FLANN's kd-trees decided the
+    poses: the same run gives the same result in a new bridge, in the pooled bridge after another run with other
+    parameters, and in a new bridge again."""
+    run = dict(backend="rtabmap", world="roboticslab", mode="noisy", odometry="kobuki", seed=1, time_cap_s=40)
+    BRIDGES.close_all()
+    fresh = simulate({}, **run)
+    simulate({"Kp/MaxDepth": 2.0, "Vis/MinInliers": 25}, **run)
+    (bridge,) = BRIDGES.idle().values()
+    reused = simulate({}, **run)
+    assert BRIDGES.idle() == {rtabmap: bridge}  # the same bridge process served it
+    BRIDGES.close_all()
+    fresh_again = simulate({}, **run)
+    assert fresh.ground_truth.closures_accepted > 0
+    assert _result_of(fresh) == _result_of(reused) == _result_of(fresh_again)
+
+
+def test_a_run_says_where_its_time_went(rtabmap):
+    result = simulate(
+        {}, backend="rtabmap", world="qbot2_room", mode="noisy", odometry="kobuki", seed=2, time_cap_s=SHORT_S
+    )
+    t = result.timings
+    assert t["render_s"] > 0 and t["rtabmap_s"] > 0 and t["rtabmap_features_s"] > 0 and t["bridge_exchange_s"] > 0
+    assert t["rtabmap_s"] <= t["bridge_exchange_s"]  # RTAB-Map's own time is inside the exchange it answers
+    parts = ("render_s", "scan_s", "plan_s", "bridge_encode_s", "bridge_exchange_s", "bridge_decode_s", "python_s")
+    assert sum(t[p] for p in parts) <= result.duration_s
+    assert {"per_node_first_tenth_s", "per_node_middle_tenth_s", "per_node_last_tenth_s"} <= set(t)
 
 
 def test_parameters_reach_rtabmap_and_change_the_map(rtabmap):

@@ -1,6 +1,6 @@
-"""A bridge process: a native program, one per mapping run, spoken to in framed binary messages over its
-stdin/stdout (a request {u32 type, u64 length, payload}, a reply {u32 status, u64 length, payload}, status 0 for
-success, else an error text).
+"""A bridge process: a native program spoken to in framed binary messages over its stdin/stdout (a request
+{u32 type, u64 length, payload}, a reply {u32 status, u64 length, payload}, status 0 for success, else an error
+text). One per mapping run, or — where the bridge serves many sessions (bridge_pool) — one per worker process.
 
 Every reply has a deadline. A bridge that crashes, hangs or answers an error raises its back-end's failure with
 the reason and the tail of its stderr, and its whole process group is killed: the evaluation fails, the worker
@@ -33,11 +33,13 @@ class BridgeProcess:
     """How failures name it ("RTAB-Map bridge exited with signal SIGSEGV")."""
     failure: type[RunFailed] = RunFailed
 
-    def __init__(self, binary: Path, env: dict[str, str], timeout_s: float = DEFAULT_REPLY_TIMEOUT_S) -> None:
+    def __init__(
+        self, binary: Path, env: dict[str, str], timeout_s: float = DEFAULT_REPLY_TIMEOUT_S, args: tuple[str, ...] = ()
+    ) -> None:
         self.timeout_s = timeout_s
         self._stderr = tempfile.TemporaryFile()  # noqa: SIM115 — closed by close(), after the process
         self._process = subprocess.Popen(
-            [str(binary)],
+            [str(binary), *args],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=self._stderr,
@@ -50,6 +52,9 @@ class BridgeProcess:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    def alive(self) -> bool:
+        return self._process.poll() is None
 
     def wait_exit(self) -> None:
         """After the last request: the bridge exits by itself."""

@@ -48,10 +48,11 @@ DEMO_TURTLEBOT_MAPPING: dict[str, str] = {
     "Vis/MaxFeatures": "1000",
     "Kp/BadSignRatio": "0.5",
     "Kp/NndrRatio": "0.8",
-    # Exact (brute-force) nearest neighbours for the vocabulary and for registration, where 0.19 used FLANN's
-    # randomised kd-trees: 0.23.8's bundled FLANN shuffles those trees from std::random_device (0.19's used
-    # rand(), the same every run), so with them no two runs of the same input agree. The ratio test is the same.
-    "Kp/NNStrategy": "3",
+    # The vocabulary searched with FLANN's randomised kd-trees (the library default, as 0.19 ran): mogaslam's build
+    # shuffles them from rand() as 0.19's FLANN did (0.23.8's uses std::random_device, so no two runs agreed;
+    # backends.rtabmap.patches), and the bridge seeds rand() per run. Registration matches its few hundred
+    # features exactly (brute force): as cheap, and no tree at all. The ratio test is the same.
+    "Kp/NNStrategy": "1",
     "Vis/CorNNType": "3",
     "Kp/IncrementalDictionary": "true",
     "Vis/EstimationType": "1",  # 3D->2D PnP

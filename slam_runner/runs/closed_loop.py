@@ -9,6 +9,7 @@ and the sensors use the world; the navigation sees only the SLAM estimate (map â
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field, replace
 
 import cv2
@@ -23,6 +24,7 @@ from slam_runner.sensors.features import FeatureBank
 from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import Platform
 from slam_runner.sensors.rig import Sensors
+from slam_runner.stopwatch import Stopwatch
 from slam_runner.world.model import World
 
 CONTROL_DT_S = 0.2
@@ -42,6 +44,10 @@ class Trace:
     goals: int = 0
     blacklisted: int = 0
     collisions: int = 0
+    keyframe_wall_s: list[float] = field(default_factory=list)
+    """Wall seconds from each keyframe to the next (the last: to the run's end): the run's cost along its length."""
+    watch: Stopwatch = field(default_factory=Stopwatch)
+    """render, backend and plan seconds, summed."""
 
     def summary(self) -> dict[str, float | int | str]:
         """How the exploration went, as a run's statistics."""
@@ -140,19 +146,23 @@ def explore(
     max_steps = int(time_cap_s / CONTROL_DT_S) + int(FINAL_STILL_S / CONTROL_DT_S) + 2
     odometry = Odometry(platform, np.random.default_rng([physical_seed, PHYSICS_STREAM]), max_steps)
     explorer, follower = Explorer(), PathFollower(CONTROL_DT_S, platform.body)
-    wants_images = backend.wants_images
+    wants_images, mimic_inputs = backend.wants_images, backend.wants_mimic_inputs
     true_pose = start.copy()
     plan: Plan | None = None
     best_distance, last_progress_s = math.inf, 0.0
     step, keyframe = 0, 0
+    watch, keyframe_starts = trace.watch, []
 
     def sense() -> None:
         nonlocal keyframe
+        keyframe_starts.append(time.perf_counter())
         rng = np.random.default_rng([physical_seed, SENSOR_STREAM, keyframe])
         image_rng = np.random.default_rng([physical_seed, IMAGE_STREAM, keyframe]) if wants_images else None
-        frame = sensors.frame(true_pose, step * CONTROL_DT_S, odometry.pose.copy(), rng, image_rng)
+        with watch.timing("render"):
+            frame = sensors.frame(true_pose, step * CONTROL_DT_S, odometry.pose.copy(), rng, image_rng, mimic_inputs)
         keyframe += 1
-        backend.process(frame)
+        with watch.timing("backend"):
+            backend.process(frame)
         trace.frames.append(replace(frame, rgbd=None))  # images are big and the recording never keeps them
 
     while True:
@@ -161,8 +171,9 @@ def explore(
             sense()
         if step % STEPS_PER_PLAN == 0:
             estimate = backend.estimate(odometry.pose)
-            window = backend.live_window()
-            new_plan = explorer.plan(window, estimate[:2]) if window is not None else None
+            with watch.timing("plan"):
+                window = backend.live_window()
+                new_plan = explorer.plan(window, estimate[:2]) if window is not None else None
             if new_plan is None:
                 trace.stop_reason = "no frontier left"
                 break
@@ -198,4 +209,5 @@ def explore(
             sense()
         step += 1
     trace.sim_time_s = step * CONTROL_DT_S
+    trace.keyframe_wall_s = np.diff([*keyframe_starts, time.perf_counter()]).tolist()
     return trace

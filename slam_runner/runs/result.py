@@ -48,6 +48,9 @@ class RunResult(BaseModel):
     """Accepted loop closures as (older node, newer node), by their positions on the path."""
     stats: dict[str, float | int | str]
     duration_s: float
+    timings: dict[str, float] = {}
+    """Where the wall time went (seconds by part, and per node along the run), where the back-end measures it: the
+    machine's figures, like `duration_s`, never part of what the run's result is."""
 
     def pgm_bytes(self) -> bytes:
         return pgm_from_zlib(self.map_pgm_zlib)
@@ -64,6 +67,7 @@ def run_result(
     loaded: World,
     sim_time_s: float,
     stats: dict[str, float | int | str],
+    timings: dict[str, float] | None = None,
 ) -> RunResult:
     """The result of the run `request` asked for: objectives on the back-end's objective map, ground truth
     against `loaded`, and the run's `stats` (how it ended) beside the back-end's (what it did)."""
@@ -104,6 +108,7 @@ def run_result(
             "proximity_accepted": kinds.count("proximity"),
         },
         duration_s=time.perf_counter() - request.started,
+        timings=timings or {},
     )
 
 

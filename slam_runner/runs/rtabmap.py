@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from slam_runner.backends.base import BackendResult
+from slam_runner.backends.bridge_pool import BridgePool
 from slam_runner.backends.launch import DEMO_TURTLEBOT_MAPPING
 from slam_runner.backends.rtabmap.backend import STAMP_EPOCH_S, NodeFrame, RtabmapBackend, rtabmap_result
 from slam_runner.backends.rtabmap.bridge import Bridge
@@ -35,6 +36,7 @@ from slam_runner.process import RunFailed
 from slam_runner.runs.closed_loop import Trace, explore
 from slam_runner.runs.request import RunRequest
 from slam_runner.runs.result import RunResult, run_result
+from slam_runner.runs.rtabmap_timings import closed_loop_timings
 from slam_runner.runs.setups import physical_seed
 from slam_runner.runs.world_cache import world_and_bank
 from slam_runner.sensors.platform import platform
@@ -42,6 +44,8 @@ from slam_runner.sensors.platform import platform
 CLOSURE_TOTAL = re.compile(r"Total loop closures = (\d+)")
 RECORDING_FORMAT = 3  # bump when what a recording holds changes: old ones are then made anew
 TOOL_TIMEOUT_S = 600.0
+BRIDGES = BridgePool()
+"""This process's idle bridge, kept for its next run (a worker's runs follow one another)."""
 
 
 def _explore(
@@ -60,7 +64,7 @@ def _explore(
     """Explore with the bridge as back-end (writing `database` if given, its maps into `maps_dir` if given)."""
     loaded, bank = world_and_bank(world)
     plat = platform(odometry)
-    with Bridge(install, timeout_s=timeout_s) as bridge:
+    with BRIDGES.session(install, lambda: Bridge(install, sessions=True), timeout_s) as bridge:
         bridge.init(bridge_parameters(params), database)
         backend = RtabmapBackend(bridge, plat.camera, maps_dir)
         trace = explore(loaded, plat, bank, backend, physical_seed(mode, seed), time_cap_s)
@@ -81,9 +85,14 @@ def run_real_rtabmap(request: RunRequest, install: RtabmapInstall | None = None)
 def run_closed_loop(request: RunRequest, install: RtabmapInstall, bridge_timeout_s: float = 120.0) -> RunResult:
     """Setups 2 and 3 with real RTAB-Map; the same RunResult as the mimic's."""
     r = request
-    trace, _, outcome = _explore(r.params, r.world, r.mode, r.odometry, r.seed, r.time_cap_s, install, bridge_timeout_s)
+    trace, backend, outcome = _explore(
+        r.params, r.world, r.mode, r.odometry, r.seed, r.time_cap_s, install, bridge_timeout_s
+    )
     loaded = world_and_bank(r.world)[0]
-    return run_result(outcome, request, loaded=loaded, sim_time_s=trace.sim_time_s, stats=trace.summary())
+    timings = closed_loop_timings(trace, backend)
+    return run_result(
+        outcome, request, loaded=loaded, sim_time_s=trace.sim_time_s, stats=trace.summary(), timings=timings
+    )
 
 
 # --- setup 1 -------------------------------------------------------------------------------------------------

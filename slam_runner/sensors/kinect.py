@@ -14,7 +14,8 @@ layout key, so identical objects (the three tables, the two bookshelves) look id
 (brick) repeats most cells every `tile_m`: perceptual aliasing is in the pixels, as in the thesis's Gazebo world.
 
 Depth is the distance along the optical axis (what a Kinect reports), zero outside the camera's valid range
-(Gazebo: 0.4–5 m), with the platform's noise σ_z = k·z² where k > 0 (a real Kinect; Gazebo's has none).
+(Gazebo: 0.4–5 m), with the platform's noise σ_z = k·z² where k > 0 (a real Kinect, whose colour has pixel noise
+too; Gazebo's has none). Columns render in parallel (numba prange); each pixel is computed as it would be alone.
 """
 
 from __future__ import annotations
@@ -162,104 +163,113 @@ def _texel(texture: np.ndarray, colour: np.ndarray, tex: int, seed: np.uint64, a
         out[c] = min(1.0, max(0.0, colour[tex, c] * 2.0 * level * tint))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def render_kernel(
     edges, edge_part, edge_s0, edge_shade, part_z, part_texture, part_seed, part_frame, texture, colour,
     ceiling_m, cam_x, cam_y, cam_yaw, cam_h, fx, fy, cx, cy, width, height,
 ):  # fmt: skip
-    """(bgr float32 (H, W, 3) in [0, 1], depth float32 (H, W) metres along the optical axis; 0 = nothing)."""
-    parts = part_z.shape[0]
+    """(bgr float32 (H, W, 3) in [0, 1], depth float32 (H, W) metres along the optical axis; 0 = nothing).
+    Columns are independent rays: they render in parallel, each pixel computed exactly as alone."""
     image = np.zeros((height, width, 3), dtype=np.float32)
     depth = np.zeros((height, width), dtype=np.float32)
-    t_in = np.empty(parts)
-    t_out = np.empty(parts)
-    entry = np.empty(parts, dtype=np.int64)
-    crossings = np.empty(parts, dtype=np.int64)
+    for col in numba.prange(width):
+        _render_column(
+            edges, edge_part, edge_s0, edge_shade, part_z, part_texture, part_seed, part_frame, texture, colour,
+            ceiling_m, cam_x, cam_y, cam_yaw, cam_h, fx, fy, cx, cy, col, image, depth,
+        )  # fmt: skip
+    return image, depth
+
+
+@numba.njit(cache=True)
+def _render_column(
+    edges, edge_part, edge_s0, edge_shade, part_z, part_texture, part_seed, part_frame, texture, colour,
+    ceiling_m, cam_x, cam_y, cam_yaw, cam_h, fx, fy, cx, cy, col, image, depth,
+):  # fmt: skip
+    """One image column: its ray's crossings of every part's footprint, then each row's nearest surface."""
+    parts, height = part_z.shape[0], image.shape[0]
+    t_in = np.full(parts, np.inf)
+    t_out = np.full(parts, -np.inf)
+    entry = np.full(parts, -1, dtype=np.int64)
+    crossings = np.zeros(parts, dtype=np.int64)
     crossed = np.empty(parts, dtype=np.int64)  # the parts this column's ray crosses
     texel = np.empty(3)
     floor_tex, ceiling_tex = texture.shape[0] - 2, texture.shape[0] - 1
-    for col in range(width):
-        bearing = -math.atan((col + 0.5 - cx) / fx)  # left positive, as the scan's bearings
-        cos_b = math.cos(bearing)
-        dx, dy = math.cos(cam_yaw + bearing), math.sin(cam_yaw + bearing)
-        t_in[:] = np.inf
-        t_out[:] = -np.inf
-        crossings[:] = 0
-        entry[:] = -1
-        for e in range(edges.shape[0]):
-            x0, y0 = edges[e, 0], edges[e, 1]
-            ex, ey = edges[e, 2] - x0, edges[e, 3] - y0
-            denom = dx * ey - dy * ex
-            if abs(denom) < 1e-12:
-                continue
-            wx, wy = x0 - cam_x, y0 - cam_y
-            t = (wx * ey - wy * ex) / denom
-            u = (wx * dy - wy * dx) / denom
-            if t <= 1e-9 or u < 0.0 or u > 1.0:
-                continue
-            p = edge_part[e]
-            crossings[p] += 1
-            if t < t_in[p]:
-                t_in[p] = t
-                entry[p] = e
-            t_out[p] = max(t_out[p], t)
-        seen = 0
-        for p in range(parts):
-            if crossings[p] == 0:
-                continue
-            if crossings[p] % 2 == 1:  # the camera stands inside this footprint (under a table top)
-                t_out[p] = t_in[p]
-                t_in[p] = 0.0
-                entry[p] = -1
-            crossed[seen] = p
-            seen += 1
-        for row in range(height):
-            k = (cy - (row + 0.5)) / fy  # height gained per metre of forward depth
-            best, kind, hit_part = np.inf, -1, -1
-            for j in range(seen):
-                p = crossed[j]
-                z_in, z_out = t_in[p] * cos_b, t_out[p] * cos_b
-                h_in = cam_h + k * z_in
-                z_min, z_max = part_z[p, 0], part_z[p, 1]
-                if entry[p] >= 0 and z_min <= h_in <= z_max:
-                    z_hit, face = z_in, SIDE
-                elif h_in > z_max and k < 0:
-                    z_hit, face = (z_max - cam_h) / k, TOP
-                elif h_in < z_min and k > 0:
-                    z_hit, face = (z_min - cam_h) / k, BOTTOM
-                else:
-                    continue
-                if z_hit <= z_out + 1e-9 and z_hit < best:
-                    best, kind, hit_part = z_hit, face, p
-            if k < 0 and -cam_h / k < best:
-                best, kind = -cam_h / k, FLOOR
-            elif k > 0 and (ceiling_m - cam_h) / k < best:
-                best, kind = (ceiling_m - cam_h) / k, CEILING
-            if not math.isfinite(best):
-                continue
-            t = best / cos_b
-            hx, hy = cam_x + t * dx, cam_y + t * dy
-            if kind == SIDE:
-                e = entry[hit_part]
-                a = edge_s0[e] + math.hypot(hx - edges[e, 0], hy - edges[e, 1])
-                _texel(texture, colour, part_texture[hit_part], part_seed[hit_part], a, cam_h + k * best, texel)
-                shade = edge_shade[e]
-            elif kind <= BOTTOM:  # TOP or BOTTOM: texture in the part's own frame
-                ox, oy = part_frame[hit_part, 0], part_frame[hit_part, 1]
-                c, s = part_frame[hit_part, 2], part_frame[hit_part, 3]
-                lx, ly = c * (hx - ox) + s * (hy - oy), -s * (hx - ox) + c * (hy - oy)
-                _texel(texture, colour, part_texture[hit_part], part_seed[hit_part] ^ np.uint64(kind), lx, ly, texel)
-                shade = 1.0 if kind == TOP else 0.5
-            elif kind == FLOOR:
-                _texel(texture, colour, floor_tex, np.uint64(11), hx, hy, texel)
-                shade = 0.8
+    bearing = -math.atan((col + 0.5 - cx) / fx)  # left positive, as the scan's bearings
+    cos_b = math.cos(bearing)
+    dx, dy = math.cos(cam_yaw + bearing), math.sin(cam_yaw + bearing)
+    for e in range(edges.shape[0]):
+        x0, y0 = edges[e, 0], edges[e, 1]
+        ex, ey = edges[e, 2] - x0, edges[e, 3] - y0
+        denom = dx * ey - dy * ex
+        if abs(denom) < 1e-12:
+            continue
+        wx, wy = x0 - cam_x, y0 - cam_y
+        t = (wx * ey - wy * ex) / denom
+        u = (wx * dy - wy * dx) / denom
+        if t <= 1e-9 or u < 0.0 or u > 1.0:
+            continue
+        p = edge_part[e]
+        crossings[p] += 1
+        if t < t_in[p]:
+            t_in[p] = t
+            entry[p] = e
+        t_out[p] = max(t_out[p], t)
+    seen = 0
+    for p in range(parts):
+        if crossings[p] == 0:
+            continue
+        if crossings[p] % 2 == 1:  # the camera stands inside this footprint (under a table top)
+            t_out[p] = t_in[p]
+            t_in[p] = 0.0
+            entry[p] = -1
+        crossed[seen] = p
+        seen += 1
+    for row in range(height):
+        k = (cy - (row + 0.5)) / fy  # height gained per metre of forward depth
+        best, kind, hit_part = np.inf, -1, -1
+        for j in range(seen):
+            p = crossed[j]
+            z_in, z_out = t_in[p] * cos_b, t_out[p] * cos_b
+            h_in = cam_h + k * z_in
+            z_min, z_max = part_z[p, 0], part_z[p, 1]
+            if entry[p] >= 0 and z_min <= h_in <= z_max:
+                z_hit, face = z_in, SIDE
+            elif h_in > z_max and k < 0:
+                z_hit, face = (z_max - cam_h) / k, TOP
+            elif h_in < z_min and k > 0:
+                z_hit, face = (z_min - cam_h) / k, BOTTOM
             else:
-                _texel(texture, colour, ceiling_tex, np.uint64(13), hx, hy, texel)
-                shade = 0.9
-            for c3 in range(3):
-                image[row, col, c3] = texel[c3] * shade
-            depth[row, col] = best
-    return image, depth
+                continue
+            if z_hit <= z_out + 1e-9 and z_hit < best:
+                best, kind, hit_part = z_hit, face, p
+        if k < 0 and -cam_h / k < best:
+            best, kind = -cam_h / k, FLOOR
+        elif k > 0 and (ceiling_m - cam_h) / k < best:
+            best, kind = (ceiling_m - cam_h) / k, CEILING
+        if not math.isfinite(best):
+            continue
+        t = best / cos_b
+        hx, hy = cam_x + t * dx, cam_y + t * dy
+        if kind == SIDE:
+            e = entry[hit_part]
+            a = edge_s0[e] + math.hypot(hx - edges[e, 0], hy - edges[e, 1])
+            _texel(texture, colour, part_texture[hit_part], part_seed[hit_part], a, cam_h + k * best, texel)
+            shade = edge_shade[e]
+        elif kind <= BOTTOM:  # TOP or BOTTOM: texture in the part's own frame
+            ox, oy = part_frame[hit_part, 0], part_frame[hit_part, 1]
+            c, s = part_frame[hit_part, 2], part_frame[hit_part, 3]
+            lx, ly = c * (hx - ox) + s * (hy - oy), -s * (hx - ox) + c * (hy - oy)
+            _texel(texture, colour, part_texture[hit_part], part_seed[hit_part] ^ np.uint64(kind), lx, ly, texel)
+            shade = 1.0 if kind == TOP else 0.5
+        elif kind == FLOOR:
+            _texel(texture, colour, floor_tex, np.uint64(11), hx, hy, texel)
+            shade = 0.8
+        else:
+            _texel(texture, colour, ceiling_tex, np.uint64(13), hx, hy, texel)
+            shade = 0.9
+        for c3 in range(3):
+            image[row, col, c3] = texel[c3] * shade
+        depth[row, col] = best
 
 
 # --- the camera ---------------------------------------------------------------------------------------------
@@ -274,13 +284,50 @@ def render_rgbd(world: World, camera: CameraModel, camera_pose: np.ndarray, rng:
         float(camera_pose[0]), float(camera_pose[1]), float(camera_pose[2]), CAMERA_HEIGHT_M,
         camera.fx, camera.fx, camera.cx, camera.cy, camera.width_px, camera.height_px,
     )  # fmt: skip
-    if camera.depth_noise_per_m2 > 0:
-        depth = depth + camera.depth_noise_per_m2 * depth**2 * rng.standard_normal(depth.shape, dtype=np.float32)
-        image = image + (RGB_NOISE_GREY_LEVELS / 255.0) * rng.standard_normal(image.shape, dtype=np.float32)
-    valid = (depth > camera.depth_min_m) & (depth < camera.depth_max_m)
-    depth_mm = np.where(valid, np.round(depth * 1000.0), 0).astype(np.uint16)
-    bgr = np.clip(image * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    noise_seed = np.uint64(rng.integers(0, 2**63)) if camera.depth_noise_per_m2 > 0 else np.uint64(0)
+    bgr, depth_mm = sensor_images(
+        image, depth, noise_seed, camera.depth_noise_per_m2, RGB_NOISE_GREY_LEVELS / 255.0,
+        camera.depth_min_m, camera.depth_max_m,
+    )  # fmt: skip
     return RgbdFrame(bgr=bgr, depth_mm=depth_mm)
+
+
+@numba.njit(cache=True, inline="always")
+def _noise(seed: np.uint64, pixel: np.int64, channel: np.int64) -> float:
+    """A standard normal variate for one pixel and channel, as a counter-based hash of them: the sum of four
+    uniform 16-bit slices, centred and scaled (Irwin–Hall, σ 1, bounded at ±3.46σ). Each pixel draws its own, in
+    any order and on any thread; a numpy draw of 1.2 M variates a frame cost more than rendering it."""
+    h = _hash(seed, pixel, channel, 17)
+    total = _unit(h, 0) + _unit(h, 1) + _unit(h, 2) + _unit(h, 3)
+    return (total - 2.0) * 1.7320508075688772  # √3: the sum's σ is √(4/12)
+
+
+@numba.njit(cache=True, parallel=True)
+def sensor_images(image, depth, noise_seed, depth_k, rgb_sigma, depth_min_m, depth_max_m):
+    """What the camera delivers of a rendered view: depth σ = `depth_k`·z² and colour σ = `rgb_sigma` (no noise
+    at all if `depth_k` is 0, Gazebo's camera), drawn from `noise_seed`; depth in mm, 0 outside the valid range;
+    BGR8. Float32 arithmetic in NumPy's order (round half to even, clip(v·255 + 0.5)): a noiseless frame is what
+    those NumPy expressions give, pixel for pixel."""
+    height, width = depth.shape
+    bgr = np.empty((height, width, 3), dtype=np.uint8)
+    depth_mm = np.empty((height, width), dtype=np.uint16)
+    noisy = depth_k > 0
+    k, sigma = np.float32(depth_k), np.float32(rgb_sigma)
+    low, high = np.float32(depth_min_m), np.float32(depth_max_m)
+    for row in numba.prange(height):
+        for col in range(width):
+            pixel = np.int64(row * width + col)
+            z = depth[row, col]
+            if noisy:
+                z = z + k * (z * z) * np.float32(_noise(noise_seed, pixel, 3))
+            depth_mm[row, col] = np.uint16(np.rint(z * np.float32(1000.0))) if low < z < high else 0
+            for c in range(3):
+                v = image[row, col, c]
+                if noisy:
+                    v = v + sigma * np.float32(_noise(noise_seed, pixel, c))
+                v = v * np.float32(255.0) + np.float32(0.5)
+                bgr[row, col, c] = np.uint8(min(max(v, np.float32(0.0)), np.float32(255.0)))
+    return bgr, depth_mm
 
 
 def warm_up() -> None:

@@ -12,6 +12,7 @@ from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, CameraModel, Platfor
 from slam_runner.sensors.scan import SCAN_BEAMS, depth_scan, lidar_scan
 from slam_runner.world.model import World
 
+NO_SCAN = np.zeros(0)
 NO_FEATURES = Observation(
     word=np.zeros(0, np.int64), uv=np.zeros((0, 2)), xyz=np.zeros((0, 3)), depth=np.zeros(0), response=np.zeros(0)
 )
@@ -36,8 +37,10 @@ class Sensors:
         odom: np.ndarray,
         rng: np.random.Generator,
         image_rng: np.random.Generator | None = None,
+        mimic_inputs: bool = True,
     ) -> Frame:
-        """The keyframe of the robot's base at world `true_pose`; images only given an `image_rng`."""
+        """The keyframe of the robot's base at world `true_pose`; images only given an `image_rng`; the simulated
+        scan and visual words (`rng`'s draws) only with `mimic_inputs`, else an empty scan and no words."""
         if self.platform.lidar is not None:
             return self._lidar_frame(true_pose, t_s, odom, rng)
         camera = self.platform.require_camera("the Kinect")
@@ -46,8 +49,8 @@ class Sensors:
             t_s=t_s,
             odom=odom,
             truth=between(self.start, true_pose),
-            ranges=depth_scan(camera, self.bearings, camera_pose, self.scan_plane, rng),
-            observation=observe(self.bank, camera, camera_pose, self.occluders, rng),
+            ranges=depth_scan(camera, self.bearings, camera_pose, self.scan_plane, rng) if mimic_inputs else NO_SCAN,
+            observation=observe(self.bank, camera, camera_pose, self.occluders, rng) if mimic_inputs else NO_FEATURES,
             rgbd=_render(self.world, camera, camera_pose, image_rng) if image_rng is not None else None,
         )
 

@@ -1,7 +1,8 @@
 // mogaslam's bridge protocol, shared by every native bridge (rtabmap/cpp, gmapping/cpp): little-endian binary
 // messages over stdin/stdout, a request {u32 type, u64 length, payload}, a reply {u32 status, u64 length,
 // payload}; status 0 is success, anything else carries an error text. A session is INIT (1) once, then any number
-// of its per-frame requests (2), then FINISH (3), after which the bridge exits. The Python side is
+// of its per-frame requests (2) and queries (4, where the bridge has them), then FINISH (3), after which the bridge
+// exits — or, if it serves many sessions, waits for the next INIT. The Python side is
 // slam_runner/backends/bridge_process.py.
 #pragma once
 
@@ -15,7 +16,7 @@
 
 namespace bridge {
 
-enum Request : uint32_t { kInit = 1, kStep = 2, kFinish = 3 };
+enum Request : uint32_t { kInit = 1, kStep = 2, kFinish = 3, kQuery = 4 };
 
 class Reader {
  public:
@@ -49,9 +50,11 @@ class Writer {
 
 using Handler = std::function<std::string(const std::string &)>;
 
-// Serves one session on stdin/stdout until FINISH or the client hangs up; returns the exit code. The protocol
+// Serves one session on stdin/stdout until FINISH (or, with `manySessions`, sessions one after the other) or until
+// the client hangs up; returns the exit code. `query`, if given, answers type 4 within a session. The protocol
 // keeps the real stdout: whatever the library prints goes to stderr from here on.
-inline int serve(const Handler &init, const Handler &step, const Handler &finish, uint64_t maxMessage) {
+inline int serve(const Handler &init, const Handler &step, const Handler &finish, uint64_t maxMessage,
+                 const Handler &query = nullptr, bool manySessions = false) {
   const int protocol = dup(STDOUT_FILENO);
   dup2(STDERR_FILENO, STDOUT_FILENO);
   FILE *in = stdin;
@@ -81,9 +84,12 @@ inline int serve(const Handler &init, const Handler &step, const Handler &finish
         initialised = true;
       } else if (type == kStep && initialised) {
         reply(0, step(payload));
+      } else if (type == kQuery && initialised && query) {
+        reply(0, query(payload));
       } else if (type == kFinish && initialised) {
         reply(0, finish(payload));
-        return 0;
+        if (!manySessions) return 0;
+        initialised = false;
       } else {
         reply(1, "unexpected request type " + std::to_string(type));
         return 1;

@@ -32,6 +32,7 @@ class GmappingBackend:
     """Drives one GMapping bridge (already initialised) through a mapping run."""
 
     wants_images = False
+    wants_mimic_inputs = False
 
     def __init__(self, bridge: GmappingBridge, lidar: Lidar, map_update_interval_s: float) -> None:
         self.bridge = bridge

@@ -49,6 +49,7 @@ class RtabmapMimic:
     of their scans at the true poses is assembled once and shared."""
 
     wants_images = False
+    wants_mimic_inputs = True
 
     def __init__(
         self,

@@ -23,6 +23,7 @@ from slam_runner.se2 import between, compose
 from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import CAMERA_HEIGHT_M, CAMERA_OFFSET_X_M, SCAN_RANGE_MIN_M, CameraModel
 from slam_runner.sensors.scan import scan_from_depth
+from slam_runner.stopwatch import Stopwatch
 from slam_runner.truth.closures import is_wrong_closure
 
 CLOSURE_KINDS: dict[int, ClosureKind] = {1: "global", 2: "proximity", 3: "proximity"}
@@ -52,9 +53,13 @@ def live_window_of(grid: GridMap) -> OccupancyMap:
 
 class RtabmapBackend:
     """Drives one bridge session (already started) through a mapping run. `maps_dir`: where the bridge leaves its
-    map files at the end (a temporary directory if None)."""
+    map files at the end (a temporary directory if None).
+
+    The global grid is fetched when the explorer asks for it (every plan, 3 s), not with every 1 Hz frame: the
+    bridge updates it with every frame either way, so the grid planned on is the same, sent a third as often."""
 
     wants_images = True
+    wants_mimic_inputs = False
 
     def __init__(self, bridge: Bridge, camera: CameraModel, maps_dir: Path | None = None) -> None:
         self.bridge = bridge
@@ -65,14 +70,20 @@ class RtabmapBackend:
         self.frame_stats: list[dict[str, float]] = []  # RTAB-Map's statistics, one dict per keyframe
         self._frames: dict[int, NodeFrame] = {}
         self._poses: dict[int, np.ndarray] = {}
+        self.last_ids: list[int] = []  # RTAB-Map's last node id after each keyframe
+        self.watch = Stopwatch()
         self._grid: GridMap | None = None
+        self._grid_stale = False
         self._last_id = 0
 
     def process(self, frame: Frame) -> None:
         if frame.rgbd is None:
             raise ValueError("real RTAB-Map needs the frame's RGB-D images (render them: wants_images)")
-        reply = self.bridge.frame(self._sensor_frame(frame))
+        with self.watch.timing("scan"):
+            sensor = self._sensor_frame(frame)
+        reply = self.bridge.frame(sensor)
         self.frame_stats.append(reply.stats)
+        self.last_ids.append(reply.last_id)
         self._remember(frame, reply)
 
     def _sensor_frame(self, frame: Frame) -> SensorFrame:
@@ -113,8 +124,7 @@ class RtabmapBackend:
         self.version += moved
         self._poses = reply.poses
         self._last_id = node
-        if reply.grid is not None:
-            self._grid = reply.grid
+        self._grid_stale = True
 
     @property
     def nodes(self) -> list[NodeFrame]:
@@ -134,6 +144,8 @@ class RtabmapBackend:
         return compose(self._poses[self._last_id], between(last.odom, odom))
 
     def live_window(self) -> OccupancyMap | None:
+        if self._grid_stale:
+            self._grid, self._grid_stale = self.bridge.global_grid(), False
         return None if self._grid is None else live_window_of(self._grid)
 
     def frames_by_id(self) -> dict[int, NodeFrame]:

@@ -1,5 +1,6 @@
-"""The client side of mogaslam-rtabmap-bridge (cpp/main.cpp): one process per mapping run (backends.bridge_process
-frames the messages, keeps the deadlines and kills a bridge that fails); here RTAB-Map's requests and replies."""
+"""The client side of mogaslam-rtabmap-bridge (cpp/main.cpp): backends.bridge_process frames the messages, keeps the
+deadlines and kills a bridge that fails; here RTAB-Map's requests and replies. With `sessions=True` the bridge
+serves one run after another (a fresh Rtabmap at each INIT) and backends.bridge_pool keeps it between runs."""
 
 from __future__ import annotations
 
@@ -13,8 +14,9 @@ from slam_runner.backends.bridge_process import DEFAULT_REPLY_TIMEOUT_S, BridgeP
 from slam_runner.backends.rtabmap.locate import BRIDGE, RtabmapInstall
 from slam_runner.process import RunFailed
 from slam_runner.sensors.frame import RgbdFrame
+from slam_runner.stopwatch import Stopwatch
 
-INIT, FRAME, FINISH = 1, 2, 3
+INIT, FRAME, FINISH, MAP = 1, 2, 3, 4
 FRAME_HEAD = struct.Struct("<i4d d4d3d3i3df")
 POSE = np.dtype([("id", "<i4"), ("x", "<f8"), ("y", "<f8"), ("yaw", "<f8")])
 LINK = np.dtype([("from", "<i4"), ("to", "<i4"), ("type", "<i4"), ("x", "<f8"), ("y", "<f8"), ("yaw", "<f8")])
@@ -84,8 +86,14 @@ class Bridge(BridgeProcess):
     NAME = "RTAB-Map bridge"
     failure = BridgeFailed
 
-    def __init__(self, install: RtabmapInstall, timeout_s: float = DEFAULT_REPLY_TIMEOUT_S) -> None:
-        super().__init__(install.binary(BRIDGE), install.env(), timeout_s)
+    def __init__(
+        self, install: RtabmapInstall, timeout_s: float = DEFAULT_REPLY_TIMEOUT_S, *, sessions: bool = False
+    ) -> None:
+        super().__init__(install.binary(BRIDGE), install.env(), timeout_s, ("--sessions",) if sessions else ())
+        self.sessions = sessions
+        self.finished = False
+        self.watch = Stopwatch()
+        """encode, exchange (the pipe both ways and the bridge's work), decode: summed over the session."""
 
     # --- requests ----------------------------------------------------------------------------------------
 
@@ -97,23 +105,25 @@ class Bridge(BridgeProcess):
                 raise ValueError(f"parameter {name!r}: names and values must be plain, one-line text")
         lines = [f"{name}\t{value}" for name, value in parameters.items()]
         lines.append(f"bridge/database\t{database or ''}")
+        self.watch = Stopwatch()
         return self._request(INIT, "\n".join(lines).encode()).decode()
 
-    def frame(self, f: SensorFrame, want_map: bool = True) -> FrameReply:
-        height, width = f.rgbd.depth_mm.shape
-        head = FRAME_HEAD.pack(
-            int(want_map), f.stamp_s, *map(float, f.odom), f.odom_variance, f.fx, f.fy, f.cx, f.cy,
-            *f.camera_xyz, width, height, len(f.scan_xy), *f.laser_xyz, f.scan_range_max_m,
-        )  # fmt: skip
-        payload = b"".join(
-            [
-                head,
-                np.ascontiguousarray(f.scan_xy, dtype="<f4").tobytes(),
-                np.ascontiguousarray(f.rgbd.bgr, dtype=np.uint8).tobytes(),
-                np.ascontiguousarray(f.rgbd.depth_mm, dtype="<u2").tobytes(),
-            ]
-        )
-        return _parse_frame_reply(self._request(FRAME, payload))
+    def frame(self, f: SensorFrame, want_map: bool = False) -> FrameReply:
+        """One keyframe through Rtabmap::process; the global grid with the reply only if `want_map` (else
+        `global_grid` when the explorer needs it)."""
+        with self.watch.timing("encode"):
+            payload = _frame_payload(f, want_map)
+        with self.watch.timing("exchange"):
+            reply = self._request(FRAME, payload)
+        with self.watch.timing("decode"):
+            return _parse_frame_reply(reply)
+
+    def global_grid(self) -> GridMap:
+        """RTAB-Map's global occupancy grid as the last frame left it."""
+        with self.watch.timing("exchange"):
+            reply = self._request(MAP, b"")
+        with self.watch.timing("decode"):
+            return _parse_grid(memoryview(reply), 0)[0]
 
     def finish(self, truth: dict[int, np.ndarray], out_dir: Path) -> FinishReply:
         rows = np.array([(i, *map(float, p)) for i, p in truth.items()], dtype=POSE)
@@ -122,11 +132,29 @@ class Bridge(BridgeProcess):
         poses, offset = _parse_poses(body, 0)
         (count,) = struct.unpack_from("<i", body, offset)
         links = np.frombuffer(body, dtype=LINK, count=count, offset=offset + 4)
-        self.wait_exit()
+        if not self.sessions:
+            self.wait_exit()
+        self.finished = True
         return FinishReply(
             poses=poses,
             links=[_link(row) for row in links],
         )
+
+
+def _frame_payload(f: SensorFrame, want_map: bool) -> bytes:
+    height, width = f.rgbd.depth_mm.shape
+    head = FRAME_HEAD.pack(
+        int(want_map), f.stamp_s, *map(float, f.odom), f.odom_variance, f.fx, f.fy, f.cx, f.cy,
+        *f.camera_xyz, width, height, len(f.scan_xy), *f.laser_xyz, f.scan_range_max_m,
+    )  # fmt: skip
+    return b"".join(
+        [
+            head,
+            np.ascontiguousarray(f.scan_xy, dtype="<f4").tobytes(),
+            np.ascontiguousarray(f.rgbd.bgr, dtype=np.uint8).tobytes(),
+            np.ascontiguousarray(f.rgbd.depth_mm, dtype="<u2").tobytes(),
+        ]
+    )
 
 
 def _link(row: np.void) -> LoopLink:
@@ -140,6 +168,14 @@ def _parse_poses(body: memoryview, offset: int) -> tuple[dict[int, np.ndarray], 
     return poses, offset + 4 + count * POSE.itemsize
 
 
+def _parse_grid(body: memoryview, offset: int) -> tuple[GridMap, int]:
+    rows, cols, x_min, y_min, cell = struct.unpack_from("<2i3f", body, offset)
+    offset += 20
+    cells = np.frombuffer(body, dtype=np.int8, count=rows * cols, offset=offset).reshape(rows, cols).copy()
+    grid = GridMap(cells=cells, x_min_m=float(x_min), y_min_m=float(y_min), cell_m=float(cell))
+    return grid, offset + rows * cols
+
+
 def _parse_frame_reply(data: bytes) -> FrameReply:
     body = memoryview(data)
     added, last_id, obstacles, empty, ground = struct.unpack_from("<5i", body, 0)
@@ -148,11 +184,7 @@ def _parse_frame_reply(data: bytes) -> FrameReply:
     offset += 4
     grid = None
     if has_map:
-        rows, cols, x_min, y_min, cell = struct.unpack_from("<2i3f", body, offset)
-        offset += 20
-        cells = np.frombuffer(body, dtype=np.int8, count=rows * cols, offset=offset).reshape(rows, cols).copy()
-        offset += rows * cols
-        grid = GridMap(cells=cells, x_min_m=float(x_min), y_min_m=float(y_min), cell_m=float(cell))
+        grid, offset = _parse_grid(body, offset)
     (length,) = struct.unpack_from("<Q", body, offset)
     text = bytes(body[offset + 8 : offset + 8 + length]).decode(errors="replace")
     stats = {}

@@ -4,12 +4,13 @@ Steps, each skipped when already done (a second run does nothing):
 1. Debian packages the build needs (apt-get as root; otherwise the command to run is printed);
 2. the source: `--src TARBALL` (the 0.23.8 source tarball, as the README's install step gives it) or the 0.23.8
    release tarball from GitHub;
-3. CMake configure with everything optional off (`configure_options`), `make`, `make install`,
-   with a progress bar fed by make's own percentages;
+3. mogaslam's few changes to the source (backends.rtabmap.patches: FLANN seeded as 0.19's was, the close
+   pause optional), then CMake configure with everything optional off (`configure_options`), `make`,
+   `make install`, with a progress bar fed by make's own percentages;
 4. the bridge (slam_runner/backends/rtabmap/cpp), built with `find_package(RTABMap)` against that prefix;
-5. a stamp (`mogaslam-install.json`) recording the sha256 of the source, of the configure options and of the
-   bridge's source, so whatever changed is rebuilt (make is incremental) and nothing else is, and how long each
-   step took (`python bench/rtabmap.py` prints it).
+5. a stamp (`mogaslam-install.json`) recording the sha256 of the source, of the patches, of the configure
+   options and of the bridge's source, so whatever changed is rebuilt (make is incremental) and nothing else is,
+   and how long each step took (`python bench/rtabmap.py` prints it).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from slam_runner.backends.build import (
     write_stamp,
 )
 from slam_runner.backends.rtabmap.locate import RTABMAP_VERSION, RtabmapInstall, default_prefix
+from slam_runner.backends.rtabmap.patches import PatchFailed, apply, patches_sha256
 
 RELEASE_URL = f"https://github.com/introlab/rtabmap/archive/refs/tags/{RTABMAP_VERSION}.tar.gz"
 APT_PACKAGES = ("cmake", "g++", "make", "libopencv-dev", "libpcl-dev", "libsqlite3-dev", "zlib1g-dev")
@@ -122,6 +124,15 @@ def _extracted(build_root: Path) -> tuple[Path | None, str | None]:
     return None, None
 
 
+def _patch(source: Path, say: Say) -> None:
+    try:
+        changed = apply(source)
+    except PatchFailed as exc:
+        raise InstallError(f"cannot patch RTAB-Map's source in {source}: {exc}") from None
+    if changed:
+        say(f"patched {', '.join(changed)}")
+
+
 def build_rtabmap(source: Path, build: Path, prefix: Path, jobs: int, say: Say, logs: Path) -> None:
     build.mkdir(parents=True, exist_ok=True)
     say("configuring RTAB-Map")
@@ -168,6 +179,7 @@ def install(src: Path | None = None, prefix: Path | None = None, jobs: int | Non
         and source_sha is not None
         and stamp.get("source_sha256") == source_sha
         and stamp.get("configure_sha256") == configure_sha256(prefix)
+        and stamp.get("patches_sha256") == patches_sha256()
     )
     if rtabmap_done and found.has_bridge() and stamp.get("bridge_sha256") == bridge_hash:
         say(f"RTAB-Map {RTABMAP_VERSION} and the bridge are installed in {prefix}: nothing to do")
@@ -183,12 +195,14 @@ def install(src: Path | None = None, prefix: Path | None = None, jobs: int | Non
             tarball = fetch_source(src, build_root / "downloads", say)
             source_sha = sha256_of(tarball)
             source = extract(tarball, source_sha, build_root, f"rtabmap-{RTABMAP_VERSION}", say)
+        _patch(source, say)
         build_rtabmap(source, build_root / "build", prefix, jobs, say, logs)
         timings["rtabmap"] = round(time.monotonic() - started, 1)
         stamp = {
             "rtabmap": RTABMAP_VERSION,
             "source_sha256": source_sha,
             "configure_sha256": configure_sha256(prefix),
+            "patches_sha256": patches_sha256(),
         }
         write_stamp(stamp_path, {**stamp, "seconds": timings})
     started = time.monotonic()

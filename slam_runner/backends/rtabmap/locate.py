@@ -11,7 +11,10 @@ from __future__ import annotations
 import os
 import subprocess
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
+
+from slam_runner.backends.rtabmap.patches import CLOSE_PAUSE_FROM_INIT
 
 RTABMAP_VERSION = "0.23.8"
 BRIDGE = "mogaslam-rtabmap-bridge"
@@ -58,10 +61,15 @@ class RtabmapInstall:
         return self.binary(BRIDGE).is_file()
 
     def env(self) -> dict[str, str]:
-        """The environment RTAB-Map's programs run in: the prefix's libraries first."""
+        """The environment RTAB-Map's programs run in: the prefix's libraries first, and a database's close pause
+        counted from its session's start (backends.rtabmap.patches)."""
         libs = [str(p) for p in (self.prefix / "lib", self.prefix / "lib64") if p.is_dir()]
         current = os.environ.get("LD_LIBRARY_PATH")
-        return {**os.environ, "LD_LIBRARY_PATH": os.pathsep.join([*libs, *([current] if current else [])])}
+        return {
+            **os.environ,
+            "LD_LIBRARY_PATH": os.pathsep.join([*libs, *([current] if current else [])]),
+            CLOSE_PAUSE_FROM_INIT: "1",
+        }
 
     def complete(self) -> bool:
         return self.has_rtabmap() and self.has_bridge()
@@ -70,13 +78,19 @@ class RtabmapInstall:
         """'RTAB-Map 0.23.8 (PREFIX)' if the tools and the bridge run; RtabmapMissing otherwise."""
         if not self.complete():
             raise RtabmapMissing(missing_message())
-        probe = subprocess.run(
-            [str(self.binary("rtabmap-reprocess")), "--version"], capture_output=True, text=True, env=self.env()
-        )
-        version = (probe.stdout + probe.stderr).strip().splitlines()
+        tool = self.binary("rtabmap-reprocess")
+        version = _version_lines(tool, tool.stat().st_mtime_ns, tuple(sorted(self.env().items())))
         if RTABMAP_VERSION not in " ".join(version):
-            raise RtabmapMissing(f"{self.binary('rtabmap-reprocess')} is not RTAB-Map {RTABMAP_VERSION}: {version[:1]}")
+            raise RtabmapMissing(f"{tool} is not RTAB-Map {RTABMAP_VERSION}: {list(version[:1])}")
         return f"RTAB-Map {RTABMAP_VERSION} ({self.prefix})"
+
+
+@lru_cache(maxsize=8)
+def _version_lines(tool: Path, _mtime_ns: int, env: tuple[tuple[str, str], ...]) -> tuple[str, ...]:
+    """What `tool --version` prints, asked once per process and build (a new build has a new mtime): starting
+    RTAB-Map's tools costs a few hundred milliseconds, too much to pay before every run."""
+    probe = subprocess.run([str(tool), "--version"], capture_output=True, text=True, env=dict(env))
+    return tuple((probe.stdout + probe.stderr).strip().splitlines())
 
 
 def missing_message() -> str:

@@ -8,14 +8,20 @@
 //              "bridge/database" (a path, or empty for an in-memory database that is never written).
 //   FRAME  (2) one 1 Hz keyframe: odometry pose and variance, pinhole camera, RGB (BGR8) and depth (uint16 mm)
 //              images, the depthimage_to_laserscan scan as 2D points. Rtabmap::process runs on it; the local
-//              occupancy grid of a new node goes to the global map cache exactly as rtabmap-reprocess -g2 does.
+//              occupancy grid of a new node goes to the global map cache exactly as rtabmap-reprocess -g2 does,
+//              and the global grid is updated from the optimised poses (every frame, whether sent or not).
 //              The reply carries the node id, that node's local-grid cell counts (the thesis's eta), every
-//              optimised pose, the global occupancy grid when asked for, and RTAB-Map's statistics as text.
+//              optimised pose, the global occupancy grid if the frame asked for it, and RTAB-Map's statistics
+//              as text with the bridge's own timings beside them (Bridge/*/ms).
+//   MAP    (4) the global occupancy grid as it stands: what the explorer plans on, asked for when it plans
+//              (every 3 s) instead of with every frame.
 //   FINISH (3) true poses per node id and an output folder: writes map.pgm/map.yaml (map_server format) from the
 //              optimised graph and reference.pgm/.yaml from the same local grids at the true poses, closes
 //              Rtabmap (writing the database if one was named), and answers with the final graph and its
 //              loop-closure links (from, to, type, transform x, y, yaw).
 //
+// `mogaslam-rtabmap-bridge --sessions` serves one run after another: each INIT makes a fresh Rtabmap, local-grid
+// cache and global grid (nothing of a run survives its FINISH); without it the bridge exits after FINISH.
 // stdout is the protocol channel: RTAB-Map's own console log is redirected to stderr at start-up.
 // `mogaslam-rtabmap-bridge --parameters` prints every parameter name the library knows, with its default.
 
@@ -33,9 +39,11 @@
 
 #include <opencv2/core.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -52,6 +60,11 @@ namespace {
 
 using bridge::Reader;
 using bridge::Writer;
+
+// Milliseconds since `start`, for the Bridge/*/ms timings a frame's statistics carry.
+double msSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
 
 // ---------------------------------------------------------------------------------------------------------
 // Maps
@@ -121,6 +134,10 @@ class Session {
       }
     }
     if (!database_.empty()) std::remove(database_.c_str());  // a fresh database every run
+    // Every run starts from the generators' initial states, as in a fresh process: FLANN's kd-trees are shuffled
+    // from rand() (mogaslam's patch) and OpenCV draws from theRNG().
+    std::srand(1);
+    cv::theRNG() = cv::RNG();
     rtabmap_.init(parameters, database_);
     grid_ = std::make_unique<rtabmap::OccupancyGrid>(&cache_, parameters);
     parameters_ = parameters;
@@ -153,13 +170,20 @@ class Session {
                              Transform(laserX, laserY, laserZ, 0, 0, 0));
     rtabmap::SensorData data(laser, rgb, depth, camera, ++frames_, stamp);
     cv::Mat covariance = cv::Mat::eye(6, 6, CV_64FC1) * variance;
+    auto started = std::chrono::steady_clock::now();
     const bool added = rtabmap_.process(data, Transform(ox, oy, 0, 0, 0, oyaw), covariance);
+    const double processMs = msSince(started);
 
     int32_t obstacles = -1, empty = -1, ground = -1;
+    started = std::chrono::steady_clock::now();
     addLocalGrid(obstacles, empty, ground);
+    const double localGridMs = msSince(started);
     const std::map<int, Transform> &poses = rtabmap_.getLocalOptimizedPoses();
-    if (wantMap) grid_->update(poses);
+    started = std::chrono::steady_clock::now();
+    grid_->update(poses);
+    const double gridUpdateMs = msSince(started);
 
+    started = std::chrono::steady_clock::now();
     Writer w;
     w.put<int32_t>(added ? 1 : 0);
     w.put<int32_t>(rtabmap_.getLastLocationId());
@@ -169,9 +193,19 @@ class Session {
     putPoses(w, poses);
     w.put<int32_t>(wantMap ? 1 : 0);
     if (wantMap) putGrid(w, *grid_);
-    std::string stats = statisticsText();
+    std::ostringstream timings;
+    timings << "Bridge/Process/ms\t" << processMs << "\nBridge/LocalGrid/ms\t" << localGridMs
+            << "\nBridge/GridUpdate/ms\t" << gridUpdateMs << "\nBridge/Reply/ms\t" << msSince(started) << '\n';
+    std::string stats = statisticsText() + timings.str();
     w.put<uint64_t>(stats.size());
     w.raw(stats.data(), stats.size());
+    return w.bytes();
+  }
+
+  // The global grid as the last frame left it.
+  std::string globalGrid(const std::string &) const {
+    Writer w;
+    putGrid(w, *grid_);
     return w.bytes();
   }
 
@@ -253,14 +287,26 @@ int main(int argc, char **argv) {
       printf("%s\t%s\n", name.c_str(), value.c_str());
     return 0;
   }
-  if (argc > 1) {
-    fprintf(stderr, "usage: %s [--parameters]  (speaks mogaslam's bridge protocol on stdin/stdout)\n", argv[0]);
+  const bool sessions = argc == 2 && std::string(argv[1]) == "--sessions";
+  if (argc > 1 && !sessions) {
+    fprintf(stderr, "usage: %s [--parameters | --sessions]  (speaks mogaslam's bridge protocol on stdin/stdout)\n",
+            argv[0]);
     return 2;
   }
   ULogger::setType(ULogger::kTypeConsole);
   ULogger::setLevel(ULogger::kError);
-  Session session;
-  return bridge::serve([&](const std::string &p) { return session.init(p); },
-                       [&](const std::string &p) { return session.frame(p); },
-                       [&](const std::string &p) { return session.finish(p); }, uint64_t(1) << 30);
+  std::unique_ptr<Session> session;
+  return bridge::serve(
+      [&](const std::string &p) {
+        session = std::make_unique<Session>();  // a fresh Rtabmap per run, also when the bridge serves many
+        return session->init(p);
+      },
+      [&](const std::string &p) { return session->frame(p); },
+      [&](const std::string &p) {
+        std::string reply = session->finish(p);
+        session.reset();  // an idle bridge holds no run's memory
+        return reply;
+      },
+      uint64_t(1) << 30,
+      [&](const std::string &p) { return session->globalGrid(p); }, sessions);
 }
