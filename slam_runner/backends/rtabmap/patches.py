@@ -1,6 +1,6 @@
 """The changes mogaslam's build makes to RTAB-Map 0.23.8's source: each one small, exact and explained, applied
-after extraction (`apply`, from each file's pristine text), recorded in the install's stamp (`patches_sha256`) so that an install built without
-them is rebuilt (make recompiles what they touch).
+after extraction (`apply`, from each file's pristine text), recorded in the install's stamp (`patches_sha256`)
+so that an install built without them is rebuilt (make recompiles what they touch).
 
 1. **FLANN's kd-trees shuffled from `rand()`**, as the FLANN of RTAB-Map 0.19 (the thesis's) shuffled them,
    instead of from `std::random_device`: with them, two runs of the same input build the same trees, so the
@@ -12,13 +12,13 @@ them is rebuilt (make recompiles what they touch).
    poses from run to run (heap addresses differ with threads and with what a process allocated before): every
    run with a loop closure could come out different. Keyed by their vertices' ids instead (one edge per pair;
    the order survives TORO reverting an edge).
-3. **The close pause counted from the session's first row, if the caller says so**
+3. **The close pause only as long as it has to be, if the caller says so**
    (`MOGASLAM_RTABMAP_CLOSE_PAUSE_FROM_INIT=1`): closing a database that changed, `Memory::clear` sleeps 1.5 s
-   before writing the session's closing `Info` row, so that its `time_enter` (whole seconds) differs from the
-   row written at the session's start — two rows in one second make the next reader fail ("another row
-   available"). A session that has run for 1.5 s already needs no pause; mogaslam's reprocess of a room took
-   1.2–1.4 s and then slept 1.5. With the variable the pause is what is left of 1.5 s since this process last
-   wrote an `Info` row; without it, the upstream 1.5 s.
+   before writing the session's closing `Info` row, so that its `time_enter` (`DATETIME('NOW')`: whole seconds)
+   differs from that of the row written at the session's start — two rows in one second make the next reader
+   fail ("another row available"). With the variable it sleeps until the wall clock's second has turned since
+   this process last wrote an `Info` row (at most 1 s, none if the session already spans a second boundary);
+   without it, the upstream 1.5 s. mogaslam's reprocess of a room took 1.2–1.4 s and then slept 1.5 s.
 """
 
 from __future__ import annotations
@@ -77,9 +77,11 @@ PATCHES = (
         "corelib/src/Memory.cpp",
         "namespace rtabmap {\n",
         """#include <chrono>
+#include <ctime>
 namespace {
-// mogaslam: when this process last wrote an Info row (the close pause only has to put 1.5 s after it)
-std::chrono::steady_clock::time_point mogaslamLastInfoRow = std::chrono::steady_clock::now();
+// mogaslam: the wall-clock second in which this process last wrote an Info row (the close pause only has to
+// outlast it: time_enter is DATETIME('NOW'), whole seconds)
+std::time_t mogaslamLastInfoRowSecond = std::time(nullptr);
 }
 
 namespace rtabmap {
@@ -89,16 +91,17 @@ namespace rtabmap {
         "corelib/src/Memory.cpp",
         "\t\t\t_dbDriver->addInfoAfterRun(0, 0, 0, 0, 0, parameters);\n",
         "\t\t\t_dbDriver->addInfoAfterRun(0, 0, 0, 0, 0, parameters);\n"
-        "\t\t\tmogaslamLastInfoRow = std::chrono::steady_clock::now();  // mogaslam\n",
+        "\t\t\tmogaslamLastInfoRowSecond = std::time(nullptr);  // mogaslam\n",
     ),
     Patch(
         "corelib/src/Memory.cpp",
         "\t\tuSleep(1500);\n",
         f"""\t\tif(!getenv("{CLOSE_PAUSE_FROM_INIT}")) uSleep(1500);
-\t\telse {{  // mogaslam: what is left of 1.5 s since the last Info row
-\t\t\tlong ms = 1500 - (long)std::chrono::duration_cast<std::chrono::milliseconds>(
-\t\t\t\tstd::chrono::steady_clock::now() - mogaslamLastInfoRow).count();
-\t\t\tif(ms > 0) uSleep(ms);
+\t\telse {{  // mogaslam: until the second of the last Info row is over (and 20 ms more)
+\t\t\tconst auto turned = std::chrono::system_clock::from_time_t(mogaslamLastInfoRowSecond + 1);
+\t\t\tconst auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+\t\t\t\tturned - std::chrono::system_clock::now());
+\t\t\tif(left.count() > -20) uSleep(int(left.count()) + 20);
 \t\t}}
 """,
     ),
