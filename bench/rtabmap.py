@@ -188,22 +188,42 @@ def renderer(versions: list[Version], worlds: list[str]) -> None:
 
 def throughput(evaluations: int) -> None:
     """The same evaluations by 1 worker process and by 2 at once (each warm), each worker taking the next one
-    when it is done, as workers take jobs from a queue."""
-    print(f"\nthroughput, {evaluations} evaluations (roboticslab, setup 3, Kobuki), new code:")
-    rates = {}
-    for workers in (1, 2):
-        children = [Version("new", None) for _ in range(workers)]
-        for c in children:
-            c.ask({"run": {"world": "roboticslab", "seed": 1000, "time_cap_s": 20, **CLOSED_LOOP}})
-        started = time.perf_counter()
-        jobs = [{"run": {"world": "roboticslab", "seed": s, **CLOSED_LOOP}} for s in range(evaluations)]
-        _take_in_turn(children, jobs)
-        elapsed = time.perf_counter() - started
-        for c in children:
-            c.close()
-        rates[workers] = evaluations / elapsed * 60
-        print(f"  {workers} worker(s): {elapsed:.1f} s, {rates[workers]:.1f} evaluations/min")
-    print(f"  2 workers / 1: {rates[2] / rates[1]:.2f}x")
+    when it is done, as workers take jobs from a queue; in the order 1, 2, 2, 1 so that a machine getting
+    faster or slower meanwhile weighs on both alike."""
+    print(f"\nthroughput, {evaluations} evaluations a round (roboticslab, setup 3, Kobuki), new code:")
+    pools = {workers: [Version("new", None) for _ in range(workers)] for workers in (1, 2)}
+    for child in pools[1] + pools[2]:
+        child.ask({"run": {"world": "roboticslab", "seed": 1000, "time_cap_s": 20, **CLOSED_LOOP}})
+    seconds: dict[int, list[float]] = {1: [], 2: []}
+    for round_, workers in enumerate((1, 2, 2, 1)):
+        jobs = [{"run": {"world": "roboticslab", "seed": s, **CLOSED_LOOP}} for s in range(evaluations)]  # same work
+        started, cpu = time.perf_counter(), _cpu_jiffies()
+        _take_in_turn(pools[workers], jobs)
+        seconds[workers].append(time.perf_counter() - started)
+        print(f"  round {round_ + 1}, {workers} worker(s): {seconds[workers][-1]:.1f} s{_stolen_since(cpu)}")
+    for child in pools[1] + pools[2]:
+        child.close()
+    rates = {w: 2 * evaluations / sum(s) * 60 for w, s in seconds.items()}
+    ratio = rates[2] / rates[1]
+    print(f"  1 worker {rates[1]:.1f}, 2 workers {rates[2]:.1f} evaluations/min: 2 workers / 1 = {ratio:.2f}x")
+
+
+def _cpu_jiffies() -> list[int]:
+    """The machine's CPU time so far by kind (/proc/stat: user nice system idle iowait irq softirq steal)."""
+    try:
+        return [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:9]]
+    except (OSError, ValueError):
+        return []
+
+
+def _stolen_since(before: list[int]) -> str:
+    """The share of this machine's CPU time its host gave to others since `before` (steal), and how busy it was."""
+    now = _cpu_jiffies()
+    if not before or not now:
+        return ""
+    delta = [b - a for a, b in zip(before, now, strict=True)]
+    total = sum(delta) or 1
+    return f" (CPUs busy {1 - (delta[3] + delta[4]) / total:.0%}, stolen by the host {delta[7] / total:.0%})"
 
 
 def _take_in_turn(children: list[Version], requests: list[dict]) -> None:
@@ -241,10 +261,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--old", type=Path, help="a checkout of the code to compare with")
-    parser.add_argument("--seeds", type=int, default=3, help="seeds per room")
+    parser.add_argument("--seeds", type=int, default=3, help="seeds per room and of setup 1 (0: no setup 1)")
     parser.add_argument("--building-seeds", default="1", help="seeds of tb3_office, comma-separated")
-    parser.add_argument("--worlds", default="roboticslab,qbot2_room,tb3_office")
-    parser.add_argument("--throughput", type=int, default=16, help="evaluations for 1 vs 2 workers (0: skip)")
+    parser.add_argument("--worlds", default="roboticslab,qbot2_room,tb3_office", help="'' for none")
+    parser.add_argument("--throughput", type=int, default=16, help="evaluations a round, 1 vs 2 workers (0: skip)")
     args = parser.parse_args()
     if args.child:
         child()
@@ -253,12 +273,13 @@ def main() -> None:
     cpu = os.cpu_count()
     print(f"machine: {cpu} cores; load average {os.getloadavg()[0]:.2f} at the start")
     versions = ([Version("old", args.old.resolve())] if args.old else []) + [Version("new", None)]
-    worlds = args.worlds.split(",")
+    worlds = [w for w in args.worlds.split(",") if w]
     renderer(versions, worlds)
     for world in worlds:
         building = [int(s) for s in args.building_seeds.split(",")]
         closed_loop(versions, world, building if world == "tb3_office" else list(range(1, args.seeds + 1)))
-    replay(versions, list(range(1, args.seeds + 1)))
+    if args.seeds:
+        replay(versions, list(range(1, args.seeds + 1)))
     for v in versions:
         v.close()
     if args.throughput:

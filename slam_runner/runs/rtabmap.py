@@ -42,7 +42,7 @@ from slam_runner.runs.world_cache import world_and_bank
 from slam_runner.sensors.platform import platform
 
 CLOSURE_TOTAL = re.compile(r"Total loop closures = (\d+)")
-RECORDING_FORMAT = 3  # bump when what a recording holds changes: old ones are then made anew
+RECORDING_FORMAT = 4  # bump when what a recording holds changes (4: the kd-tree vocabulary): old ones are made anew
 TOOL_TIMEOUT_S = 600.0
 BRIDGES = BridgePool()
 """This process's idle bridge, kept for its next run (a worker's runs follow one another)."""
