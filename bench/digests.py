@@ -5,7 +5,7 @@
 
 64 mimic runs (two rooms × both odometries × four parameter sets × replay, deterministic and two noisy seeds) and,
 with `--real`, three real RTAB-Map runs (deterministic, noisy, replay). A digest is the SHA-256 of a run's result
-as JSON without what measures the machine instead of the run: its wall time and RTAB-Map's own per-frame timing.
+as JSON without what measures the machine instead of the run: its wall time and its timings.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from itertools import product
 from pathlib import Path
 
 from slam_runner import simulate
+from slam_runner.runs.result import RunResult
 
 PARAMETER_SETS = (
     {},
@@ -26,14 +27,11 @@ PARAMETER_SETS = (
     {"Rtabmap/LoopThr": 0.05, "RGBD/OptimizeMaxError": 1.0, "Kp/MaxFeatures": 200},
 )
 RUNS = [("deterministic", 0), ("noisy", 1), ("noisy", 2), ("replay", 0)]
-MACHINE_STATISTICS = ("rtabmap_ms_per_frame",)
 
 
 def digest(result) -> str:
-    """The run's result without its wall time and timings (RTAB-Map's own among them), hashed."""
-    data = json.loads(result.model_dump_json(exclude={"duration_s", "timings"}))
-    for key in MACHINE_STATISTICS:
-        data["stats"].pop(key, None)
+    """The run's result without what measures the machine (RunResult.MACHINE_FIELDS), hashed."""
+    data = json.loads(result.model_dump_json(exclude=RunResult.MACHINE_FIELDS))
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 

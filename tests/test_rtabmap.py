@@ -32,6 +32,7 @@ from slam_runner.backends.rtabmap.params import bridge_parameters, check_names
 from slam_runner.backends.rtabmap.tools import reprocess_argv
 from slam_runner.maps.files import read_rtabmap_g2_pgm
 from slam_runner.process import RunFailed
+from slam_runner.runs.result import RunResult
 from slam_runner.runs.rtabmap import BRIDGES
 
 INSTALLED = find_rtabmap()
@@ -67,11 +68,9 @@ def test_bridge_round_trip_makes_rtabmap_maps(rtabmap, tmp_path):
     assert len(result.estimated_path) == len(result.true_path) == result.stats["nodes"]
 
 
-def _result_of(run) -> dict:
-    """A run's result without what measures the machine (its wall time, timings, RTAB-Map's ms per frame)."""
-    data = run.model_dump(exclude={"duration_s", "timings"})
-    data["stats"].pop("rtabmap_ms_per_frame")
-    return data
+def _result_of(run: RunResult) -> dict:
+    """A run's result without what measures the machine (its wall time, its timings)."""
+    return run.model_dump(exclude=RunResult.MACHINE_FIELDS)
 
 
 def test_a_run_is_the_same_map_in_a_fresh_bridge_and_in_one_that_served_runs_before(rtabmap):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from typing import ClassVar
 
 import numpy as np
 import yaml
@@ -30,6 +31,8 @@ class RunResult(BaseModel):
     """Everything one run produced: the thesis objectives, the map, the ground truth and the paths."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+    MACHINE_FIELDS: ClassVar[frozenset[str]] = frozenset({"duration_s", "timings"})
+    """What measures the machine rather than the run: left out wherever two runs' results are compared."""
 
     params: dict[str, float | int | bool]
     world: str

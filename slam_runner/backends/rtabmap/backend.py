@@ -28,7 +28,6 @@ from slam_runner.truth.closures import is_wrong_closure
 
 CLOSURE_KINDS: dict[int, ClosureKind] = {1: "global", 2: "proximity", 3: "proximity"}
 """RTAB-Map's Link::Type of a loop closure: global, proximity by space, proximity by time."""
-POSE_MOVED_M = 0.01  # GridGlobal/UpdateError: a graph change above this rebuilds the live map
 STAMP_EPOCH_S = 1_000_000.0
 """Frames are stamped epoch + simulated time: RTAB-Map replaces a zero stamp by the wall clock, which made the
 first node's stamp, and through it reprocessing's results, differ from run to run."""
@@ -66,7 +65,6 @@ class RtabmapBackend:
         self.maps_dir = maps_dir
         self.camera = camera
         self.image_bearings = camera.beam_bearings(camera.width_px)
-        self.version = 0
         self.frame_stats: list[dict[str, float]] = []  # RTAB-Map's statistics, one dict per keyframe
         self._frames: dict[int, NodeFrame] = {}
         self._poses: dict[int, np.ndarray] = {}
@@ -116,12 +114,6 @@ class RtabmapBackend:
             self._frames[node] = NodeFrame(node, frame.t_s, frame.odom.copy(), frame.truth.copy(), frame.ranges)
         if reply.local_grid is not None and node in self._frames:
             self._frames[node].local_grid = reply.local_grid
-        moved = any(
-            np.hypot(*(pose[:2] - self._poses[i][:2])) > POSE_MOVED_M
-            for i, pose in reply.poses.items()
-            if i in self._poses
-        )
-        self.version += moved
         self._poses = reply.poses
         self._last_id = node
         self._grid_stale = True
@@ -219,5 +211,4 @@ def frame_statistics(per_frame: list[dict[str, float]]) -> dict[str, float | int
         "inliers_per_closure": float(np.median(inliers)) if inliers else 0.0,
         "rejected_hypotheses": int(sum(s.get("Loop/RejectedHypothesis/", 0) for s in per_frame)),
         "rehearsal_merged": int(sum(s.get("Memory/Rehearsal_merged/", 0) > 0 for s in per_frame)),
-        "rtabmap_ms_per_frame": float(np.mean([s.get("Timing/Total/ms", 0.0) for s in per_frame] or [0.0])),
     }

@@ -79,17 +79,18 @@ class RtabmapInstall:
         if not self.complete():
             raise RtabmapMissing(missing_message())
         tool = self.binary("rtabmap-reprocess")
-        version = _version_lines(tool, tool.stat().st_mtime_ns, tuple(sorted(self.env().items())))
+        version = _version_lines(self, tool.stat().st_mtime_ns)
         if RTABMAP_VERSION not in " ".join(version):
             raise RtabmapMissing(f"{tool} is not RTAB-Map {RTABMAP_VERSION}: {list(version[:1])}")
         return f"RTAB-Map {RTABMAP_VERSION} ({self.prefix})"
 
 
 @lru_cache(maxsize=8)
-def _version_lines(tool: Path, _mtime_ns: int, env: tuple[tuple[str, str], ...]) -> tuple[str, ...]:
-    """What `tool --version` prints, asked once per process and build (a new build has a new mtime): starting
-    RTAB-Map's tools costs a few hundred milliseconds, too much to pay before every run."""
-    probe = subprocess.run([str(tool), "--version"], capture_output=True, text=True, env=dict(env))
+def _version_lines(install: RtabmapInstall, _mtime_ns: int) -> tuple[str, ...]:
+    """What `rtabmap-reprocess --version` prints, asked once per process and build (a new build has a new mtime):
+    starting RTAB-Map's tools costs a few hundred milliseconds, too much to pay before every run."""
+    tool = install.binary("rtabmap-reprocess")
+    probe = subprocess.run([str(tool), "--version"], capture_output=True, text=True, env=install.env())
     return tuple((probe.stdout + probe.stderr).strip().splitlines())
 
 
