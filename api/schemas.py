@@ -16,6 +16,7 @@ from slam_runner import (
     RTABMAP_NAME_PATTERN,
     TRUTH_MEASURES,
     missing_need,
+    robot_problem,
 )
 from worker.protocol import RUNNER_BACKENDS, RunnerChoice, odometry_problem
 
@@ -44,6 +45,12 @@ StudyStatus = Literal["running", "finished", "failed", "cancelled"]
 """`failed`: it stopped because every evaluation of a generation failed (`reason` says why); nothing to recommend."""
 SETUP_POLICY = {1: EvaluationPolicy.ONCE, 2: EvaluationPolicy.ONCE, 3: EvaluationPolicy.EVERY_GENERATION}
 MAX_EVALUATIONS = 2_000_000
+
+
+IMAGE_ONLY_GROUPS = ("Kp/", "Vis/")
+"""RTAB-Map's parameter groups that act on camera images only (visual words, visual registration)."""
+IMAGE_ONLY = frozenset({"Mem/RehearsalSimilarity"})
+"""Single parameters that act on visual words only."""
 
 
 class SpecConstraint(BaseModel):
@@ -111,10 +118,13 @@ class StudyCreate(BaseModel):
 
     name: str = Field(min_length=1, max_length=100, examples=["setup 3, DR, RoboticsLab"])
     """A name for people (the dashboard, the report); studies are addressed by the id the API returns."""
-    space: ParameterSpace | Literal["rtabmap", "gmapping"] = Field(default="rtabmap", examples=["rtabmap"])
+    space: ParameterSpace | Literal["rtabmap", "rtabmap-lidar", "gmapping"] = Field(
+        default="rtabmap", examples=["rtabmap"]
+    )
     """What to tune: `rtabmap` (the thesis's Mem/RehearsalSimilarity, Kp/MaxDepth, Vis/MinInliers with the
-    demo launch's defaults), `gmapping` (GMapping's particles, update distances, scan-matching and motion-model
-    parameters, defaults the TurtleBot3 launch's: for runner gmapping_sim), or your own genes."""
+    demo launch's defaults), `rtabmap-lidar` (RTAB-Map's ICP, proximity, node spacing and grid range, for
+    rtabmap_sim on the turtlebot3), `gmapping` (GMapping's particles, update distances, scan-matching and
+    motion-model parameters, defaults the TurtleBot3 launch's: for runner gmapping_sim), or your own genes."""
     runner: RunnerChoice = RunnerChoice()
     """Where candidates run: a runner name some worker offers, and the simulator's options."""
     objectives: list[Objective] = Field(
@@ -189,9 +199,11 @@ class StudyCreate(BaseModel):
         backend = RUNNER_BACKENDS.get(self.runner.name)
         if backend is None:
             return
-        robot, options = ROBOT_OF_BACKEND[backend], self.runner.simulator
-        if options.platform not in (None, robot):
-            raise ValueError(f"runner {self.runner.name} maps with the {robot}, not the {options.platform}")
+        options = self.runner.simulator
+        problem = robot_problem(backend, options.platform)
+        if problem:
+            raise ValueError(f"runner {self.runner.name} {problem}")
+        robot = options.platform or ROBOT_OF_BACKEND[backend]
         problem = odometry_problem(robot, options.odometry)
         if problem:
             raise ValueError(f"{problem} (runner {self.runner.name})")
@@ -205,7 +217,10 @@ class StudyCreate(BaseModel):
         if self.runner.name == "simulator":
             unknown = [g for g in self.parameter_space().names if g not in MIMIC_PARAMETERS]
             if unknown:
-                raise ValueError(f"the simulator runner knows RTAB-Map parameters only; unknown: {', '.join(unknown)}")
+                raise ValueError(
+                    f"the simulator runner's mimic does not model {', '.join(unknown)} (it models "
+                    f"{', '.join(sorted(MIMIC_PARAMETERS))}); real RTAB-Map takes every parameter: runner rtabmap_sim"
+                )
         self._check_robot()
         if self.runner.name == "gmapping_sim":
             unknown = [g for g in self.parameter_space().names if g not in GMAPPING_PARAMETERS]
@@ -219,9 +234,21 @@ class StudyCreate(BaseModel):
             malformed = [g for g in self.parameter_space().names if not RTABMAP_NAME_PATTERN.match(g)]
             if malformed:
                 raise ValueError(f"not RTAB-Map parameter names (Group/Name): {', '.join(malformed)}")
+            self._check_lidar_only_genes()
         if self.expected_evaluations() > MAX_EVALUATIONS:
             raise ValueError(f"population × generations asks for more than {MAX_EVALUATIONS:,} evaluations")
         return self
+
+    def _check_lidar_only_genes(self) -> None:
+        """RTAB-Map on the TurtleBot3 sees no image: a gene acting on images only would tune nothing."""
+        if self.runner.simulator.platform != "turtlebot3":
+            return
+        visual = [g for g in self.parameter_space().names if g.startswith(IMAGE_ONLY_GROUPS) or g in IMAGE_ONLY]
+        if visual:
+            raise ValueError(
+                f"rtabmap_sim on the turtlebot3 maps from its LiDAR alone: {', '.join(visual)} act(s) on camera "
+                "images only; use space rtabmap-lidar or name scan parameters (Icp/*, Grid/*, RGBD/*, Reg/*)"
+            )
 
     def parameter_space(self) -> ParameterSpace:
         return ParameterSpace.preset(self.space) if isinstance(self.space, str) else self.space

@@ -1,19 +1,24 @@
 """Two SLAM packages, two robots, the buildings TurtleBot3s really mapped: real GMapping on a TurtleBot3's LiDAR
-(its launch's defaults, and a set a short study tuned) beside real RTAB-Map on a TurtleBot2's Kinect.
+(its launch's defaults, and a set a short study tuned), real RTAB-Map on the same LiDAR alone (its TurtleBot3
+launch's defaults, and a set the same short study tuned in space rtabmap-lidar), and real RTAB-Map on a
+TurtleBot2's Kinect.
 
-    python bench/packages.py [--seeds 5] [--jobs 2] [--office-cap 240] [--study-population 6 --study-generations 2]
+    python bench/packages.py [--seeds 5] [--lidar-seeds 20] [--jobs 2] [--office-cap 240]
+                             [--study-population 6 --study-generations 2]
 
 Worlds: `tb3_world` derived from ../shared/data/real-maps/tb3_world.yaml (as `mogaslam world from-map` derives it)
 and the built-in `tb3_office` (derived from tb3_office_raw), its exploration capped at --office-cap simulated
 seconds (its own cap is 1150 s; 240 s already take GMapping 2–3 minutes of wall time a run here). Both robots with
 a real robot's odometry drift (TurtleBot3 `real`, TurtleBot2 `kobuki`), setup 3.
 
-The tuned GMapping set comes from an in-process study (ga's ask/tell, DR, objectives ATE and occupied error) on
-tb3_world; every configuration is then run on `--seeds` held-out seeds no study run used (ga.seeds.held_out_seeds),
-the same seeds for each, so tuned and default compare paired (api.comparison: mean difference, t interval,
-Wilcoxon signed-rank p). Every run is cached (resumable across sittings); the first seed's maps are drawn next to
-the cache as PNGs. Prints wall time, ATE, occupied precision/recall against the world, and the aligned agreement
-with the real source map.
+Each tuned set comes from an in-process study (ga's ask/tell, DR, objectives ATE and occupied error, the
+constraint coverage loss ≤ 0.5) on tb3_world ("tuned"; RTAB-Map on the TurtleBot3, whose runs take seconds, also
+on the office: "office-tuned"); every configuration is then run on `--seeds` held-out seeds no study run used
+(ga.seeds.held_out_seeds), the same seeds for each — RTAB-Map on the TurtleBot3 on the first `--lidar-seeds` of
+that sequence — so tuned and default compare paired (api.comparison: mean difference, t interval, Wilcoxon
+signed-rank p). Every run is cached (resumable across sittings); the first seed's maps are drawn next to the cache
+as PNGs. Prints wall time, ATE, occupied precision/recall against the world, and the aligned agreement with the
+real source map.
 """
 
 from __future__ import annotations
@@ -29,10 +34,10 @@ from pathlib import Path
 import numpy as np
 
 from api.comparison import compare_paired
-from ga import Evaluation, EvaluationPolicy, MogaConfig, ask, start, tell
+from ga import Constraint, Evaluation, EvaluationPolicy, MogaConfig, ask, start, tell
 from ga.seeds import held_out_seeds
-from ga.space import GMAPPING
-from slam_runner import run_measures, simulate
+from ga.space import GMAPPING, RTABMAP_LIDAR, ParameterSpace
+from slam_runner import ROBOT_OF_BACKEND, run_measures, simulate
 from slam_runner.backends.rtabmap.locate import mogaslam_home
 from slam_runner.maps.render import map_picture
 from slam_runner.world.from_map import derive_world_file
@@ -40,6 +45,13 @@ from slam_runner.world.from_map import derive_world_file
 REAL_MAPS = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real-maps"
 STUDY_SEED = 11
 OBJECTIVES = ["ate", "occupied_error"]
+MERGED_SCAN_PROXIMITY = {"RGBD/ProximityPathMaxNeighbors": 10}
+"""Not a study's: the one change the TurtleBot3 launch's RTAB-Map lacks to close loops at all (one-to-many
+proximity over merged scans; docs/design.md "Real GMapping on a TurtleBot3"), as a yardstick for the studies."""
+COVERAGE = Constraint(measure="coverage_loss", max=0.5)
+"""The map must cover at least half of what the world's floor offers: ATE and occupied error alone reward a set
+whose robot maps a corner and stops (RTAB-Map's office study without it chose Grid/RangeMax 1.03 m: an empty map,
+ATE 1.9 cm)."""
 
 
 def cache_dir() -> Path:
@@ -68,7 +80,7 @@ def run(task: dict) -> dict:
     started = time.perf_counter()
     result = simulate(
         task["params"], world=task["world"], mode="noisy", odometry=task["odometry"], seed=task["seed"],
-        backend=task["backend"], time_cap_s=task["time_cap_s"],
+        backend=task["backend"], time_cap_s=task["time_cap_s"], platform=task.get("platform"),
     )  # fmt: skip
     gt = result.ground_truth
     aligned = gt.source_map.aligned if gt.source_map and gt.source_map.aligned else None
@@ -94,16 +106,25 @@ def run(task: dict) -> dict:
     return summary
 
 
-def tuned_gmapping(pool: ProcessPoolExecutor, world: str, population: int, generations: int) -> tuple[dict, set]:
+def tuned(
+    pool: ProcessPoolExecutor,
+    world: tuple[str, float | None],
+    space: ParameterSpace,
+    backend: str,
+    robot: str | None,
+    size: tuple[int, int],
+) -> tuple[dict, set]:
     """The fittest set of a short DR study on `world` (truth objectives), and every seed its runs used."""
+    population, generations = size
     config = MogaConfig(
-        space=GMAPPING, objectives=OBJECTIVES, ranking="dr", policy=EvaluationPolicy.EVERY_GENERATION,
+        space=space, objectives=OBJECTIVES, ranking="dr", policy=EvaluationPolicy.EVERY_GENERATION,
         population_size=population, generations=generations, seed=STUDY_SEED, paired=True,
+        constraints=[COVERAGE],
     )  # fmt: skip
     state, used = start(config), set()
     while not state.finished:
         requests = ask(state)
-        tasks = [_task(world, "gmapping", dict(r.params), r.seed, None) for r in requests]
+        tasks = [_task(*world[:1], backend, dict(r.params), r.seed, world[1], robot) for r in requests]
         done = list(pool.map(run, tasks))
         used |= {r.seed for r in requests}
         state = tell(state, [_evaluation(r, d) for r, d in zip(requests, done, strict=True)])
@@ -120,9 +141,12 @@ def _evaluation(request, done: dict) -> Evaluation:
     )  # fmt: skip
 
 
-def _task(world: str, backend: str, params: dict, seed: int, cap: float | None) -> dict:
-    odometry = "real" if backend == "gmapping" else "kobuki"
-    return {"world": world, "backend": backend, "params": params, "seed": seed, "odometry": odometry, "time_cap_s": cap}
+def _task(world: str, backend: str, params: dict, seed: int, cap: float | None, robot: str | None = None) -> dict:
+    """One run's identity (its cache key): `robot` None is the back-end's own, and is left out of the key."""
+    robot = robot or ROBOT_OF_BACKEND[backend]
+    odometry = "real" if robot == "turtlebot3" else "kobuki"
+    task = {"world": world, "backend": backend, "params": params, "seed": seed, "odometry": odometry, "time_cap_s": cap}
+    return task if robot == ROBOT_OF_BACKEND[backend] else {**task, "platform": robot}
 
 
 def _mean_sd(values: list[float], scale: float = 1.0) -> str:
@@ -149,6 +173,7 @@ def picture(summary: dict, name: str) -> Path:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--lidar-seeds", type=int, default=20, help="seeds of the TB3 + RTAB-Map rows")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--office-cap", type=float, default=240.0)
     parser.add_argument("--study-population", type=int, default=6)
@@ -157,27 +182,43 @@ def main() -> None:
     started = time.perf_counter()
     worlds = {"tb3_world": (tb3_world(), None), "tb3_office": ("tb3_office", args.office_cap)}
     with ProcessPoolExecutor(args.jobs) as pool:
-        print(f"tuning GMapping on tb3_world: population {args.study_population}, {args.study_generations} generations")
-        tuned, used = tuned_gmapping(pool, worlds["tb3_world"][0], args.study_population, args.study_generations)
-        print(f"  tuned set: {json.dumps({k: round(v, 4) for k, v in tuned.items()})}")
-        seeds = held_out_seeds(STUDY_SEED, 1, args.seeds, used)
+        size = (args.study_population, args.study_generations)
+        print(f"tuning GMapping on tb3_world: population {size[0]}, {size[1]} generations")
+        tuned_gmapping, used = tuned(pool, worlds["tb3_world"], GMAPPING, "gmapping", None, size)
+        print(f"  tuned set: {json.dumps({k: round(v, 4) for k, v in tuned_gmapping.items()})}")
+        tuned_rtabmap, used_too = {}, set()
+        for w in worlds:  # its runs take seconds: a study in each world
+            print(f"tuning RTAB-Map on the TurtleBot3 (space rtabmap-lidar) on {w}: the same study")
+            tuned_rtabmap[w], seeds = tuned(pool, worlds[w], RTABMAP_LIDAR, "rtabmap", "turtlebot3", size)
+            used_too |= seeds
+            print(f"  tuned set: {json.dumps({k: round(v, 4) for k, v in tuned_rtabmap[w].items()})}")
+        every = held_out_seeds(STUDY_SEED, 1, max(args.seeds, args.lidar_seeds), used | used_too)
         configs = {
-            "TB3 + GMapping, defaults": ("gmapping", {}),
-            "TB3 + GMapping, tuned": ("gmapping", tuned),
-            "TB2 + RTAB-Map, defaults": ("rtabmap", {}),
+            "TB3 + GMapping, defaults": ("gmapping", {}, None),
+            "TB3 + GMapping, tuned": ("gmapping", tuned_gmapping, None),
+            "TB3 + RTAB-Map, defaults": ("rtabmap", {}, "turtlebot3"),
+            "TB3 + RTAB-Map, tuned": ("rtabmap", tuned_rtabmap["tb3_world"], "turtlebot3"),
+            "TB3 + RTAB-Map, office-tuned": ("rtabmap", tuned_rtabmap["tb3_office"], "turtlebot3"),
+            "TB3 + RTAB-Map, proximity10": ("rtabmap", MERGED_SCAN_PROXIMITY, "turtlebot3"),
+            "TB2 + RTAB-Map, defaults": ("rtabmap", {}, None),
         }
+
+        def seeds_of(config: str) -> int:
+            return args.lidar_seeds if config.startswith("TB3 + RTAB-Map") else args.seeds
+
         tasks = {
-            (w, c, s): _task(path, backend, params, s, cap)
+            (w, c, s): _task(path, backend, params, s, cap, robot)
             for w, (path, cap) in worlds.items()
-            for c, (backend, params) in configs.items()
-            for s in seeds
+            for c, (backend, params, robot) in configs.items()
+            for s in every[: seeds_of(c)]
         }
         results = dict(zip(tasks, pool.map(run, tasks.values()), strict=True))
-    print(f"\nheld-out seeds {seeds}; noisy runs (real-robot odometry); mean ± sd over {len(seeds)} runs")
-    print(f"{'world':<11}{'configuration':<27}{'wall s':>15}{'ATE cm':>15}{'occ. P/R (world)':>20}{'source P/R':>16}")
+    print(f"\nheld-out seeds: the first n of {every}; noisy runs (real-robot odometry); mean ± sd over n runs")
+    head = f"{'world':<11}{'configuration':<27}{'n':>3}{'wall s':>15}{'ATE cm':>15}"
+    print(f"{head}{'occ. P/R (world)':>20}{'source P/R':>16}")
     for w in worlds:
         for c in configs:
-            rs = [results[(w, c, s)] for s in seeds]
+            rs = [results[(w, c, s)] for s in every[: seeds_of(c)]]
             precision = statistics.fmean(r["occupied_precision"] for r in rs)
             pr = f"{precision:.3f}/{statistics.fmean(r['occupied_recall'] for r in rs):.3f}"
             src = [r for r in rs if r["source_precision"] is not None]
@@ -188,22 +229,29 @@ def main() -> None:
                 else "–"
             )
             print(
-                f"{w:<11}{c:<27}{_mean_sd([r['wall_s'] for r in rs]):>15}"
+                f"{w:<11}{c:<27}{len(rs):>3}{_mean_sd([r['wall_s'] for r in rs]):>15}"
                 f"{_mean_sd([r['ate_m'] for r in rs], 100):>15}{pr:>20}{spr:>16}"
             )
             picture(rs[0], f"{w}-{c.split(',')[0].replace(' + ', '-').replace(' ', '')}-{c.split(', ')[1]}")
-    print("\ntuned against default GMapping, paired on the same seeds (Wilcoxon signed-rank; t interval):")
-    for w in worlds:
-        for measure in OBJECTIVES:
-            tuned_values = [results[(w, "TB3 + GMapping, tuned", s)]["measures"][measure] for s in seeds]
-            default_values = [results[(w, "TB3 + GMapping, defaults", s)]["measures"][measure] for s in seeds]
-            c = compare_paired(measure, tuned_values, default_values)
-            interval = f"[{c.ci_low:+.4f}, {c.ci_high:+.4f}]" if c.ci_low is not None else "–"
-            p = f"{c.p_value:.3f}" if c.p_value is not None else "–"
-            print(
-                f"  {w:<11}{measure:<16} n={c.n}  tuned {c.candidate_mean:.4f}  default {c.default_mean:.4f}  "
-                f"difference {c.difference_mean:+.4f} {interval}  p={p}: {c.verdict}"
-            )
+    for package, tuned_config in (
+        ("GMapping", "TB3 + GMapping, tuned"),
+        ("RTAB-Map", "TB3 + RTAB-Map, tuned"),
+        ("RTAB-Map", "TB3 + RTAB-Map, office-tuned"),
+        ("RTAB-Map", "TB3 + RTAB-Map, proximity10"),
+    ):
+        seeds = every[: seeds_of(tuned_config)]
+        print(f"\n{tuned_config} against its defaults, paired on the same {len(seeds)} seeds (Wilcoxon; t interval):")
+        for w in worlds:
+            for measure in OBJECTIVES:
+                tuned_values = [results[(w, tuned_config, s)]["measures"][measure] for s in seeds]
+                default_values = [results[(w, f"TB3 + {package}, defaults", s)]["measures"][measure] for s in seeds]
+                c = compare_paired(measure, tuned_values, default_values)
+                interval = f"[{c.ci_low:+.4f}, {c.ci_high:+.4f}]" if c.ci_low is not None else "–"
+                p = f"{c.p_value:.3g}" if c.p_value is not None else "–"
+                print(
+                    f"  {w:<11}{measure:<16} this set {c.candidate_mean:.4f}  default {c.default_mean:.4f}  "
+                    f"difference {c.difference_mean:+.4f} {interval}  p={p}: {c.verdict}"
+                )
     print(f"\npictures in {cache_dir()}; {time.perf_counter() - started:.0f} s wall")
 
 

@@ -15,7 +15,7 @@ bridge and tools its own way.
   per evaluation, old and new, and the new code's split of them (RunResult.timings: render, scan, bridge I/O,
   RTAB-Map's own time and its largest parts, the global grid, planning, Python) with the wall time per node in
   the first, middle and last tenth of the run;
-- setup 1 (rtabmap-reprocess -g2 of a recorded database, then rtabmap-export): wall seconds, old and new;
+- setup 1 (rtabmap-reprocess -g2 of a recorded database, and reading what it wrote): wall seconds, old and new;
 - the Kinect renderer: milliseconds per frame, old and new;
 - throughput: evaluations per minute with 2 worker processes against 1 (the new code).
 """
@@ -174,7 +174,7 @@ def replay(versions: list[Version], seeds: list[int]) -> None:
     for seed in seeds:
         for v in versions:
             walls[v.name].append(v.ask({"run": {**request, "seed": seed}})["wall_s"])
-    print("\nsetup 1 (rtabmap-reprocess -g2 + rtabmap-export, roboticslab, Gazebo odometry), wall s:")
+    print("\nsetup 1 (rtabmap-reprocess -g2 of the recording and its output read, roboticslab, Gazebo), wall s:")
     for name, w in walls.items():
         print(f"  {name:<5} {' '.join(f'{x:.2f}' for x in w):<32} median {statistics.median(w):.2f}")
 

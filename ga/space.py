@@ -151,4 +151,21 @@ GMAPPING = ParameterSpace(
 matcher's score and noise, the odometry error model srr/srt/str/stt, resampling), defaults the TurtleBot3
 launch's (turtlebot3_slam gmapping_params.yaml), ranges around slam_gmapping's documented values."""
 
-PRESETS: dict[str, ParameterSpace] = {"rtabmap": RTABMAP, "gmapping": GMAPPING}
+RTABMAP_LIDAR = ParameterSpace(
+    genes=[
+        Gene(name="Icp/MaxCorrespondenceDistance", kind="float", low=0.01, high=0.5, default=0.05),
+        Gene(name="Icp/VoxelSize", kind="float", low=0.0, high=0.2, default=0.05),
+        Gene(name="Icp/CorrespondenceRatio", kind="float", low=0.01, high=0.9, default=0.1),
+        Gene(name="RGBD/ProximityPathMaxNeighbors", kind="int", low=0, high=10, default=0),
+        Gene(name="RGBD/LinearUpdate", kind="float", low=0.0, high=0.5, default=0.1),
+        Gene(name="Grid/RangeMax", kind="float", low=1.0, high=5.0, default=5.0),
+    ]
+)
+"""RTAB-Map on a LiDAR alone (the TurtleBot3's launch sets none of these): ICP's correspondence distance, voxel
+size and accepted correspondence ratio (what decides a scan-to-scan link, and so every neighbour refinement and
+proximity closure), one-to-many proximity over merged scans (0: off), the distance between nodes, the grid's
+range. Defaults RTAB-Map 0.23.8's own (`mogaslam-rtabmap-bridge --parameters`); ranges around them within what
+its parameter descriptions allow (0 voxel: none; ratio a fraction; the LDS-01 sees 3.5 m, so Grid/RangeMax
+above that changes nothing)."""
+
+PRESETS: dict[str, ParameterSpace] = {"rtabmap": RTABMAP, "rtabmap-lidar": RTABMAP_LIDAR, "gmapping": GMAPPING}

@@ -211,7 +211,7 @@ def add_run(sub: argparse._SubParsersAction) -> None:
         "--platform",
         choices=("turtlebot2", "turtlebot3"),
         help="the robot: a TurtleBot2 with a Kinect (mimic, rtabmap) or a TurtleBot3 with its LDS-01 LiDAR "
-        "(gmapping); default: the back-end's",
+        "(gmapping, or rtabmap in its LiDAR-only mode); default: the back-end's first",
     )
     p.add_argument(
         "--world",

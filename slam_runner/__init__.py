@@ -15,7 +15,7 @@ from slam_runner.backends.gmapping.params import launch_file_values as gmapping_
 from slam_runner.backends.launch import NAME_PATTERN as RTABMAP_NAME_PATTERN
 from slam_runner.backends.launch import rtabmap_text
 from slam_runner.backends.mimic.params import NAMES as MIMIC_PARAMETERS
-from slam_runner.backends.robots import ROBOT_OF_BACKEND
+from slam_runner.backends.robots import ROBOT_OF_BACKEND, ROBOTS_OF_BACKEND, robot_problem
 from slam_runner.maps.metrics import OBJECTIVES, MapMetrics, map_metrics
 from slam_runner.runs.setups import DETERMINISTIC_PHYSICAL_SEED, MODES
 from slam_runner.truth.measures import TRUTH_MEASURES, TRUTH_RUNNERS, missing_need, run_measures
@@ -47,6 +47,7 @@ __all__ = [
     "MIMIC_PARAMETERS",
     "MODES",
     "OBJECTIVES",
+    "ROBOTS_OF_BACKEND",
     "ROBOT_OF_BACKEND",
     "RTABMAP_NAME_PATTERN",
     "TRUTH_MEASURES",
@@ -58,6 +59,7 @@ __all__ = [
     "make_recording",
     "map_metrics",
     "missing_need",
+    "robot_problem",
     "rtabmap_text",
     "run_measures",
     "simulate",

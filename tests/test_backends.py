@@ -80,6 +80,6 @@ def test_one_builder_counts_every_closure_and_lists_those_on_the_path_by_positio
 
 
 def test_a_back_end_that_reports_only_a_total_is_counted_by_it_and_its_own_map_file_is_kept():
-    result = _result(_outcome(closures=[], closure_total=4, objective_map=_map(), map_file=b"P5\n1 1\n255\n\x00"))
+    result = _result(_outcome(closures=[], closure_total=4, map_file=b"P5\n1 1\n255\n\x00"))
     assert result.ground_truth.closures_accepted == 4 and result.closures == []
     assert result.pgm_bytes() == b"P5\n1 1\n255\n\x00"

@@ -187,7 +187,12 @@ def test_gmapping_studies_are_checked_at_the_door(processes):
         ({"runner": {"name": "gmapping_sim", "simulator": {"odometry": "kobuki"}}},
          "odometry 'kobuki' is not the turtlebot3's"),
         ({"runner": {"name": "rtabmap_sim", "simulator": {"platform": "turtlebot3"}}, "space": "rtabmap"},
-         "runner rtabmap_sim maps with the turtlebot2, not the turtlebot3"),
+         "rtabmap_sim on the turtlebot3 maps from its LiDAR alone: Mem/RehearsalSimilarity, Kp/MaxDepth, "
+         "Vis/MinInliers act(s) on camera images only"),
+        ({"runner": {"name": "simulator", "simulator": {"platform": "turtlebot3"}}, "space": "rtabmap"},
+         "runner simulator maps with the turtlebot2, not the turtlebot3"),
+        ({"runner": {"name": "simulator"}, "space": "rtabmap-lidar"},
+         "the simulator runner's mimic does not model Icp/MaxCorrespondenceDistance, Icp/VoxelSize"),
     ):  # fmt: skip
         refused = post(f"{url}/studies", json=_study(**change))
         assert refused.status_code == 422 and says in refused.text, refused.text

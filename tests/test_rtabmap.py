@@ -19,6 +19,7 @@ from conftest import finish, post, wait_until
 
 from slam_runner import simulate
 from slam_runner.backends.rtabmap.bridge import Bridge, BridgeFailed
+from slam_runner.backends.rtabmap.database import read_saved_graph
 from slam_runner.backends.rtabmap.install import install
 from slam_runner.backends.rtabmap.locate import (
     BRIDGE,
@@ -29,7 +30,7 @@ from slam_runner.backends.rtabmap.locate import (
     require_rtabmap,
 )
 from slam_runner.backends.rtabmap.params import bridge_parameters, check_names
-from slam_runner.backends.rtabmap.tools import reprocess_argv
+from slam_runner.backends.rtabmap.tools import G2_MAP, export, g2_map, reprocess, reprocess_argv
 from slam_runner.maps.files import read_rtabmap_g2_pgm
 from slam_runner.process import RunFailed
 from slam_runner.runs.result import RunResult
@@ -155,9 +156,36 @@ def test_setup_1_runs_the_real_rtabmap_reprocess(rtabmap):
         seed=0,
         time_cap_s=SHORT_S,
     )
-    assert result.stats["map_from"] == "rtabmap-reprocess -g2"
+    assert result.stats["map_from"] == "rtabmap-reprocess -g2 -db"
     assert result.stats["nodes"] >= 5 and result.metrics.coverage_m2 > 5
     assert result.ground_truth.ate_m >= 0 and 0 < result.objectives["eta"] < 1
+
+
+def test_the_output_database_holds_the_map_and_graph_the_tools_write(rtabmap, tmp_path):
+    """What setup 1 reads from out.db is what `-g2`'s PGM and `rtabmap-export --map --poses` say: the same cells
+    the same way up, at export's origin, and poses within a tenth of a millimetre of export's re-optimised ones."""
+    from slam_runner.runs.rtabmap import installed_tools, recording_database
+
+    database = recording_database("qbot2_room", "gazebo", 0, SHORT_S, rtabmap)
+    tools = installed_tools(rtabmap)
+    (tmp_path / "pgm").mkdir(), (tmp_path / "db").mkdir()
+    reprocess(tools, {}, database, tmp_path / "pgm", g2=True)
+    exported = export(tools, tmp_path / "pgm", "export", poses=True)
+    reprocess(tools, {}, database, tmp_path / "db", g2=True, into_database=True)
+    saved = read_saved_graph(tmp_path / "db" / "output.db")
+
+    assert not (tmp_path / "db" / G2_MAP).exists()
+    assert np.array_equal(saved.occupancy.grid, exported.grid)
+    assert np.array_equal(saved.occupancy.grid, g2_map(tmp_path / "pgm", exported.resolution_m).grid)
+    assert np.allclose(saved.occupancy.origin_m, exported.origin_m, atol=1e-6)
+    export_poses = {}
+    for line in (tmp_path / "pgm" / "export_poses.txt").read_text().splitlines()[1:]:
+        stamp, x, y, *_, node = (float(v) for v in line.split())
+        export_poses[int(node)] = (stamp, x, y)
+    assert sorted(export_poses) == sorted(saved.poses)
+    for node, (stamp, x, y) in export_poses.items():
+        assert np.hypot(*(saved.poses[node][:2] - (x, y))) < 1e-4
+        assert abs(saved.stamps[node] - stamp) < 1e-3
 
 
 def test_g2_map_is_read_by_its_raw_grey_values(tmp_path):
@@ -167,6 +195,54 @@ def test_g2_map_is_read_by_its_raw_grey_values(tmp_path):
     path.write_bytes(b"P5\n5 4\n255\n" + image.tobytes())
     occupancy = read_rtabmap_g2_pgm(path, 0.05)
     assert occupancy.occupied.sum() == 3 and occupancy.free.sum() == 3
+    assert occupancy.free[1, 1:4].all() and occupancy.occupied[2, 1:4].all()  # the image's rows as they are
+
+
+# --- RTAB-Map on a TurtleBot3's LiDAR alone --------------------------------------------------------------------
+
+TB3 = dict(backend="rtabmap", platform="turtlebot3", world="roboticslab", mode="noisy", odometry="real", seed=1)
+
+
+def test_rtabmap_maps_from_a_turtlebot3s_lidar_alone_and_its_parameters_reach_it(rtabmap):
+    """No images and no camera reach RTAB-Map (no visual words at all); the map is RTAB-Map's own, made from the
+    LDS-01's scans; with the TurtleBot3 launch alone it closes no loop (one-to-one proximity needs words or an
+    odometry guess), with one-to-many proximity over merged scans it does; the grid's range changes the map; a
+    run repeats exactly."""
+    run = simulate({}, time_cap_s=2 * SHORT_S, **TB3)
+    assert run.pgm_bytes().startswith(b"P5\n# CREATOR: mogaslam-rtabmap-bridge (RTAB-Map 0.23.8)")
+    assert run.stats["words_per_frame"] == 0 and run.stats["dictionary_size"] == 0
+    assert run.stats["nodes"] >= 10 and run.metrics.coverage_m2 > 10 and 0 < run.objectives["eta"] < 1
+    assert len(run.estimated_path) == len(run.true_path) == run.stats["nodes"]
+    assert run.ground_truth.closures_accepted == 0
+    merged = simulate({"RGBD/ProximityPathMaxNeighbors": 10}, time_cap_s=2 * SHORT_S, **TB3)
+    assert merged.ground_truth.closures_accepted > 0
+    near = simulate({"Grid/RangeMax": 1.0}, time_cap_s=2 * SHORT_S, **TB3)
+    assert near.metrics.coverage_m2 < 0.5 * run.metrics.coverage_m2
+    assert _result_of(simulate({}, time_cap_s=2 * SHORT_S, **TB3)) == _result_of(run)
+
+
+def test_the_lidar_space_starts_from_rtabmaps_own_defaults(rtabmap):
+    """space rtabmap-lidar's defaults are the installed library's (its --parameters table), none set by the
+    TurtleBot3 launch: the baseline a study compares with is RTAB-Map as that launch runs it."""
+    import subprocess
+
+    from ga.space import RTABMAP_LIDAR
+    from slam_runner.backends.launch import TURTLEBOT3_SCAN
+
+    listing = subprocess.run(
+        [str(rtabmap.binary(BRIDGE)), "--parameters"], capture_output=True, text=True, env=rtabmap.env(), check=True
+    ).stdout
+    table = dict(line.split("\t", 1) for line in listing.splitlines() if line)
+    for gene in RTABMAP_LIDAR.genes:
+        assert gene.name not in TURTLEBOT3_SCAN
+        assert float(table[gene.name]) == pytest.approx(gene.default), gene.name
+
+
+def test_setup_1_on_the_turtlebot3_reprocesses_a_lidar_recording(rtabmap):
+    result = simulate({"Icp/MaxCorrespondenceDistance": 0.1}, **{**TB3, "mode": "replay"}, time_cap_s=SHORT_S)
+    assert result.stats["map_from"] == "rtabmap-reprocess -g2 -db"
+    assert result.stats["recording"].startswith(f"{TB3['world']}-turtlebot3-real-")
+    assert result.stats["nodes"] >= 5 and result.metrics.coverage_m2 > 3
 
 
 # --- failures: a crashed or hung bridge is a failed evaluation, never a dead worker --------------------------
@@ -248,6 +324,19 @@ def test_a_study_on_real_rtabmap_through_the_service(rtabmap, processes):
     assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
     last = httpx.get(f"{url}/studies/{study}/generations/0").json()
     assert all(m["objectives"]["n_c"] > 0 and 0 < m["objectives"]["eta"] < 1 for m in last["members"])
+
+
+def test_a_lidar_only_study_on_the_turtlebot3_through_the_service(rtabmap, processes):
+    _, url = processes.api()
+    processes.workers(1, url)
+    wait_until(lambda: httpx.get(f"{url}/workers").json(), 60, "a worker")
+    simulator = {"world": "qbot2_room", "platform": "turtlebot3", "odometry": "real", "time_cap_s": SHORT_S}
+    spec = _study(space="rtabmap-lidar", population=2, runner={"name": "rtabmap_sim", "simulator": simulator})
+    study = post(f"{url}/studies", json=spec).json()["id"]
+    status = finish(url, study, timeout_s=600)
+    assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
+    members = httpx.get(f"{url}/studies/{study}/generations/0").json()["members"]
+    assert all(m["objectives"]["n_c"] > 0 and 0 < m["objectives"]["eta"] < 1 for m in members)
 
 
 def test_a_bridge_crash_in_a_study_is_recorded_and_the_worker_lives(rtabmap, processes, tmp_path):

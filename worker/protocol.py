@@ -56,7 +56,8 @@ class SimulatorOptions(BaseModel):
 
     platform: Literal["turtlebot2", "turtlebot3"] | None = Field(default=None, examples=["turtlebot2"])
     """The robot: a TurtleBot2 with its Kinect (runners simulator and rtabmap_sim) or a TurtleBot3 Burger with its
-    LDS-01 LiDAR (gmapping_sim); None: the runner's own."""
+    LDS-01 LiDAR (gmapping_sim, or rtabmap_sim in RTAB-Map's LiDAR-only mode); None: the runner's own (rtabmap_sim:
+    the TurtleBot2)."""
     odometry: Literal["gazebo", "kobuki", "real"] = Field(default="gazebo", examples=["kobuki"])
     """Odometry error model: gazebo (the simulated robot's near-perfect odometry), kobuki (a real TurtleBot2's
     Kobuki drift) or real (a real TurtleBot3's drift)."""

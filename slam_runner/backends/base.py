@@ -49,8 +49,6 @@ class BackendResult:
     closures: list[Closure]
     closures_rejected: int
     stats: dict[str, float | int | str]
-    objective_map: OccupancyMap | None = None
-    """The map the objectives are measured on, if not `estimated_map` (rtabmap-reprocess -g2's, in setup 1)."""
     map_file: bytes | None = None
     """The back-end's own PGM of the objective map, kept as it wrote it (its header names the writer)."""
     closure_total: int | None = None

@@ -80,6 +80,28 @@ DEMO_TURTLEBOT_MAPPING: dict[str, str] = {
 }
 """RTAB-Map 0.23 name → value, as the thesis's launch file and ROS node configured RTAB-Map."""
 
+TURTLEBOT3_SCAN: dict[str, str] = {
+    # rtabmap_demos/launch/turtlebot3/turtlebot3_scan.launch.py (introlab/rtabmap_ros; wheel odometry, its
+    # icp_odometry off): RTAB-Map on a TurtleBot3's LiDAR alone, every value it sets.
+    "Reg/Strategy": "1",  # ICP registration of the scans, for neighbour links and closures alike
+    "Reg/Force3DoF": "true",
+    "RGBD/NeighborLinkRefining": "true",  # odometry links corrected by ICP
+    "Grid/RangeMin": "0.2",  # "ignore laser scan points on the robot itself"
+    "Optimizer/GravitySigma": "0",  # no IMU constraints: the robot is planar
+    # What rtabmap_slam's node does with subscribe_scan and no camera: the local grids from the scan (it sets
+    # Grid/Sensor 0 itself, with a warning), and it makes them because it publishes the map.
+    "Grid/Sensor": "0",
+    "RGBD/CreateOccupancyGrid": "true",
+    # As for the TurtleBot2: the only optimiser this build has.
+    "Optimizer/Strategy": "0",
+}
+"""RTAB-Map's LiDAR-only TurtleBot3 launch; every other parameter keeps the library's default. Without images there
+are no visual words: loops close only by proximity in space (ICP between scans of nearby nodes, RTAB-Map's
+default RGBD/ProximityBySpace)."""
+
+LAUNCH_OF_ROBOT: dict[str, dict[str, str]] = {"turtlebot2": DEMO_TURTLEBOT_MAPPING, "turtlebot3": TURTLEBOT3_SCAN}
+"""The launch real RTAB-Map runs with on each robot."""
+
 ODOMETRY_VARIANCE = 0.001
 """odom_tf_linear_variance and odom_tf_angular_variance of the demo launch."""
 

@@ -226,7 +226,8 @@ RTABMAP_G2_VALUES = {"occupied": 0, "unknown": 89, "free": 178}
 
 def read_rtabmap_g2_pgm(path: Path | str, resolution_m: float) -> OccupancyMap:
     """The `[output]_map.pgm` of `rtabmap-reprocess -g2`: cell classes from the raw values (0 occupied,
-    178 free, 89 unknown). map_server's thresholds would misread 89 as occupied (p = 0.651 > 0.65)."""
+    178 free, 89 unknown). map_server's thresholds would misread 89 as occupied (p = 0.651 > 0.65). Its first
+    row is the map's lowest y: RTAB-Map writes its grid's rows as they are, not flipped as map_saver does."""
     path = Path(path)
     image = _read_image(path)
     values = set(np.unique(image).tolist())
@@ -236,7 +237,7 @@ def read_rtabmap_g2_pgm(path: Path | str, resolution_m: float) -> OccupancyMap:
     grid = np.full(image.shape, UNKNOWN, dtype=np.int8)
     grid[image == RTABMAP_G2_VALUES["free"]] = 0
     grid[image == RTABMAP_G2_VALUES["occupied"]] = OCCUPIED
-    return OccupancyMap(grid=np.flipud(grid), resolution_m=resolution_m)
+    return OccupancyMap(grid=grid, resolution_m=resolution_m)
 
 
 def map_yaml(occupancy: OccupancyMap, image_name: str) -> str:

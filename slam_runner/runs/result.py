@@ -72,10 +72,10 @@ def run_result(
     stats: dict[str, float | int | str],
     timings: dict[str, float] | None = None,
 ) -> RunResult:
-    """The result of the run `request` asked for: objectives on the back-end's objective map, ground truth
-    against `loaded`, and the run's `stats` (how it ended) beside the back-end's (what it did)."""
-    objective_map = outcome.objective_map or outcome.estimated_map
-    metrics = map_metrics(objective_map)
+    """The result of the run `request` asked for: objectives and ground truth on the back-end's map (against
+    `loaded`), and the run's `stats` (how it ended) beside the back-end's (what it did)."""
+    saved_map = outcome.estimated_map
+    metrics = map_metrics(saved_map)
     estimated, truth = outcome.estimated, outcome.truth
     ate, ate_aligned = absolute_trajectory_error(estimated, truth)
     ground_truth = GroundTruth(
@@ -99,8 +99,8 @@ def run_result(
         objectives={**metrics.objectives(), "eta": local_map_eta(outcome.local_grids)},
         metrics=metrics,
         ground_truth=ground_truth,
-        map_pgm_zlib=zlib_from_pgm(outcome.map_file) if outcome.map_file is not None else zlib_from_map(objective_map),
-        map_yaml=map_yaml(objective_map, "map.pgm"),
+        map_pgm_zlib=zlib_from_pgm(outcome.map_file) if outcome.map_file is not None else zlib_from_map(saved_map),
+        map_yaml=map_yaml(saved_map, "map.pgm"),
         estimated_path=_path(estimated),
         true_path=_path(truth),
         closures=_on_path(outcome),

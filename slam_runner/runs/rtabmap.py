@@ -5,8 +5,9 @@
   robot plans on the grid RTAB-Map answers with, so the parameters change the route as in the thesis.
 - Setup 1 (`replay`): a database recorded once with the default parameters (the closed loop with
   `bridge/database` set, cached per world/odometry/seed/time cap), then per candidate the thesis's own command
-  `rtabmap-reprocess -g2 --Name value ... in.db out.db` for the map the objectives come from, and
-  `rtabmap-export --map --poses` of out.db for the map's origin and the optimised poses ground truth needs.
+  `rtabmap-reprocess -g2 --Name value ... in.db out.db` (with `-db`: the map saved in out.db, with its origin,
+  rather than a PGM without one); the map the objectives and ground truth come from and the optimised poses
+  are read from out.db (backends.rtabmap.database).
 
 η is the thesis's: the mean over the run's local grids (RTAB-Map's own, as the bridge received them) of
 obstacle / all cells. In setup 1 the thesis had none (reprocess printed no log); here it is the same mean over
@@ -15,6 +16,7 @@ the recording's local grids of the nodes the candidate's reprocessed graph kept.
 
 from __future__ import annotations
 
+import dataclasses
 import fcntl
 import json
 import re
@@ -25,25 +27,32 @@ import numpy as np
 
 from slam_runner.backends.base import BackendResult
 from slam_runner.backends.bridge_pool import BridgePool
-from slam_runner.backends.launch import DEMO_TURTLEBOT_MAPPING
-from slam_runner.backends.rtabmap.backend import STAMP_EPOCH_S, NodeFrame, RtabmapBackend, rtabmap_result
+from slam_runner.backends.robots import ROBOT_OF_BACKEND
+from slam_runner.backends.rtabmap.backend import (
+    STAMP_EPOCH_S,
+    NodeFrame,
+    RtabmapBackend,
+    RtabmapLidarBackend,
+    rtabmap_result,
+)
 from slam_runner.backends.rtabmap.bridge import Bridge
+from slam_runner.backends.rtabmap.database import read_saved_graph
 from slam_runner.backends.rtabmap.locate import RTABMAP_VERSION, RtabmapInstall, mogaslam_home, require_rtabmap
 from slam_runner.backends.rtabmap.params import bridge_parameters, check_names
-from slam_runner.backends.rtabmap.tools import RtabmapTools, export, g2_map, reprocess
+from slam_runner.backends.rtabmap.tools import RtabmapTools, reprocess
 from slam_runner.maps.files import read_map_yaml, write_map
-from slam_runner.process import RunFailed
 from slam_runner.runs.closed_loop import Trace, explore
 from slam_runner.runs.request import RunRequest
 from slam_runner.runs.result import RunResult, run_result
 from slam_runner.runs.rtabmap_timings import closed_loop_timings
 from slam_runner.runs.setups import physical_seed
 from slam_runner.runs.world_cache import world_and_bank
-from slam_runner.sensors.platform import platform
+from slam_runner.sensors.platform import Platform, platform
 
 CLOSURE_TOTAL = re.compile(r"Total loop closures = (\d+)")
 RECORDING_FORMAT = 4  # bump when what a recording holds changes (4: the kd-tree vocabulary): old ones are made anew
 TOOL_TIMEOUT_S = 600.0
+RTABMAP_DETECTION_HZ = 1.0
 BRIDGES = BridgePool()
 """This process's idle bridge, kept for its next run (a worker's runs follow one another)."""
 
@@ -58,18 +67,29 @@ def _explore(
     install: RtabmapInstall,
     timeout_s: float,
     *,
+    robot: str = "turtlebot2",
     database: Path | None = None,
     maps_dir: Path | None = None,
 ) -> tuple[Trace, RtabmapBackend, BackendResult]:
     """Explore with the bridge as back-end (writing `database` if given, its maps into `maps_dir` if given)."""
     loaded, bank = world_and_bank(world)
-    plat = platform(odometry)
+    plat = rtabmap_platform(odometry, robot)
     with BRIDGES.session(install, lambda: Bridge(install, sessions=True), timeout_s) as bridge:
-        bridge.init(bridge_parameters(params), database)
-        backend = RtabmapBackend(bridge, plat.camera, maps_dir)
+        bridge.init(bridge_parameters(params, robot), database)
+        if plat.lidar is not None:
+            backend: RtabmapBackend = RtabmapLidarBackend(bridge, plat.lidar, maps_dir)
+        else:
+            backend = RtabmapBackend(bridge, plat.require_camera("RTAB-Map's TurtleBot2 launch"), maps_dir)
         trace = explore(loaded, plat, bank, backend, physical_seed(mode, seed), time_cap_s)
         outcome = backend.finish()
     return trace, backend, outcome
+
+
+def rtabmap_platform(odometry: str, robot: str) -> Platform:
+    """The robot as RTAB-Map sees it: one frame a second (Rtabmap/DetectionRate, 1 Hz), also from a LiDAR that
+    scans at 5 Hz (rtabmap_slam's node processes the latest scan once a second)."""
+    plat = platform(odometry, robot)
+    return dataclasses.replace(plat, keyframe_hz=RTABMAP_DETECTION_HZ)
 
 
 def run_real_rtabmap(request: RunRequest, install: RtabmapInstall | None = None) -> RunResult:
@@ -86,7 +106,7 @@ def run_closed_loop(request: RunRequest, install: RtabmapInstall, bridge_timeout
     """Setups 2 and 3 with real RTAB-Map; the same RunResult as the mimic's."""
     r = request
     trace, backend, outcome = _explore(
-        r.params, r.world, r.mode, r.odometry, r.seed, r.time_cap_s, install, bridge_timeout_s
+        r.params, r.world, r.mode, r.odometry, r.seed, r.time_cap_s, install, bridge_timeout_s, robot=r.robot
     )
     loaded = world_and_bank(r.world)[0]
     timings = closed_loop_timings(trace, backend)
@@ -98,11 +118,14 @@ def run_closed_loop(request: RunRequest, install: RtabmapInstall, bridge_timeout
 # --- setup 1 -------------------------------------------------------------------------------------------------
 
 
-def recording_database(world: str, odometry: str, seed: int, time_cap_s: float, install: RtabmapInstall) -> Path:
+def recording_database(
+    world: str, odometry: str, seed: int, time_cap_s: float, install: RtabmapInstall, robot: str = "turtlebot2"
+) -> Path:
     """The setup-1 database: a closed-loop run with the default parameters, recorded once per machine and cached
     (a file lock: two workers on one machine record it once). Beside it, a JSON of every node's stamp, true pose
     and local-grid cell counts (ground truth by stamp), and the reference map of its local grids at true poses."""
-    key = f"{Path(world).stem}-{odometry}-s{seed}-t{time_cap_s:g}-f{RECORDING_FORMAT}"
+    on = "" if robot == ROBOT_OF_BACKEND["rtabmap"] else f"-{robot}"
+    key = f"{Path(world).stem}{on}-{odometry}-s{seed}-t{time_cap_s:g}-f{RECORDING_FORMAT}"
     folder = mogaslam_home() / "recordings" / f"rtabmap-{RTABMAP_VERSION}"
     database = folder / f"{key}.db"
     if database.is_file():
@@ -111,12 +134,12 @@ def recording_database(world: str, odometry: str, seed: int, time_cap_s: float, 
     with (folder / f"{key}.lock").open("w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not database.is_file():  # nobody recorded it while we waited
-            _record(world, odometry, seed, time_cap_s, install, folder, key)
+            _record(world, odometry, seed, time_cap_s, install, folder, key, robot)
     return database
 
 
 def _record(
-    world: str, odometry: str, seed: int, time_cap_s: float, install: RtabmapInstall, folder: Path, key: str
+    world: str, odometry: str, seed: int, time_cap_s: float, install: RtabmapInstall, folder: Path, key: str, robot: str
 ) -> None:
     with tempfile.TemporaryDirectory(prefix="mogaslam-record-", dir=folder) as tmp:
         partial = Path(tmp) / "recording.db"
@@ -129,6 +152,7 @@ def _record(
             time_cap_s,
             install,
             TOOL_TIMEOUT_S,
+            robot=robot,
             database=partial,
             maps_dir=Path(tmp),
         )
@@ -159,20 +183,18 @@ def installed_tools(install: RtabmapInstall) -> RtabmapTools:
 def run_replay(request: RunRequest, install: RtabmapInstall) -> RunResult:
     """Setup 1 with the real `rtabmap-reprocess` on the recorded database."""
     world, odometry, params = request.world, request.odometry, request.params
-    database = recording_database(world, odometry, request.recording_seed, request.time_cap_s, install)
+    database = recording_database(world, odometry, request.recording_seed, request.time_cap_s, install, request.robot)
     recorded = json.loads(database.with_suffix(".json").read_text())
     by_stamp = {round(n["stamp"], 3): n for n in recorded["nodes"]}
     tools = installed_tools(install)
     with tempfile.TemporaryDirectory(prefix="mogaslam-reprocess-") as tmp:
         out = Path(tmp)
-        log = reprocess(tools, params, database, out, g2=True)
-        thesis_map = g2_map(out, float(DEMO_TURTLEBOT_MAPPING["Grid/CellSize"]))
-        estimated_map = export(tools, out, "export", poses=True)
-        poses, stamps = _read_poses_format_11(out / "export_poses.txt")
+        log = reprocess(tools, params, database, out, g2=True, into_database=True)
+        saved = read_saved_graph(out / "output.db")
     frames = {}
-    for node, stamp in stamps.items():
+    for node, stamp in saved.stamps.items():
         known = by_stamp.get(round(stamp, 3))
-        if known is not None:
+        if node in saved.poses and known is not None:
             grid = tuple(known["local_grid"]) if known["local_grid"] else None
             truth = np.array(known["truth"])
             frames[node] = NodeFrame(node, stamp - STAMP_EPOCH_S, np.zeros(3), truth, np.zeros(0), grid)
@@ -182,28 +204,11 @@ def run_replay(request: RunRequest, install: RtabmapInstall) -> RunResult:
     stats = {
         "stop_reason": "end of recording",
         "recording": database.name,
-        "map_from": "rtabmap-reprocess -g2",
+        "map_from": "rtabmap-reprocess -g2 -db",
         "closures_from": "rtabmap-reprocess's total (links not read back: wrong closures are not judged in setup 1)",
     }
     closures = int(total.group(1)) if total else 0
     stats["reprocess_closures"] = closures
-    outcome = rtabmap_result(
-        poses, [], frames, estimated_map, reference_map, {}, objective_map=thesis_map, closure_total=closures
-    )
+    outcome = rtabmap_result(saved.poses, [], frames, saved.occupancy, reference_map, {}, closure_total=closures)
     sim_time = max((f.t_s for f in frames.values()), default=0.0)
     return run_result(outcome, request, loaded=loaded, sim_time_s=sim_time, stats=stats)
-
-
-def _read_poses_format_11(path: Path) -> tuple[dict[int, np.ndarray], dict[int, float]]:
-    """rtabmap-export's format 11: `stamp x y z qx qy qz qw id` per line (after a '#' header)."""
-    poses, stamps = {}, {}
-    if not path.is_file():
-        raise RunFailed(f"rtabmap-export --poses wrote no {path.name}")
-    for line in path.read_text().splitlines():
-        if not line.strip() or line.startswith("#"):
-            continue
-        stamp, x, y, _z, qx, qy, qz, qw, node = (float(v) for v in line.split()[:9])
-        yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
-        poses[int(node)] = np.array([x, y, yaw])
-        stamps[int(node)] = stamp
-    return poses, stamps

@@ -21,7 +21,7 @@ import time
 from collections.abc import Callable
 from typing import Literal
 
-from slam_runner.backends.robots import BACKENDS, ROBOT_OF_BACKEND
+from slam_runner.backends.robots import BACKENDS, ROBOT_OF_BACKEND, robot_problem
 from slam_runner.runs.gmapping import run_gmapping
 from slam_runner.runs.mimic import run_mimic
 from slam_runner.runs.recording import Recording
@@ -57,16 +57,18 @@ def simulate(
     `backend="mimic"` is the fast built-in RTAB-Map-like back-end; `backend="rtabmap"` makes the map with real
     RTAB-Map 0.23.8 through the bridge (runs.rtabmap; needs `mogaslam rtabmap install`).
     `backend="gmapping"`: real GMapping on a TurtleBot3's LiDAR (setups 2 and 3; `mogaslam gmapping install`).
-    `platform` None: the back-end's robot (ROBOT_OF_BACKEND); another is an error naming the one it needs.
+    `platform` None: the back-end's robot (ROBOT_OF_BACKEND); one it cannot map with (ROBOTS_OF_BACKEND) is an
+    error naming those it can.
     `time_cap_s` None: the world's own cap (a derived building's is longer), else DEFAULT_TIME_CAP_S."""
     started = time.perf_counter()
     time_cap_s = time_cap(world, time_cap_s)
     check_mode(mode)
     if backend not in RUNS:
         raise ValueError(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
-    robot = ROBOT_OF_BACKEND[backend]
-    if platform not in (None, robot):
-        raise ValueError(f"the {backend} back-end maps with the {robot}, not the {platform}")
+    problem = robot_problem(backend, platform)
+    if problem:
+        raise ValueError(f"the {backend} back-end {problem}")
+    robot = platform or ROBOT_OF_BACKEND[backend]
     request = RunRequest(
         params, world, mode, odometry, seed, time_cap_s, recording, recording_seed, robot=robot, started=started
     )

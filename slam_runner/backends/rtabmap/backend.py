@@ -21,7 +21,7 @@ from slam_runner.maps.files import read_map_yaml
 from slam_runner.maps.occupancy import PLANNING_CELL_M, OccupancyMap, on_canvas, planning_window
 from slam_runner.se2 import between, compose
 from slam_runner.sensors.frame import Frame
-from slam_runner.sensors.platform import CAMERA_HEIGHT_M, CAMERA_OFFSET_X_M, SCAN_RANGE_MIN_M, CameraModel
+from slam_runner.sensors.platform import CAMERA_HEIGHT_M, CAMERA_OFFSET_X_M, SCAN_RANGE_MIN_M, CameraModel, Lidar
 from slam_runner.sensors.scan import scan_from_depth
 from slam_runner.stopwatch import Stopwatch
 from slam_runner.truth.closures import is_wrong_closure
@@ -60,11 +60,11 @@ class RtabmapBackend:
     wants_images = True
     wants_mimic_inputs = False
 
-    def __init__(self, bridge: Bridge, camera: CameraModel, maps_dir: Path | None = None) -> None:
+    def __init__(self, bridge: Bridge, camera: CameraModel | None, maps_dir: Path | None = None) -> None:
         self.bridge = bridge
         self.maps_dir = maps_dir
         self.camera = camera
-        self.image_bearings = camera.beam_bearings(camera.width_px)
+        self.image_bearings = camera.beam_bearings(camera.width_px) if camera is not None else None
         self.frame_stats: list[dict[str, float]] = []  # RTAB-Map's statistics, one dict per keyframe
         self._frames: dict[int, NodeFrame] = {}
         self._poses: dict[int, np.ndarray] = {}
@@ -75,8 +75,6 @@ class RtabmapBackend:
         self._last_id = 0
 
     def process(self, frame: Frame) -> None:
-        if frame.rgbd is None:
-            raise ValueError("real RTAB-Map needs the frame's RGB-D images (render them: wants_images)")
         with self.watch.timing("scan"):
             sensor = self._sensor_frame(frame)
         reply = self.bridge.frame(sensor)
@@ -87,7 +85,8 @@ class RtabmapBackend:
     def _sensor_frame(self, frame: Frame) -> SensorFrame:
         """The frame as rtabmap_ros received it: images, and the scan depthimage_to_laserscan made of the depth
         image (640 beams; the mimic's 160-beam scan is its own speed-up, not what RTAB-Map saw)."""
-        assert frame.rgbd is not None
+        if frame.rgbd is None or self.camera is None:
+            raise ValueError("real RTAB-Map on a camera needs the frame's RGB-D images (render them: wants_images)")
         ranges = scan_from_depth(frame.rgbd.depth_mm, self.camera, SCAN_RANGE_MIN_M)
         valid = np.isfinite(ranges)
         r, b = ranges[valid].astype(np.float64), self.image_bearings[valid]
@@ -159,6 +158,38 @@ class RtabmapBackend:
         )  # fmt: skip
 
 
+class RtabmapLidarBackend(RtabmapBackend):
+    """Real RTAB-Map on a LiDAR alone (a TurtleBot3's LDS-01, launch TURTLEBOT3_SCAN): each frame is the scan, no
+    images and no camera, as rtabmap_slam's node receives it when subscribed to /scan only."""
+
+    wants_images = False
+
+    def __init__(self, bridge: Bridge, lidar: Lidar, maps_dir: Path | None = None) -> None:
+        super().__init__(bridge, None, maps_dir)
+        self.lidar = lidar
+        self.bearings = lidar.bearings()
+
+    def _sensor_frame(self, frame: Frame) -> SensorFrame:
+        """The LiDAR's returns as points in its own frame (beams without a return left out, as LaserScan's
+        conversion to points does)."""
+        valid = np.isfinite(frame.ranges)
+        r, b = frame.ranges[valid].astype(np.float64), self.bearings[valid]
+        return SensorFrame(
+            stamp_s=STAMP_EPOCH_S + frame.t_s,
+            odom=frame.odom,
+            odom_variance=ODOMETRY_VARIANCE,
+            fx=0.0,
+            fy=0.0,
+            cx=0.0,
+            cy=0.0,
+            camera_xyz=(0.0, 0.0, 0.0),
+            laser_xyz=(self.lidar.x_m, 0.0, self.lidar.height_m),
+            scan_range_max_m=self.lidar.range_max_m,
+            scan_xy=np.column_stack([r * np.cos(b), r * np.sin(b)]).astype(np.float32),
+            rgbd=None,
+        )
+
+
 def rtabmap_result(
     poses: dict[int, np.ndarray],
     links: list[LoopLink],
@@ -167,7 +198,6 @@ def rtabmap_result(
     reference_map: OccupancyMap,
     stats: dict[str, float | int | str],
     *,
-    objective_map: OccupancyMap | None = None,
     map_file: bytes | None = None,
     closures_rejected: int = 0,
     closure_total: int | None = None,
@@ -187,7 +217,6 @@ def rtabmap_result(
         closures=closures,
         closures_rejected=closures_rejected,
         stats={**stats, "backend": f"rtabmap {RTABMAP_VERSION}", "nodes": len(ids)},
-        objective_map=objective_map,
         map_file=map_file,
         closure_total=closure_total,
     )

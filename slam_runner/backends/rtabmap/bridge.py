@@ -77,7 +77,8 @@ class SensorFrame:
     laser_xyz: tuple[float, float, float]  # base_link → the scan's frame
     scan_range_max_m: float
     scan_xy: np.ndarray  # (N, 2) float32 points in the scan's frame
-    rgbd: RgbdFrame
+    rgbd: RgbdFrame | None
+    """The camera's images; None for a LiDAR's frame (the scan alone, no camera: RTAB-Map's LiDAR-only mode)."""
 
 
 class Bridge(BridgeProcess):
@@ -142,19 +143,16 @@ class Bridge(BridgeProcess):
 
 
 def _frame_payload(f: SensorFrame, want_map: bool) -> bytes:
-    height, width = f.rgbd.depth_mm.shape
+    height, width = f.rgbd.depth_mm.shape if f.rgbd is not None else (0, 0)
     head = FRAME_HEAD.pack(
         int(want_map), f.stamp_s, *map(float, f.odom), f.odom_variance, f.fx, f.fy, f.cx, f.cy,
         *f.camera_xyz, width, height, len(f.scan_xy), *f.laser_xyz, f.scan_range_max_m,
     )  # fmt: skip
-    return b"".join(
-        [
-            head,
-            np.ascontiguousarray(f.scan_xy, dtype="<f4").tobytes(),
-            np.ascontiguousarray(f.rgbd.bgr, dtype=np.uint8).tobytes(),
-            np.ascontiguousarray(f.rgbd.depth_mm, dtype="<u2").tobytes(),
-        ]
-    )
+    parts = [head, np.ascontiguousarray(f.scan_xy, dtype="<f4").tobytes()]
+    if f.rgbd is not None:
+        parts.append(np.ascontiguousarray(f.rgbd.bgr, dtype=np.uint8).tobytes())
+        parts.append(np.ascontiguousarray(f.rgbd.depth_mm, dtype="<u2").tobytes())
+    return b"".join(parts)
 
 
 def _link(row: np.void) -> LoopLink:

@@ -1,18 +1,19 @@
-"""The parameters real RTAB-Map runs with: the demo launch's (backends.launch) with a candidate's on top, and the
-check that every name given is one the installed RTAB-Map knows (the library silently ignores one it does not)."""
+"""The parameters real RTAB-Map runs with: the robot's launch (backends.launch: the thesis's TurtleBot2 demo, or
+RTAB-Map's LiDAR-only TurtleBot3 launch) with a candidate's on top, and the check that every name given is one
+the installed RTAB-Map knows (the library silently ignores one it does not)."""
 
 from __future__ import annotations
 
 import subprocess
 from functools import lru_cache
 
-from slam_runner.backends.launch import DEMO_TURTLEBOT_MAPPING, NAME_PATTERN, rtabmap_text
+from slam_runner.backends.launch import LAUNCH_OF_ROBOT, NAME_PATTERN, rtabmap_text
 from slam_runner.backends.rtabmap.locate import BRIDGE, RTABMAP_VERSION, RtabmapInstall
 
 
-def bridge_parameters(candidate: dict[str, float | int | bool]) -> dict[str, str]:
-    """The demo launch's parameters with the candidate's on top (any RTAB-Map name: the bridge checks it)."""
-    return {**DEMO_TURTLEBOT_MAPPING, **{name: rtabmap_text(value) for name, value in candidate.items()}}
+def bridge_parameters(candidate: dict[str, float | int | bool], robot: str = "turtlebot2") -> dict[str, str]:
+    """The robot's launch parameters with the candidate's on top (any RTAB-Map name: the bridge checks it)."""
+    return {**LAUNCH_OF_ROBOT[robot], **{name: rtabmap_text(value) for name, value in candidate.items()}}
 
 
 @lru_cache(maxsize=4)

@@ -1,8 +1,9 @@
 """RTAB-Map's command-line tools as the thesis ran them: `rtabmap-reprocess` of a recorded database with a
-candidate's parameters, then `rtabmap-export --map` of the database it wrote.
+candidate's parameters, then its `-g2` map, or `rtabmap-export --map` of the database it wrote.
 
-Used by setup 1 with the installed RTAB-Map (runs.rtabmap) and by the `kind: rtabmap` runner a worker's owner
-configures (external.commands): one command line, one way to read what the tools wrote.
+Used by setup 1 with the installed RTAB-Map (runs.rtabmap, which reads the map and graph from the output
+database itself: backends.rtabmap.database) and by the `kind: rtabmap` runner a worker's owner configures
+(external.commands): one command line, one way to read what the tools wrote.
 """
 
 from __future__ import annotations
@@ -29,14 +30,21 @@ class RtabmapTools:
 
 
 def reprocess_argv(
-    reprocess: str, params: dict[str, float | int | bool], database: Path, output: Path, *, g2: bool = True
+    reprocess: str,
+    params: dict[str, float | int | bool],
+    database: Path,
+    output: Path,
+    *,
+    g2: bool = True,
+    into_database: bool = False,
 ) -> list[str]:
-    """The thesis's command: `rtabmap-reprocess [-g2] --Name value ... in.db out.db`, names sorted. A value comes
-    after its `--Name`, and a name must be RTAB-Map's `Group/Name`, so neither can be read as an option."""
+    """The thesis's command: `rtabmap-reprocess [-g2 [-db]] --Name value ... in.db out.db`, names sorted. A value
+    comes after its `--Name`, and a name must be RTAB-Map's `Group/Name`, so neither can be read as an option.
+    `-db` saves the `-g2` map in out.db instead of a PGM beside it."""
     malformed = sorted(name for name in params if not NAME_PATTERN.match(name))
     if malformed:
         raise ValueError(f"not an RTAB-Map parameter name (Group/Name): {', '.join(malformed)}")
-    argv = [reprocess, *(["-g2"] if g2 else [])]
+    argv = [reprocess, *(["-g2"] if g2 else []), *(["-db"] if g2 and into_database else [])]
     for name in sorted(params):
         argv += [f"--{name}", rtabmap_text(params[name])]
     return [*argv, str(database), str(output)]
@@ -55,15 +63,17 @@ def reprocess(
     out_dir: Path,
     *,
     g2: bool,
+    into_database: bool = False,
     cwd: Path | None = None,
 ) -> str:
-    """Reprocess `database` into `out_dir`/output.db (and the -g2 map beside it); answers the tool's output."""
+    """Reprocess `database` into `out_dir`/output.db (and the -g2 map beside it, or with `into_database` in it);
+    answers the tool's output."""
     if not database.is_file():
         raise RunFailed(f"input database not found: {database}")
-    argv = reprocess_argv(tools.reprocess, params, database, out_dir / "output.db", g2=g2)
+    argv = reprocess_argv(tools.reprocess, params, database, out_dir / "output.db", g2=g2, into_database=into_database)
     done = run(argv, timeout_s=tools.timeout_s, cwd=cwd or out_dir, env=tools.env)
     check(done, "rtabmap-reprocess")
-    if g2 and not (out_dir / G2_MAP).is_file():
+    if g2 and not into_database and not (out_dir / G2_MAP).is_file():
         raise RunFailed(f"rtabmap-reprocess -g2 wrote no {G2_MAP}; output: {tail(done.stdout + done.stderr)}")
     return done.stdout
 

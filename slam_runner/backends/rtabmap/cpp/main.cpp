@@ -7,7 +7,8 @@
 //              own table: an unknown name is an error, never silently ignored) plus the bridge's own options
 //              "bridge/database" (a path, or empty for an in-memory database that is never written).
 //   FRAME  (2) one 1 Hz keyframe: odometry pose and variance, pinhole camera, RGB (BGR8) and depth (uint16 mm)
-//              images, the depthimage_to_laserscan scan as 2D points. Rtabmap::process runs on it; the local
+//              images, the depthimage_to_laserscan scan as 2D points (a LiDAR's frame: 0 x 0 images, no camera,
+//              its scan's points). Rtabmap::process runs on it; the local
 //              occupancy grid of a new node goes to the global map cache exactly as rtabmap-reprocess -g2 does,
 //              and the global grid is updated from the optimised poses (every frame, whether sent or not).
 //              The reply carries the node id, that node's local-grid cell counts (the thesis's eta), every
@@ -156,16 +157,21 @@ class Session {
     const int32_t beams = r.get<int32_t>();
     const double laserX = r.get<double>(), laserY = r.get<double>(), laserZ = r.get<double>();
     const float rangeMax = r.get<float>();
-    if (width <= 0 || height <= 0 || width > 4096 || height > 4096 || beams < 0 || beams > 100000)
+    const bool images = width > 0 || height > 0;  // 0 x 0: a LiDAR's frame, the scan alone
+    if ((images && (width <= 0 || height <= 0)) || width > 4096 || height > 4096 || beams < 0 || beams > 100000)
       throw std::runtime_error("FRAME with impossible sizes");
     cv::Mat scan(1, beams, CV_32FC2);
     r.take(scan.data, sizeof(float) * 2 * beams);
-    cv::Mat rgb(height, width, CV_8UC3), depth(height, width, CV_16UC1);
-    r.take(rgb.data, rgb.total() * rgb.elemSize());
-    r.take(depth.data, depth.total() * depth.elemSize());
-
-    const Transform cameraPose = Transform(camX, camY, camZ, 0, 0, 0) * rtabmap::CameraModel::opticalRotation();
-    rtabmap::CameraModel camera(fx, fy, cx, cy, cameraPose, 0.0, cv::Size(width, height));
+    cv::Mat rgb, depth;
+    rtabmap::CameraModel camera;  // none, as rtabmap_ros's node subscribed to a scan only makes its data
+    if (images) {
+      rgb.create(height, width, CV_8UC3);
+      depth.create(height, width, CV_16UC1);
+      r.take(rgb.data, rgb.total() * rgb.elemSize());
+      r.take(depth.data, depth.total() * depth.elemSize());
+      const Transform cameraPose = Transform(camX, camY, camZ, 0, 0, 0) * rtabmap::CameraModel::opticalRotation();
+      camera = rtabmap::CameraModel(fx, fy, cx, cy, cameraPose, 0.0, cv::Size(width, height));
+    }
     rtabmap::LaserScan laser(scan, beams, rangeMax, rtabmap::LaserScan::kXY,
                              Transform(laserX, laserY, laserZ, 0, 0, 0));
     rtabmap::SensorData data(laser, rgb, depth, camera, ++frames_, stamp);
