@@ -13,6 +13,8 @@ import re
 from collections.abc import Iterable
 from typing import Any
 
+from ga.space import PRESETS
+
 WORLD_FIELD = "runner.simulator.world"
 NAME_RULE = "1–64 letters, digits, '_' or '-'"
 PHRASES: list[tuple[str, str]] = [
@@ -88,7 +90,7 @@ def _message(field: str, error: dict[str, Any]) -> str:
             )
         return f"a world's name has {NAME_RULE} (or give an inline world as a mapping)"
     if field == "space" and isinstance(value, str):
-        return "a space is 'rtabmap', 'gmapping' or a mapping with genes"
+        return f"a space is {', '.join(repr(name) for name in PRESETS)} or a mapping with genes"
     return reworded(str(error["msg"]))
 
 

@@ -48,6 +48,8 @@ class Report(BaseModel):
     name: str
     setup: int
     ranking: str
+    strategy: str = "ga"
+    """ga: the GA's children; random: random search (its children drawn at random)."""
     objectives: list[str]
     generation: int | None
     """The generation the table describes (the last finished)."""
@@ -286,6 +288,7 @@ def build_report(store: StudyStore, study: str) -> Report:
         name=spec.name,
         setup=spec.setup,
         ranking=spec.ranking,
+        strategy=spec.strategy,
         objectives=list(spec.objectives),
         generation=last.generation if last else None,
         converged_generation=converged_generation(generations),
@@ -430,7 +433,8 @@ def render_markdown(report: Report) -> str:
     lines = [
         f"# {report.name}",
         "",
-        f"Study `{report.study}`: thesis setup {report.setup}, ranking {report.ranking.upper()}, objectives "
+        f"Study `{report.study}`: thesis setup {report.setup}, ranking {report.ranking.upper()}"
+        f"{', children drawn at random (random search)' if report.strategy == 'random' else ''}, objectives "
         f"{', '.join(report.objectives)}.",
     ]
     lines += _recommendation(report, roles)

@@ -149,6 +149,11 @@ class StudyCreate(BaseModel):
     ranking: Literal["dc", "dr", "sf", "nsga2"] = Field(default="dr", examples=["dr"])
     """How candidates are ranked: dc Dominance Count, dr Dominance Rank, sf Switching Fitness (one objective at
     a time, switched every `switch_every` generations), nsga2 (non-dominated sorting and crowding)."""
+    strategy: Literal["ga", "random"] = Field(default="ga", examples=["ga"])
+    """How each generation's children are made: ga, the thesis's (each parent's child by one-gene mutation;
+    `crossover_rate` for crossover); random, drawn at random from the space — random search with the same
+    ranking, survivors, seeds, reports and verification, the baseline a study of the GA should beat at the
+    same size."""
     setup: Literal[1, 2, 3] = Field(default=3, examples=[3])
     """1: replay one recording; 2: deterministic runs, children only; 3: noisy runs, everyone every generation."""
     population: JsonInt = Field(default=50, ge=2, le=1000, examples=[50])
@@ -214,6 +219,8 @@ class StudyCreate(BaseModel):
             raise ValueError("objectives must not repeat")
         if self.min_coverage_m2 is not None and self.min_coverage_fraction is not None:
             raise ValueError("give min_coverage_m2 or min_coverage_fraction, not both")
+        if self.strategy == "random" and self.crossover_rate > 0:
+            raise ValueError("crossover_rate crosses the GA's parents: strategy random draws its children at random")
         if self.runner.name == "simulator":
             unknown = [g for g in self.parameter_space().names if g not in MIMIC_PARAMETERS]
             if unknown:
@@ -258,6 +265,7 @@ class StudyCreate(BaseModel):
             space=self.parameter_space(),
             objectives=list(self.objectives),
             ranking=self.ranking,
+            strategy=self.strategy,
             policy=SETUP_POLICY[self.setup],
             population_size=self.population,
             generations=self.generations,

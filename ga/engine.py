@@ -165,19 +165,20 @@ def _all_failed(state: StudyState) -> str:
 
 
 def _breed(state: StudyState) -> StudyState:
-    """Children of the current population; the pool becomes parents then children."""
+    """Children of the current population (one per parent; under strategy `random` drawn at random instead, and
+    nobody's child); the pool becomes parents then children."""
     rng = generator_from_state(state.rng_state)
+    config = state.config
     parents = [state.candidates[cid] for cid in state.population]
     next_id = state.next_id
+    if config.strategy == "random":
+        offspring = [(config.space.sample(rng), None) for _ in parents]
+    else:
+        made = make_children([p.params for p in parents], config.space, rng, config.crossover_rate)
+        offspring = [(params, parent.id) for params, parent in zip(made, parents, strict=True)]
     children = [
-        Candidate(id=next_id + i, params=params, parent=parent.id, born=state.generation)
-        for i, (params, parent) in enumerate(
-            zip(
-                make_children([p.params for p in parents], state.config.space, rng, state.config.crossover_rate),
-                parents,
-                strict=True,
-            )
-        )
+        Candidate(id=next_id + i, params=params, parent=parent, born=state.generation)
+        for i, (params, parent) in enumerate(offspring)
     ]
     return state.model_copy(
         update={

@@ -13,6 +13,7 @@ from ga.keys import evaluation_key
 from ga.space import ParameterSpace, Params
 
 RankingName = Literal["dc", "dr", "sf", "nsga2"]
+StrategyName = Literal["ga", "random"]
 
 
 class EvaluationPolicy(StrEnum):
@@ -32,6 +33,10 @@ class MogaConfig(BaseModel):
     space: ParameterSpace
     objectives: list[str] = Field(min_length=1, max_length=16)
     ranking: RankingName = "dr"
+    strategy: StrategyName = "ga"
+    """How each generation's children are made: `ga` by mutating (and with `crossover_rate`, crossing) the
+    parents; `random` drawn from the space independently of them — random search with the GA's bookkeeping (the
+    same ranking, (μ+λ) survivors, seeds and evaluations), the baseline a search must beat at equal size."""
     policy: EvaluationPolicy = EvaluationPolicy.ONCE
     population_size: int = Field(default=50, ge=2, le=10_000)
     generations: int = Field(default=60, ge=1, le=100_000)

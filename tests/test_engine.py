@@ -187,3 +187,20 @@ def test_outstanding_counts_what_ask_would_return_in_every_state():
             state = tell(state, half)  # failures retried once, then ranked last
             assert outstanding(state) == len(ask(state))
         assert outstanding(state) == 0 == len(ask(state))
+
+
+def test_random_search_draws_children_from_the_space_not_from_their_parents():
+    """strategy random: every child is nobody's, drawn across the whole space (not one gene from a parent); the
+    rest of the study is the GA's; the same seed asks for the same runs twice."""
+    state = start(config(strategy="random", population_size=30))
+    children = [state.candidates[cid] for cid in state.pool[30:]]
+    assert all(c.parent is None for c in children)
+    parents = [state.candidates[cid].params for cid in state.pool[:30]]
+    changed = [sum(c.params[g] != p[g] for g in c.params) for c, p in zip(children, parents, strict=True)]
+    assert max(changed) == 3  # a GA child differs from its parent in one gene; a random draw in all three
+    ga_children = [start(config(population_size=30)).candidates[cid] for cid in range(30, 60)]
+    assert all(c.parent is not None for c in ga_children)
+    assert ask(start(config(strategy="random"))) == ask(start(config(strategy="random")))
+    finished = run_to_end(start(config(strategy="random")), synthetic)
+    assert finished.finished and len(finished.history) == 4
+    assert run_to_end(start(config(strategy="random")), synthetic).history == finished.history

@@ -21,7 +21,9 @@ BAD_SPECS = [
     ({"runner": {"name": "simulator", "simulator": {"world": {"size_m": [4, 4]}}}}, "runner.simulator.world",
      "name: required"),
     ({"space": {"Vis/MinInliers": {"low": 1}}}, "space.genes", "required"),
-    ({"space": "rtabmapp"}, "space", "a space is 'rtabmap', 'gmapping' or a mapping with genes"),
+    ({"space": "rtabmapp"}, "space", "a space is 'rtabmap', 'rtabmap-lidar', 'gmapping' or a mapping with genes"),
+    ({"strategy": "annealing"}, "strategy", "should be 'ga' or 'random'"),
+    ({"strategy": "random", "crossover_rate": 0.5}, "body", "strategy random draws its children at random"),
     ({"population": 1}, "population", "should be at least 2"),
     ({"paired": "maybe"}, "paired", "should be true or false"),
     ({"paired": 0}, "paired", "should be true or false"),  # never coerced, as numbers are not

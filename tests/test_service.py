@@ -82,10 +82,11 @@ def test_every_setup_and_ranking_runs_to_the_end_sharing_two_workers(processes):
     assert {s["id"] for s in listed} == set(studies.values())
 
 
-def test_setup_2_reaches_the_same_final_population_as_the_engine_in_one_process(processes):
+@pytest.mark.parametrize("strategy", ["ga", "random"])
+def test_setup_2_reaches_the_same_final_population_as_the_engine_in_one_process(processes, strategy):
     _, url = processes.api()
     processes.workers(2, url)
-    body = spec(setup=2, population=5, generations=3, seed=11)
+    body = spec(setup=2, population=5, generations=3, seed=11, strategy=strategy)
     study = submit(url, body)
     finish(url, study)
     expected = reference(body)
