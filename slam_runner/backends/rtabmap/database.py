@@ -12,6 +12,7 @@ from __future__ import annotations
 import sqlite3
 import struct
 import zlib
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,7 +40,7 @@ def read_saved_graph(database: Path) -> SavedGraph:
     if not database.is_file():
         raise RunFailed(f"rtabmap-reprocess wrote no {database.name}")
     try:
-        with sqlite3.connect(f"file:{database}?mode=ro", uri=True) as db:
+        with closing(sqlite3.connect(f"file:{database}?mode=ro", uri=True)) as db:  # closed, not only committed
             admin = db.execute(
                 "SELECT opt_map, opt_map_x_min, opt_map_y_min, opt_map_resolution, opt_ids, opt_poses FROM Admin"
             ).fetchone()
