@@ -50,6 +50,14 @@ def live_window_of(grid: GridMap) -> OccupancyMap:
     return planning_window(OccupancyMap(grid.cells, grid.cell_m, (grid.x_min_m, grid.y_min_m, 0.0)), PLANNING_CELL_M)
 
 
+def scan_points(ranges: np.ndarray, bearings: np.ndarray) -> np.ndarray:
+    """A scan's returns as (N, 2) float32 points in its own frame; beams without a return (NaN) left out, as
+    LaserScan's conversion to points leaves them."""
+    valid = np.isfinite(ranges)
+    r, b = ranges[valid].astype(np.float64), bearings[valid]
+    return np.column_stack([r * np.cos(b), r * np.sin(b)]).astype(np.float32)
+
+
 class RtabmapBackend:
     """Drives one bridge session (already started) through a mapping run. `maps_dir`: where the bridge leaves its
     map files at the end (a temporary directory if None).
@@ -87,10 +95,7 @@ class RtabmapBackend:
         image (640 beams; the mimic's 160-beam scan is its own speed-up, not what RTAB-Map saw)."""
         if frame.rgbd is None or self.camera is None:
             raise ValueError("real RTAB-Map on a camera needs the frame's RGB-D images (render them: wants_images)")
-        ranges = scan_from_depth(frame.rgbd.depth_mm, self.camera, SCAN_RANGE_MIN_M)
-        valid = np.isfinite(ranges)
-        r, b = ranges[valid].astype(np.float64), self.image_bearings[valid]
-        scan_xy = np.column_stack([r * np.cos(b), r * np.sin(b)]).astype(np.float32)
+        scan_xy = scan_points(scan_from_depth(frame.rgbd.depth_mm, self.camera, SCAN_RANGE_MIN_M), self.image_bearings)
         sensor = (CAMERA_OFFSET_X_M, 0.0, CAMERA_HEIGHT_M)
         return SensorFrame(
             stamp_s=STAMP_EPOCH_S + frame.t_s,
@@ -170,10 +175,7 @@ class RtabmapLidarBackend(RtabmapBackend):
         self.bearings = lidar.bearings()
 
     def _sensor_frame(self, frame: Frame) -> SensorFrame:
-        """The LiDAR's returns as points in its own frame (beams without a return left out, as LaserScan's
-        conversion to points does)."""
-        valid = np.isfinite(frame.ranges)
-        r, b = frame.ranges[valid].astype(np.float64), self.bearings[valid]
+        """The LiDAR's returns as points in its own frame (scan_points)."""
         return SensorFrame(
             stamp_s=STAMP_EPOCH_S + frame.t_s,
             odom=frame.odom,
@@ -185,7 +187,7 @@ class RtabmapLidarBackend(RtabmapBackend):
             camera_xyz=(0.0, 0.0, 0.0),
             laser_xyz=(self.lidar.x_m, 0.0, self.lidar.height_m),
             scan_range_max_m=self.lidar.range_max_m,
-            scan_xy=np.column_stack([r * np.cos(b), r * np.sin(b)]).astype(np.float32),
+            scan_xy=scan_points(frame.ranges, self.bearings),
             rgbd=None,
         )
 
