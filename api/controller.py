@@ -483,6 +483,7 @@ class Controller:
             setup=spec.setup,
             runner=spec.runner,
             repeats=spec.repeats,
+            aggregate=spec.aggregate,
             member_timeout_s=math.ceil(spec.evaluation_timeout_s * spec.repeats),
         )
         key = self.seal_key()

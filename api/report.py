@@ -11,6 +11,7 @@ import numpy as np
 from pydantic import BaseModel
 from scipy.stats import spearmanr
 
+from api.schemas import StudyCreate
 from api.store import EvaluationRecord, StudyStore
 from api.verification import VerificationPublic, VerificationStore
 from ga import GenerationRecord
@@ -49,7 +50,7 @@ class Report(BaseModel):
     setup: int
     ranking: str
     strategy: str = "ga"
-    """ga: the GA's children; random: random search (its children drawn at random)."""
+    """ga: the GA's children; random: random search (its children drawn at random); tpe, gp: Optuna's."""
     objectives: list[str]
     generation: int | None
     """The generation the table describes (the last finished)."""
@@ -67,6 +68,8 @@ class Report(BaseModel):
     """Runs per evaluation (their mean is ranked)."""
     front_noise: str = ""
     """With repeats > 1: whether the last front's members differ by more than their noise, in words."""
+    racing: str = ""
+    """With racing: how each generation raced, and the runs it spent and saved, in words."""
     min_coverage_m2: float | None = None
     """The study's constraint, if any: maps knowing less are infeasible (with min_coverage_fraction: the bound
     it gave, from the default run's coverage)."""
@@ -300,6 +303,7 @@ def build_report(store: StudyStore, study: str) -> Report:
         warnings=[] if verification else truth_warnings(table),
         repeats=spec.repeats,
         front_noise=front_noise(last, records, spec.repeats, list(spec.objectives)) if last else "",
+        racing=racing_summary(spec, generations),
         min_coverage_m2=min_coverage,
         min_coverage_fraction=spec.min_coverage_fraction,
         infeasible=last.infeasible if last else 0,
@@ -308,6 +312,28 @@ def build_report(store: StudyStore, study: str) -> Report:
         reason=meta.get("reason"),
         runner_knows_truth=spec.runner.name in TRUTH_RUNNERS,
     )
+
+
+def racing_summary(spec: StudyCreate, generations: list[GenerationRecord]) -> str:
+    """What racing did, in words: its rule, and the runs the finished generations spent against max_runs each."""
+    racing = spec.racing
+    if racing is None:
+        return ""
+    raced = [g for g in generations if g.runs is not None]
+    spent, saved = sum(g.runs or 0 for g in raced), sum(g.runs_saved for g in raced)
+    eliminated = sum(g.eliminated for g in raced)
+    combined = "mean" if spec.aggregate.how == "mean" else spec.aggregate.label()
+    text = (
+        f"Racing: every member ran {racing.min_runs} times on its generation's shared seeds, then only the members no "
+        f"incumbent statistically dominated (paired t-tests at α = {racing.alpha:g}) ran on, up to {racing.max_runs}; "
+        f"each member is ranked on the {combined} of its runs, the eliminated after the rest."
+    )
+    if raced:
+        text += (
+            f" Over {len(raced)} generation(s): {spent} runs spent, {eliminated} member(s) eliminated, "
+            f"{saved} runs saved against {racing.max_runs} each ({saved / (spent + saved):.0%})."
+        )
+    return text
 
 
 def constraint_lines(report: Report) -> list[str]:
@@ -392,6 +418,8 @@ def _recommendation(report: Report, roles: dict[str, ReportRow]) -> list[str]:
             f"Converged in generation {converged}: from generation {converged} to the last, every generation's "
             "fittest candidate is the same one — found then, not beaten since.",
         ]
+    if report.racing:
+        lines += ["", report.racing]
     if report.repeats > 1:
         lines += [
             "",
@@ -405,8 +433,12 @@ def _recommendation(report: Report, roles: dict[str, ReportRow]) -> list[str]:
         "",
         f"## Generation {report.generation}: default, best and worst",
         "",
-        "One run each, as the search saw them (in setup 3 a noisy draw): their difference is not the improvement — "
-        "the verification above is.",
+        (
+            "Best and worst as the race ranked them (their runs combined), the default on one run"
+            if report.racing
+            else "One run each, as the search saw them (in setup 3 a noisy draw)"
+        )
+        + ": their difference is not the improvement — the verification above is.",
     ]
 
 
@@ -427,6 +459,14 @@ def _verified(report: Report) -> list[str]:
     ]
 
 
+STRATEGY_WORDS = {
+    "random": ", children drawn at random (random search)",
+    "tpe": ", children asked of Optuna's TPE sampler",
+    "gp": ", children asked of Optuna's Gaussian-process sampler",
+}
+"""How the report's first line names a strategy other than the thesis's GA."""
+
+
 def render_markdown(report: Report) -> str:
     roles = {row.role: row for row in report.table}
     columns = [r for r in ("default", "best", "worst") if r in roles]
@@ -434,7 +474,7 @@ def render_markdown(report: Report) -> str:
         f"# {report.name}",
         "",
         f"Study `{report.study}`: thesis setup {report.setup}, ranking {report.ranking.upper()}"
-        f"{', children drawn at random (random search)' if report.strategy == 'random' else ''}, objectives "
+        f"{STRATEGY_WORDS.get(report.strategy, '')}, objectives "
         f"{', '.join(report.objectives)}.",
     ]
     lines += _recommendation(report, roles)

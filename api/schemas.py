@@ -6,9 +6,10 @@ from typing import Any, Literal, Self
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationInfo, field_validator, model_validator
 
-from ga import EvaluationPolicy, MogaConfig, ParameterSpace
+from ga import Aggregate, EvaluationPolicy, MogaConfig, ParameterSpace, Racing
 from ga.constraints import Constraint, bounds_problem
 from ga.numbers import JsonFloat, JsonInt, json_float
+from ga.strategies import gp_problem
 from slam_runner import (
     GMAPPING_PARAMETERS,
     MIMIC_PARAMETERS,
@@ -24,6 +25,7 @@ Proxy = Literal["n_c", "n_e", "eta", "eta_canvas"]
 """eta: the thesis's η, the mean occupied share of the run's local maps; eta_canvas: occupied / all cells of
 the saved map (needs no local maps, so any runner gives it)."""
 TruthMeasure = Literal[
+    "broken_runs",
     "ate",
     "ate_aligned",
     "occupied_error",
@@ -118,12 +120,14 @@ class StudyCreate(BaseModel):
 
     name: str = Field(min_length=1, max_length=100, examples=["setup 3, DR, RoboticsLab"])
     """A name for people (the dashboard, the report); studies are addressed by the id the API returns."""
-    space: ParameterSpace | Literal["rtabmap", "rtabmap-lidar", "gmapping"] = Field(
+    space: ParameterSpace | Literal["rtabmap", "rtabmap-loop", "rtabmap-lidar", "gmapping"] = Field(
         default="rtabmap", examples=["rtabmap"]
     )
     """What to tune: `rtabmap` (the thesis's Mem/RehearsalSimilarity, Kp/MaxDepth, Vis/MinInliers with the
-    demo launch's defaults), `rtabmap-lidar` (RTAB-Map's ICP, proximity, node spacing and grid range, for
-    rtabmap_sim on the turtlebot3), `gmapping` (GMapping's particles, update distances, scan-matching and
+    demo launch's defaults), `rtabmap-loop` (loop-closure acceptance and drift: Rtabmap/LoopThr,
+    RGBD/OptimizeMaxError, Vis/MinInliers, proximity, feature depth and count, Optimizer/Robust, Grid/RangeMax; for
+    rtabmap_sim, as the mimic models only some), `rtabmap-lidar` (RTAB-Map's ICP, proximity, node spacing and grid
+    range, for rtabmap_sim on the turtlebot3), `gmapping` (GMapping's particles, update distances, scan-matching and
     motion-model parameters, defaults the TurtleBot3 launch's: for runner gmapping_sim), or your own genes."""
     runner: RunnerChoice = RunnerChoice()
     """Where candidates run: a runner name some worker offers, and the simulator's options."""
@@ -149,11 +153,14 @@ class StudyCreate(BaseModel):
     ranking: Literal["dc", "dr", "sf", "nsga2"] = Field(default="dr", examples=["dr"])
     """How candidates are ranked: dc Dominance Count, dr Dominance Rank, sf Switching Fitness (one objective at
     a time, switched every `switch_every` generations), nsga2 (non-dominated sorting and crowding)."""
-    strategy: Literal["ga", "random"] = Field(default="ga", examples=["ga"])
+    strategy: Literal["ga", "random", "tpe", "gp"] = Field(default="ga", examples=["ga"])
     """How each generation's children are made: ga, the thesis's (each parent's child by one-gene mutation;
     `crossover_rate` for crossover); random, drawn at random from the space — random search with the same
     ranking, survivors, seeds, reports and verification, the baseline a study of the GA should beat at the
-    same size."""
+    same size; tpe or gp, asked of Optuna's multi-objective TPE or Gaussian-process sampler, fitted to every
+    evaluation so far (gp needs PyTorch: `pip install 'mogaslam[gp]'`, and takes seconds per child). For the
+    model-based two, `population` is the batch: how many children are asked before any of them is told — fewer
+    per generation learn more per run, more keep more workers busy."""
     setup: Literal[1, 2, 3] = Field(default=3, examples=[3])
     """1: replay one recording; 2: deterministic runs, children only; 3: noisy runs, everyone every generation."""
     population: JsonInt = Field(default=50, ge=2, le=1000, examples=[50])
@@ -177,6 +184,15 @@ class StudyCreate(BaseModel):
     """Mapping runs per evaluation, each with its own seed derived from the evaluation's: the GA ranks on their
     mean, and every member shows mean ± standard deviation (1: one run, as the thesis). Meant for setup 3's noise;
     a job's timeout grows with it (evaluation_timeout_s per run)."""
+    racing: Racing | None = Field(default=None, examples=[{"min_runs": 2, "max_runs": 10, "alpha": 0.05}])
+    """Setup 3: race each generation's pool instead of one run each (irace, SMAC): every member runs `min_runs`
+    times on the generation's shared seeds, then only those no incumbent statistically dominates (paired t-tests
+    at `alpha`) get further runs, up to `max_runs`; the eliminated stop early and rank after the rest. The ranking
+    sees each member's runs combined by `aggregate`. None: one run each (or `repeats`)."""
+    aggregate: Aggregate = Aggregate()
+    """How a member's several runs (racing, or `repeats` > 1) combine into the value per objective it is ranked on:
+    `{how: mean}` (default), `median`, `worst`, or `cvar` with `cvar_level` (the mean of that worst share of its
+    runs). The rate measure broken_runs is always their mean."""
     min_coverage_m2: json_float(ge=0.0, le=1e6) | None = Field(default=None, examples=[20.0])  # type: ignore[valid-type]
     """Degenerate maps never win: a candidate whose map knows less than this many m² is infeasible and ranks
     after every feasible one, in every ranking method (constraint domination). None: no constraint."""
@@ -219,8 +235,11 @@ class StudyCreate(BaseModel):
             raise ValueError("objectives must not repeat")
         if self.min_coverage_m2 is not None and self.min_coverage_fraction is not None:
             raise ValueError("give min_coverage_m2 or min_coverage_fraction, not both")
-        if self.strategy == "random" and self.crossover_rate > 0:
-            raise ValueError("crossover_rate crosses the GA's parents: strategy random draws its children at random")
+        if self.strategy != "ga" and self.crossover_rate > 0:
+            raise ValueError(f"crossover_rate crosses the GA's parents: strategy {self.strategy} does not breed")
+        if self.strategy == "gp" and (problem := gp_problem()):
+            raise ValueError(problem)
+        self._check_runs()
         if self.runner.name == "simulator":
             unknown = [g for g in self.parameter_space().names if g not in MIMIC_PARAMETERS]
             if unknown:
@@ -245,6 +264,20 @@ class StudyCreate(BaseModel):
         if self.expected_evaluations() > MAX_EVALUATIONS:
             raise ValueError(f"population × generations asks for more than {MAX_EVALUATIONS:,} evaluations")
         return self
+
+    def _check_runs(self) -> None:
+        """Racing and repeats are two ways to run a member several times; an aggregate needs several runs."""
+        if self.racing is not None:
+            if self.setup != 3:
+                raise ValueError("racing re-runs every member on each generation's seeds: setup 3 only")
+            if self.repeats > 1:
+                raise ValueError("racing decides how many runs each member gets: give racing or repeats, not both")
+            if not self.paired:
+                raise ValueError("racing compares members run for run on shared seeds: it needs paired true")
+        if self.aggregate.how != "mean" and self.racing is None and self.repeats == 1:
+            raise ValueError(
+                f"aggregate {self.aggregate.how} combines several runs of a member: give racing or repeats > 1"
+            )
 
     def _check_lidar_only_genes(self) -> None:
         """RTAB-Map on the TurtleBot3 sees no image: a gene acting on images only would tune nothing."""
@@ -275,6 +308,8 @@ class StudyCreate(BaseModel):
             crossover_rate=self.crossover_rate,
             constraints=self.engine_constraints(),
             paired=self.paired,
+            racing=self.racing,
+            aggregate=self.aggregate,
         )
 
     def engine_constraints(self) -> list[Constraint]:
@@ -286,9 +321,10 @@ class StudyCreate(BaseModel):
         return bounds
 
     def expected_evaluations(self) -> int:
-        """Successful evaluations a complete study records (failures and retries aside)."""
+        """Successful evaluations a complete study records (failures and retries aside; racing: at most, as if no
+        member were eliminated)."""
         if SETUP_POLICY[self.setup] is EvaluationPolicy.EVERY_GENERATION:
-            return 2 * self.population * self.generations
+            return 2 * self.population * self.generations * (self.racing.max_runs if self.racing else 1)
         return 2 * self.population + self.population * (self.generations - 1)
 
 
@@ -305,13 +341,16 @@ class EvaluationCounts(BaseModel):
     running: int
     """Jobs enqueued and not yet recorded."""
     expected: int
+    """Successful evaluations a complete study records (racing: at most, every member at max_runs)."""
 
 
 class GenerationProgress(BaseModel):
     evaluated: int
-    """Members of the current generation's pool with a result (success, or failure after every retry)."""
+    """Members of the current generation's pool with a result (success, or failure after every retry); racing:
+    runs of the generation with a result."""
     total: int
-    """Members the current generation must evaluate (setups 1–2: new children only; setup 3: the whole pool)."""
+    """Members the current generation must evaluate (setups 1–2: new children only; setup 3: the whole pool);
+    racing: the most runs the generation can still come to (it shrinks as members are eliminated)."""
 
 
 class StudyPublic(BaseModel):
@@ -330,6 +369,7 @@ class StudyPublic(BaseModel):
     evaluations: EvaluationCounts
     throughput_per_s: float
     eta_s: float | None
+    """Seconds to go at the throughput so far (racing: at most, from `expected`'s upper bound)."""
     spec: StudyCreate
     links: dict[str, str]
 
@@ -359,6 +399,12 @@ class GenerationSummary(BaseModel):
     failed: int
     infeasible: int
     """Members that broke the study's constraint (min_coverage_m2): ranked after every feasible one."""
+    runs: int | None = None
+    """Racing: the runs the generation spent; None without racing (one per member, or `repeats`)."""
+    eliminated: int = 0
+    """Racing: members eliminated before max_runs."""
+    runs_saved: int = 0
+    """Racing: runs fewer than `repeats: max_runs` would have made."""
     links: dict[str, str]
 
 
@@ -373,7 +419,12 @@ class MemberPublic(BaseModel):
     violation: float
     """0: feasible (or no constraint); above 0, how far it misses, relative to the bound (0.25: 25 % short)."""
     objectives_std: dict[str, float] | None
-    """With `repeats` > 1: the sample standard deviation of each objective over the runs (objectives: their mean)."""
+    """With `repeats` > 1 or racing: the sample standard deviation of each objective over the runs (objectives:
+    their aggregate)."""
+    runs: int = 1
+    """Runs its objectives combine (racing: as many as it got before it was eliminated)."""
+    eliminated_by: int | None = None
+    """Racing: the incumbent that statistically dominated it, so it got no more runs."""
     seed: int | None
     worker: str | None
     duration_s: float | None
@@ -396,6 +447,10 @@ class GenerationPublic(BaseModel):
     hypervolume_reference: list[float] | None
     failed: int
     infeasible: int
+    runs: int | None = None
+    """Racing: the runs the generation spent."""
+    eliminated: int = 0
+    runs_saved: int = 0
 
 
 class FailurePublic(BaseModel):
@@ -414,6 +469,8 @@ class EvaluationPublic(BaseModel):
     key: str
     generation: int
     attempt: int
+    run: int = 0
+    """Racing: which of the candidate's runs in the generation (0 otherwise)."""
     seed: int
     objectives: dict[str, float] | None
     error: str | None

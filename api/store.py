@@ -16,7 +16,17 @@ import redis
 from pydantic import BaseModel, ConfigDict, model_validator
 
 from api.schemas import StudyCreate, StudyStatus
-from ga import Candidate, Evaluation, EvaluationRequest, GenerationRecord, StudyState, compact, outstanding, start
+from ga import (
+    Candidate,
+    Evaluation,
+    EvaluationRequest,
+    GenerationRecord,
+    StudyState,
+    compact,
+    outstanding,
+    race_progress,
+    start,
+)
 from worker import keys
 from worker.protocol import EvaluationOutcome
 
@@ -78,10 +88,13 @@ def _glob_escape(text: str) -> str:
 def progress_fields(state: StudyState) -> dict[str, int]:
     """What `GET /studies/{id}` reports of the GA's state, written beside the state at every commit so that a
     read never parses the state (tens of KB of JSON) itself: the current generation, and how many of its pool's
-    members that need an evaluation have one."""
+    members that need an evaluation have one (racing: how many runs it has made, of the most it can come to)."""
     if state.finished:
         return {"progress_generation": state.generation, "progress_evaluated": 0, "progress_total": 0}
     g = state.generation
+    if state.config.racing is not None:
+        done, at_most = race_progress(state)
+        return {"progress_generation": g, "progress_evaluated": done, "progress_total": at_most}
     needing = [c for c in state.pool if not any(e.ok and e.generation < g for e in state.evaluations_for(c, g))]
     return {
         "progress_generation": g,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from statistics import stdev
 
 from api.baseline import BASELINE_CANDIDATE
 from api.schemas import (
@@ -18,7 +19,7 @@ from api.schemas import (
     StudySummary,
 )
 from api.store import EvaluationRecord, StudyStore, parse_spec, progress_fields
-from ga import Candidate, EvaluationPolicy, GenerationRecord
+from ga import Candidate, EvaluationPolicy, GenerationRecord, PoolMember
 from ga.keys import evaluation_key
 
 
@@ -104,6 +105,9 @@ def generation_summaries(store: StudyStore, study: str, numbers: list[int]) -> l
                 hypervolume=record.hypervolume,
                 failed=record.failed,
                 infeasible=record.infeasible,
+                runs=record.runs,
+                eliminated=record.eliminated,
+                runs_saved=record.runs_saved,
                 links={"self": f"/studies/{study}/generations/{record.generation}"},
             )
         )
@@ -117,7 +121,7 @@ def _evaluation_behind(
     setup 3: this generation's), else its last failed attempt."""
     mine = sorted(
         (r for r in records.values() if r.evaluation.candidate == cid),
-        key=lambda r: (r.evaluation.generation, r.evaluation.attempt),
+        key=lambda r: (r.evaluation.generation, r.evaluation.run, r.evaluation.attempt),
     )
     here = [r for r in mine if r.evaluation.generation == record.generation] or mine
     ok = [r for r in here if r.evaluation.ok]
@@ -126,15 +130,17 @@ def _evaluation_behind(
 
 def _evaluation_keys(store: StudyStore, study: str, candidate: Candidate, generation: int | None) -> list[str]:
     """Every key a candidate's evaluations can have: setups 1–2 evaluate it in its birth generation only,
-    setup 3 in every generation it lives (`generation` narrows that to one); attempts up to the retries."""
+    setup 3 in every generation it lives (`generation` narrows that to one); attempts up to the retries; racing,
+    runs up to max_runs."""
     spec = store.spec(study)
+    runs = range(spec.racing.max_runs if spec.racing else 1)
     if spec.moga_config().policy is EvaluationPolicy.ONCE:
         generations = [candidate.born]
     elif generation is not None:
         generations = [generation]
     else:
         generations = list(range(candidate.born, store.state(study).generation + 1))
-    return [evaluation_key(g, candidate.id, a) for g in generations for a in range(spec.retries + 1)]
+    return [evaluation_key(g, candidate.id, a, r) for g in generations for r in runs for a in range(spec.retries + 1)]
 
 
 def generation_public(store: StudyStore, study: str, record: GenerationRecord) -> GenerationPublic:
@@ -156,7 +162,9 @@ def generation_public(store: StudyStore, study: str, record: GenerationRecord) -
                 survived=m.survived,
                 nondominated=m.nondominated,
                 violation=m.violation,
-                objectives_std=r.outcome.metrics.get("objectives_std") if r else None,
+                objectives_std=_spread(m, r, records),
+                runs=m.runs,
+                eliminated_by=m.eliminated_by,
                 seed=r.evaluation.seed if r else None,
                 worker=info.get("worker"),
                 duration_s=info.get("duration_s"),
@@ -178,7 +186,25 @@ def generation_public(store: StudyStore, study: str, record: GenerationRecord) -
         hypervolume_reference=store.state(study).hv_reference,
         failed=record.failed,
         infeasible=record.infeasible,
+        runs=record.runs,
+        eliminated=record.eliminated,
+        runs_saved=record.runs_saved,
     )
+
+
+def _spread(
+    member: PoolMember, behind: EvaluationRecord | None, records: dict[str, EvaluationRecord]
+) -> dict[str, float] | None:
+    """Each objective's standard deviation over the member's runs: a raced member's runs of the generation, or the
+    repeats one evaluation made."""
+    if member.runs < 2 or behind is None or member.objectives is None:
+        return behind.outcome.metrics.get("objectives_std") if behind else None
+    g = behind.evaluation.generation
+    mine = [r.evaluation for r in records.values() if r.evaluation.candidate == member.candidate]
+    runs = [e.objectives for e in mine if e.ok and e.generation == g and e.objectives]
+    if len(runs) < 2:
+        return behind.outcome.metrics.get("objectives_std")
+    return {name: stdev(run[name] for run in runs) for name in member.objectives if all(name in r for r in runs)}
 
 
 def _records_of(store: StudyStore, study: str, cid: int) -> list[EvaluationRecord]:
@@ -199,13 +225,14 @@ def candidate_public(store: StudyStore, study: str, cid: int) -> CandidatePublic
     if candidate is None:
         return None
     records = _records_of(store, study, cid)
-    records.sort(key=lambda r: (r.evaluation.generation, r.evaluation.attempt))
+    records.sort(key=lambda r: (r.evaluation.generation, r.evaluation.run, r.evaluation.attempt))
     base = f"/studies/{study}/candidates/{cid}"
     evaluations = [
         EvaluationPublic(
             key=key,
             generation=r.evaluation.generation,
             attempt=r.evaluation.attempt,
+            run=r.evaluation.run,
             seed=r.evaluation.seed,
             objectives=r.evaluation.objectives,
             error=r.evaluation.error,
@@ -222,7 +249,7 @@ def candidate_public(store: StudyStore, study: str, cid: int) -> CandidatePublic
             else {},
         )
         for r in records
-        for key in [evaluation_key(r.evaluation.generation, cid, r.evaluation.attempt)]
+        for key in [r.evaluation.key]
     ]
     return CandidatePublic(
         id=cid,
@@ -243,5 +270,5 @@ def map_key(store: StudyStore, study: str, cid: int, generation: int | None) -> 
         ok = [e for e in ok if e.generation <= generation]
     if not ok:
         return None
-    e = max(ok, key=lambda e: (e.generation, e.attempt))
-    return evaluation_key(e.generation, cid, e.attempt)
+    latest = max(e.generation for e in ok)
+    return min((e for e in ok if e.generation == latest), key=lambda e: (e.run, e.attempt)).key

@@ -6,9 +6,11 @@ while not state.finished:
     state = tell(state, [my_evaluate(request) for request in ask(state)])
 """
 
+from ga.aggregate import Aggregate
 from ga.constraints import Constraint, total_violation
 from ga.dominance import dominance_count, dominance_counts, dominance_rank, nondominated
-from ga.engine import ask, compact, outstanding, run_to_end, start, tell
+from ga.engine import ask, compact, outstanding, race_progress, race_status, run_to_end, start, tell
+from ga.racing import RaceStatus, Racing
 from ga.ranking import NSGA2, RANKERS, DominanceCount, DominanceRank, Ranker, Ranking, SwitchingFitness, make_ranker
 from ga.seeds import evaluation_seed, generation_seed, run_seed
 from ga.space import GMAPPING, PRESETS, RTABMAP, Gene, ParameterSpace, Params
@@ -31,6 +33,7 @@ __all__ = [
     "PRESETS",
     "RANKERS",
     "RTABMAP",
+    "Aggregate",
     "Candidate",
     "Constraint",
     "DominanceCount",
@@ -44,6 +47,8 @@ __all__ = [
     "ParameterSpace",
     "Params",
     "PoolMember",
+    "RaceStatus",
+    "Racing",
     "Ranker",
     "Ranking",
     "StudyState",
@@ -61,6 +66,8 @@ __all__ = [
     "mutate_one_gene",
     "nondominated",
     "outstanding",
+    "race_progress",
+    "race_status",
     "run_seed",
     "run_to_end",
     "start",

@@ -17,11 +17,12 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from ga.ranking import make_ranker
-from ga.seeds import generator_from_state, generator_state, run_seed, study_generator
+from ga.racing import RaceStatus, RunTable, race
+from ga.ranking import Ranking, SwitchingFitness, make_ranker
+from ga.seeds import generator_from_state, generator_state, race_seed, run_seed, study_generator
 from ga.state import Candidate, Evaluation, EvaluationRequest, MogaConfig, StudyState
+from ga.strategies import make_strategy, trials_of
 from ga.summary import summarise
-from ga.variation import make_children
 
 
 def start(config: MogaConfig) -> StudyState:
@@ -41,17 +42,26 @@ def start(config: MogaConfig) -> StudyState:
 
 
 def ask(state: StudyState) -> list[EvaluationRequest]:
-    """The evaluations still needed before the current generation can be ranked, in pool order."""
+    """The evaluations still needed before the current generation can be ranked (or, racing, before its race can
+    go on), in pool order."""
     return [
         EvaluationRequest(
             candidate=cid,
             generation=state.generation,
             attempt=attempt,
-            seed=run_seed(state.config.seed, state.generation, cid, state.config.paired),
+            run=run,
+            seed=_seed(state, cid, run),
             params=state.candidates[cid].params,
         )
-        for cid, attempt in _outstanding(state)
+        for cid, run, attempt in _outstanding(state)
     ]
+
+
+def _seed(state: StudyState, cid: int, run: int) -> int:
+    config = state.config
+    if config.racing is not None:
+        return race_seed(config.seed, state.generation, run)
+    return run_seed(config.seed, state.generation, cid, config.paired)
 
 
 def outstanding(state: StudyState) -> int:
@@ -59,17 +69,57 @@ def outstanding(state: StudyState) -> int:
     return len(_outstanding(state))
 
 
-def _outstanding(state: StudyState) -> list[tuple[int, int]]:
-    """(candidate, next attempt) of the pool members with neither a success nor every attempt used up."""
+def _outstanding(state: StudyState) -> list[tuple[int, int, int]]:
+    """(candidate, run, next attempt) of the runs with neither a success nor every attempt used up that the
+    generation needs now: run 0 of every pool member, or, racing, the runs the race asks for next."""
     if state.finished:
         return []
+    racing = state.config.racing is not None
+    needed = race_status(state).needed if racing else [(cid, 0) for cid in state.pool]
     pending = []
-    for cid in state.pool:
-        evaluations = state.evaluations_for(cid, state.generation)
-        if any(e.ok for e in evaluations) or len(evaluations) >= state.config.max_attempts:
+    for cid, run in needed:
+        tries = [e for e in state.evaluations_for(cid, state.generation) if e.run == run]
+        if any(e.ok for e in tries) or len(tries) >= state.config.max_attempts:
             continue
-        pending.append((cid, len(evaluations)))
+        pending.append((cid, run, len(tries)))
     return pending
+
+
+def race_status(state: StudyState) -> RaceStatus:
+    """The current generation's race, replayed from its recorded runs (a racing study only)."""
+    assert state.config.racing is not None
+    relevant = _relevant_objectives(state)
+    rows = {}
+    for cid in state.pool:
+        rows[cid] = [
+            run
+            if run is None or isinstance(run, str)
+            else np.array([float((run.objectives or {})[name]) for name in relevant])
+            for run in state.runs_of(cid, state.generation)
+        ]
+    table = RunTable(rows=rows, violation=lambda cid, k: state.violation_of(cid, state.generation, first=k))
+    return race(table, state.config.racing)
+
+
+def race_progress(state: StudyState) -> tuple[int, int]:
+    """(runs of the current generation resolved, the most it can still come to): every contender may run on to
+    max_runs, the eliminated and the failed get no more."""
+    assert state.config.racing is not None
+    status = race_status(state)
+    resolved = {cid: sum(r is not None for r in state.runs_of(cid, state.generation)) for cid in state.pool}
+    out = status.eliminated.keys() | status.failed
+    remaining = sum(state.config.racing.max_runs - resolved[cid] for cid in state.pool if cid not in out)
+    done = sum(resolved.values())
+    return done, done + remaining
+
+
+def _relevant_objectives(state: StudyState) -> list[str]:
+    """The objectives the generation's ranking decides on: SF's current one, or all of them."""
+    config = state.config
+    if config.ranking == SwitchingFitness.name:
+        index = SwitchingFitness(config.switch_every).objective_index(state.generation, len(config.objectives))
+        return [config.objectives[index]]
+    return list(config.objectives)
 
 
 def tell(state: StudyState, results: Iterable[Evaluation]) -> StudyState:
@@ -124,21 +174,27 @@ def _checked(result: Evaluation, request: EvaluationRequest, objectives: list[st
 
 
 def _advance(state: StudyState) -> StudyState:
-    """Rank the complete pool, keep the best |P|, and breed the next generation (or finish)."""
+    """Rank the complete pool, keep the best |P|, and breed the next generation (or finish). Racing: members
+    ranked on their aggregated runs, the eliminated after the rest (each was shown worse than an incumbent)."""
     config = state.config
     F = np.array([state.objective_row(cid, state.generation) for cid in state.pool], dtype=float)
     ids = np.array(state.pool)
     violation = np.array([state.violation_of(cid, state.generation) for cid in state.pool])
     ranker = make_ranker(config.ranking, switch_every=config.switch_every)
     ranking = ranker.rank(F, ids, state.generation, violation)
+    status = race_status(state) if config.racing is not None else None
+    if status is not None:
+        ranking = _eliminated_last(ranking, F, [cid in status.eliminated for cid in state.pool])
     survivors = [int(ids[i]) for i in ranking.order[: config.population_size]]
     hv_reference = state.hv_reference or _reference_from(F)
-    record = summarise(state, F, ranking, survivors, hv_reference, violation)
+    record = summarise(state, F, ranking, survivors, hv_reference, violation, status)
+    trials = [*state.trials, *trials_of(state, F, violation)] if make_strategy(config.strategy).keeps_trials else []
     state = state.model_copy(
         update={
             "history": [*state.history, record],
             "population": survivors,
             "hv_reference": hv_reference,
+            "trials": trials,
         }
     )
     if record.failed == len(record.members):
@@ -146,6 +202,16 @@ def _advance(state: StudyState) -> StudyState:
     if state.generation + 1 >= config.generations:
         return state.model_copy(update={"pool": [], "finished": True})
     return _breed(state.model_copy(update={"generation": state.generation + 1}))
+
+
+def _eliminated_last(ranking: Ranking, F: np.ndarray, eliminated: list[bool]) -> Ranking:
+    """The order with the eliminated members after every other successful one (in their own order), before the
+    failed ones."""
+    failed = ~np.isfinite(F).all(axis=1)
+    tiers = [[i for i in ranking.order if not failed[i] and not eliminated[i]]]
+    tiers += [[i for i in ranking.order if eliminated[i]], [i for i in ranking.order if failed[i]]]
+    order = np.array([i for tier in tiers for i in tier], dtype=ranking.order.dtype)
+    return Ranking(order=order, score=ranking.score, score_name=ranking.score_name)
 
 
 def _all_failed(state: StudyState) -> str:
@@ -165,17 +231,11 @@ def _all_failed(state: StudyState) -> str:
 
 
 def _breed(state: StudyState) -> StudyState:
-    """Children of the current population (one per parent; under strategy `random` drawn at random instead, and
-    nobody's child); the pool becomes parents then children."""
+    """One child per member of the current population, made by the study's strategy (ga.strategies); the pool
+    becomes parents then children."""
     rng = generator_from_state(state.rng_state)
-    config = state.config
-    parents = [state.candidates[cid] for cid in state.population]
+    offspring = make_strategy(state.config.strategy).children(state, rng)
     next_id = state.next_id
-    if config.strategy == "random":
-        offspring = [(config.space.sample(rng), None) for _ in parents]
-    else:
-        made = make_children([p.params for p in parents], config.space, rng, config.crossover_rate)
-        offspring = [(params, parent.id) for params, parent in zip(made, parents, strict=True)]
     children = [
         Candidate(id=next_id + i, params=params, parent=parent, born=state.generation)
         for i, (params, parent) in enumerate(offspring)

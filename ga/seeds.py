@@ -32,6 +32,12 @@ def run_seed(study_seed: int, generation: int, candidate_id: int, paired: bool) 
     return generation_seed(study_seed, generation) if paired else evaluation_seed(study_seed, generation, candidate_id)
 
 
+def race_seed(study_seed: int, generation: int, run: int) -> int:
+    """The seed of run `run` of every member of a racing generation: exactly the seeds `repeats: k` gives a
+    paired generation's evaluation (its repeat r), so racing and repeating meet the same noise run for run."""
+    return repeat_seed(generation_seed(study_seed, generation), run)
+
+
 def repeat_seed(seed: int, repeat: int) -> int:
     """The seed of run `repeat` of an evaluation that repeats its runs (`repeats: k`): repeat 0 keeps the
     request's seed; the others are drawn from (seed, repeat), independent of each other."""

@@ -168,4 +168,38 @@ range. Defaults RTAB-Map 0.23.8's own (`mogaslam-rtabmap-bridge --parameters`); 
 its parameter descriptions allow (0 voxel: none; ratio a fraction; the LDS-01 sees 3.5 m, so Grid/RangeMax
 above that changes nothing)."""
 
-PRESETS: dict[str, ParameterSpace] = {"rtabmap": RTABMAP, "rtabmap-lidar": RTABMAP_LIDAR, "gmapping": GMAPPING}
+RTABMAP_LOOP = ParameterSpace(
+    genes=[
+        Gene(name="Rtabmap/LoopThr", kind="float", low=0.01, high=0.6, default=0.11),
+        Gene(name="RGBD/OptimizeMaxError", kind="float", low=0.0, high=10.0, default=3.0),
+        Gene(name="Vis/MinInliers", kind="int", low=6, high=50, default=15),
+        Gene(name="RGBD/ProximityMaxGraphDepth", kind="int", low=0, high=200, default=50),
+        Gene(name="RGBD/ProximityPathMaxNeighbors", kind="int", low=0, high=10, default=0),
+        Gene(name="Mem/RehearsalSimilarity", kind="float", low=0.0, high=1.0, default=0.3),
+        Gene(name="Kp/MaxDepth", kind="float", low=0.0, high=10.0, default=4.0),
+        Gene(name="Kp/MaxFeatures", kind="int", low=100, high=1500, default=500),
+        Gene(name="Vis/MaxDepth", kind="float", low=0.0, high=10.0, default=0.0),
+        Gene(name="Optimizer/Robust", kind="int", low=0, high=1, default=0),
+        Gene(name="Grid/RangeMax", kind="float", low=0.0, high=8.0, default=0.0),
+    ]
+)
+"""Loop-closure acceptance and drift on the TurtleBot2, the parameters users fight (introlab/rtabmap issues 387,
+773, 1089, 1467; rtabmap_ros 821, 1323, 1362, 1371). Defaults: the demo launch's where it sets one
+(backends.launch.DEMO_TURTLEBOT_MAPPING: LoopThr 0.11, OptimizeMaxError 3, MinInliers 15, PathMaxNeighbors 0,
+RehearsalSimilarity 0.3, Kp/MaxDepth 4, Kp/MaxFeatures 500, Grid/RangeMax 0), else RTAB-Map 0.23.8's own
+(corelib/include/rtabmap/core/Parameters.h: ProximityMaxGraphDepth 50, Vis/MaxDepth 0, Optimizer/Robust false).
+Ranges from Parameters.h's descriptions: LoopThr is a posterior probability ("Loop closing threshold", the
+Bayes filter's hypothesis in [0, 1]; above 0.6 hardly any closure is accepted); OptimizeMaxError a ratio of the
+error to each link's standard deviation, 0 = disabled; MinInliers at least the 6 points a PnP estimate needs;
+ProximityMaxGraphDepth and PathMaxNeighbors 0 = off; RehearsalSimilarity a similarity in [0, 1]; Kp/MaxDepth,
+Vis/MaxDepth and Grid/RangeMax 0 = no limit, the Kinect seeing ~8 m at most; Kp/MaxFeatures 0 = unbounded, kept
+bounded here (the vocabulary's cost grows with it). Optimizer/Robust (0/1) switches Vertigo's robust kernels,
+which only g2o and GTSAM implement: with this build's TORO (g2o and GTSAM off) it changes no map — kept so
+that a worker built with GTSAM tunes it."""
+
+PRESETS: dict[str, ParameterSpace] = {
+    "rtabmap": RTABMAP,
+    "rtabmap-loop": RTABMAP_LOOP,
+    "rtabmap-lidar": RTABMAP_LIDAR,
+    "gmapping": GMAPPING,
+}

@@ -8,12 +8,14 @@ from typing import Any, Literal, Self
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ga.aggregate import Aggregate
 from ga.constraints import Constraint, total_violation
 from ga.keys import evaluation_key
+from ga.racing import FAILED, PENDING, Racing
 from ga.space import ParameterSpace, Params
 
 RankingName = Literal["dc", "dr", "sf", "nsga2"]
-StrategyName = Literal["ga", "random"]
+StrategyName = Literal["ga", "random", "tpe", "gp"]
 
 
 class EvaluationPolicy(StrEnum):
@@ -34,9 +36,10 @@ class MogaConfig(BaseModel):
     objectives: list[str] = Field(min_length=1, max_length=16)
     ranking: RankingName = "dr"
     strategy: StrategyName = "ga"
-    """How each generation's children are made: `ga` by mutating (and with `crossover_rate`, crossing) the
-    parents; `random` drawn from the space independently of them — random search with the GA's bookkeeping (the
-    same ranking, (μ+λ) survivors, seeds and evaluations), the baseline a search must beat at equal size."""
+    """How each generation's children are made (ga.strategies): `ga` by mutating (and with `crossover_rate`,
+    crossing) the parents; `random` drawn from the space independently of them — random search with the GA's
+    bookkeeping (the same ranking, (μ+λ) survivors, seeds and evaluations), the baseline a search must beat at
+    equal size; `tpe` and `gp` asked of Optuna's TPE and GP samplers, fitted to every trial so far."""
     policy: EvaluationPolicy = EvaluationPolicy.ONCE
     population_size: int = Field(default=50, ge=2, le=10_000)
     generations: int = Field(default=60, ge=1, le=100_000)
@@ -50,11 +53,17 @@ class MogaConfig(BaseModel):
     constraints: list[Constraint] = Field(default_factory=list, max_length=16)
     """Bounds on measures each evaluation reports; breaking one makes a candidate infeasible (ga.constraints)."""
     hv_reference: list[float] | None = None
+    racing: Racing | None = None
+    """Setup 3 only: each generation races its pool on shared seeds (ga.racing) instead of one run each."""
+    aggregate: Aggregate = Aggregate()
+    """How a raced candidate's runs combine into what the ranking sees (ga.aggregate)."""
 
     @model_validator(mode="after")
     def _check(self) -> Self:
         if len(set(self.objectives)) != len(self.objectives):
             raise ValueError("objectives must not repeat")
+        if self.racing is not None and self.policy is not EvaluationPolicy.EVERY_GENERATION:
+            raise ValueError("racing re-runs the whole pool on each generation's seeds: policy every_generation")
         if self.hv_reference is not None and len(self.hv_reference) != len(self.objectives):
             raise ValueError("hv_reference needs one value per objective")
         return self
@@ -81,10 +90,12 @@ class EvaluationRequest(BaseModel):
     attempt: int
     seed: int
     params: Params
+    run: int = 0
+    """Which of the candidate's runs in this generation (racing; 0 otherwise)."""
 
     @property
     def key(self) -> str:
-        return evaluation_key(self.generation, self.candidate, self.attempt)
+        return evaluation_key(self.generation, self.candidate, self.attempt, self.run)
 
 
 class Evaluation(BaseModel):
@@ -102,10 +113,12 @@ class Evaluation(BaseModel):
     """What the run measured besides its proxies (coverage_m2, truth measures such as ate): an objective may name
     any of them; as recorded, only the values the study's constraints bound are kept."""
     info: dict[str, Any] = Field(default_factory=dict)
+    run: int = 0
+    """Which of the candidate's runs in this generation (racing; 0 otherwise)."""
 
     @property
     def key(self) -> str:
-        return evaluation_key(self.generation, self.candidate, self.attempt)
+        return evaluation_key(self.generation, self.candidate, self.attempt, self.run)
 
     @model_validator(mode="after")
     def _one_outcome(self) -> Self:
@@ -147,6 +160,7 @@ def _request_fields(request: EvaluationRequest) -> dict[str, int]:
         "generation": request.generation,
         "attempt": request.attempt,
         "seed": request.seed,
+        "run": request.run,
     }
 
 
@@ -164,6 +178,10 @@ class PoolMember(BaseModel):
     nondominated: bool
     violation: float = 0.0
     """0 when feasible (or the study has no constraints); above 0, how far it misses (ga.constraints)."""
+    runs: int = 1
+    """Successful runs its objectives aggregate (racing: however many it got before it was eliminated)."""
+    eliminated_by: int | None = None
+    """Racing: the incumbent that statistically dominated it, so it got no more runs; ranked after the rest."""
 
 
 class GenerationRecord(BaseModel):
@@ -186,12 +204,29 @@ class GenerationRecord(BaseModel):
     failed: int
     infeasible: int = 0
     """Members with a successful evaluation that break a constraint (ranked after every feasible one)."""
+    runs: int | None = None
+    """Racing: the runs the generation spent (every attempt, the failed ones too); None otherwise."""
+    eliminated: int = 0
+    """Racing: members eliminated before max_runs."""
+    runs_saved: int = 0
+    """Racing: runs fewer than `repeats: max_runs` would have made of the same pool."""
 
     def member(self, candidate: int) -> PoolMember:
         for m in self.members:
             if m.candidate == candidate:
                 return m
         raise KeyError(candidate)
+
+
+class Trial(BaseModel):
+    """One evaluated member as a model-based strategy learns from it: parameters, the objectives it was ranked on
+    (None: it failed), and its constraint violation."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    params: Params
+    values: list[float] | None
+    violation: float = 0.0
 
 
 class StudyState(BaseModel):
@@ -212,6 +247,9 @@ class StudyState(BaseModel):
     rng_state: dict[str, Any]
     next_id: int
     """The id the next bred candidate gets."""
+    trials: list[Trial] = Field(default_factory=list)
+    """Strategies tpe and gp only: every evaluated member so far, what their sampler is fitted to (kept by
+    `compact`, since the archive of past generations is the controller's, not the engine's)."""
     finished: bool = False
     stopped: str | None = None
     """Why the study finished before its last generation (every evaluation of a generation failed), in one line;
@@ -224,22 +262,48 @@ class StudyState(BaseModel):
             return [e for e in evaluations if e.generation == generation]
         return evaluations
 
-    def objectives_of(self, candidate: int, generation: int) -> dict[str, float] | None:
-        """The first successful evaluation's objectives, or None."""
-        for e in self.evaluations_for(candidate, generation):
-            if e.ok:
-                return e.objectives
-        return None
+    def runs_of(self, candidate: int, generation: int) -> list[Evaluation | str | None]:
+        """Per run index, the run's first success, or FAILED (every attempt failed), or PENDING."""
+        evaluations = self.evaluations_for(candidate, generation)
+        count = max((e.run for e in evaluations), default=-1) + 1
+        runs: list[Evaluation | str | None] = []
+        for r in range(count):
+            tries = [e for e in evaluations if e.run == r]
+            success = next((e for e in tries if e.ok), None)
+            runs.append(success or (FAILED if len(tries) >= self.config.max_attempts else PENDING))
+        return runs
 
-    def violation_of(self, candidate: int, generation: int) -> float:
-        """The constraint violation of the first successful evaluation; 0 without constraints, and 0 for a member
-        whose every attempt failed (it ranks last for its failure, not for a violation)."""
-        if not self.config.constraints:
+    def successful_runs(self, candidate: int, generation: int) -> list[Evaluation] | None:
+        """The successes its objectives aggregate, or None when a run failed every attempt (or none succeeded)."""
+        runs = self.runs_of(candidate, generation)
+        if not runs or any(not isinstance(r, Evaluation) for r in runs if r is not PENDING):
+            return None
+        ok = [r for r in runs if isinstance(r, Evaluation)]
+        return ok or None
+
+    def objectives_of(self, candidate: int, generation: int) -> dict[str, float] | None:
+        """Its objectives: one run's (the first success), or a raced candidate's runs aggregated; None if failed."""
+        runs = self.successful_runs(candidate, generation)
+        if runs is None:
+            return None
+        if len(runs) == 1:
+            return runs[0].objectives
+        return self.config.aggregate.of_runs([r.objectives or {} for r in runs])
+
+    def measures_of(self, candidate: int, generation: int, first: int | None = None) -> dict[str, float]:
+        """The constrained measures of its runs (the first `first` only, if given), aggregated like objectives."""
+        runs = self.successful_runs(candidate, generation) or []
+        runs = runs[:first] if first is not None else runs
+        if len(runs) <= 1:
+            return runs[0].measures if runs else {}
+        return self.config.aggregate.of_runs([r.measures for r in runs])
+
+    def violation_of(self, candidate: int, generation: int, first: int | None = None) -> float:
+        """The constraint violation of its (aggregated) measures; 0 without constraints, and 0 for a member whose
+        every attempt failed (it ranks last for its failure, not for a violation)."""
+        if not self.config.constraints or self.successful_runs(candidate, generation) is None:
             return 0.0
-        for e in self.evaluations_for(candidate, generation):
-            if e.ok:
-                return total_violation(self.config.constraints, e.measures)
-        return 0.0
+        return total_violation(self.config.constraints, self.measures_of(candidate, generation, first))
 
     def objective_row(self, candidate: int, generation: int) -> list[float]:
         """Minimised objectives in config order; +inf for a member whose evaluation failed."""

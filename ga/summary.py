@@ -6,6 +6,7 @@ import moocore
 import numpy as np
 
 from ga.dominance import nondominated
+from ga.racing import RaceStatus
 from ga.ranking import Ranking, SwitchingFitness
 from ga.state import GenerationRecord, PoolMember, StudyState
 
@@ -27,6 +28,7 @@ def summarise(
     survivors: list[int],
     hv_reference: list[float] | None,
     violation: np.ndarray | None = None,
+    race: RaceStatus | None = None,
 ) -> GenerationRecord:
     """The record of the generation `state` is in, ranked as `ranking` (rows of F follow `state.pool`).
 
@@ -52,6 +54,8 @@ def summarise(
             survived=state.pool[i] in survived,
             nondominated=bool(front_mask[i]),
             violation=float(violation[i]),
+            runs=race.runs[state.pool[i]] if race else 1,
+            eliminated_by=race.eliminated.get(state.pool[i]) if race else None,
         )
         for place, i in enumerate(ranking.order)
     ]
@@ -74,4 +78,19 @@ def summarise(
         hypervolume=hypervolume(F[front_mask], hv_reference) if hv_reference and front_mask.any() else None,
         failed=int((~valid).sum()),
         infeasible=int(infeasible.sum()),
+        **(_racing_figures(state, race) if race else {}),
     )
+
+
+def _racing_figures(state: StudyState, race: RaceStatus) -> dict[str, int]:
+    """Runs spent by the generation (every attempt), members eliminated, and run slots saved against every member
+    making `max_runs` runs (`repeats: max_runs`)."""
+    assert state.config.racing is not None
+    g = state.generation
+    spent = sum(len(state.evaluations_for(cid, g)) for cid in state.pool)
+    slots = sum(len(state.runs_of(cid, g)) for cid in state.pool)
+    return {
+        "runs": spent,
+        "eliminated": len(race.eliminated),
+        "runs_saved": len(state.pool) * state.config.racing.max_runs - slots,
+    }

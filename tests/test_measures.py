@@ -23,8 +23,19 @@ def test_every_measure_is_a_loss_of_its_ground_truth():
         "free_iou_loss": 1 - 0.7,
         "wrong_closures": 1.0,
         "coverage_loss": 1 - 0.95,
+        "broken_runs": 1.0,  # a wrong closure broke it
     }
     assert set(measures) | {"source_error", "source_missed"} == set(TRUTH_MEASURES)
+
+
+def test_a_run_is_broken_by_a_wrong_closure_or_an_ate_above_10_cm():
+    def broken(**change: float) -> float:
+        return run_measures(GroundTruth(**{**TRUTH, **change}))["broken_runs"]
+
+    assert broken(closures_wrong=0) == 0.0
+    assert broken(closures_wrong=0, ate_m=0.11) == 1.0
+    assert broken(closures_wrong=2, ate_m=0.01) == 1.0
+    assert "broken_runs" not in run_measures(GroundTruth(**{**TRUTH, "ate_m": float("nan")}))  # no path, no verdict
 
 
 def test_the_source_pair_is_the_aligned_agreement_with_the_source_map():

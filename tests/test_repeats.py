@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from statistics import fmean, stdev
 
-from ga import EvaluationRequest
+from ga import Aggregate, EvaluationRequest
 from ga.seeds import repeat_seed
 from worker.protocol import EvaluationJob, EvaluationOutcome, RunnerChoice
 from worker.repeats import run_repeated
@@ -26,14 +26,21 @@ class SeedEcho:
             objectives={"n_c": seed, "n_e": 2 * seed},
             metrics={"coverage_m2": seed / 10, "n_c": seed, "resolution_m": 0.05, "closed": True},
             ground_truth={"ate_m": seed / 1000},
+            measures={"ate": seed / 1000, "broken_runs": float(seed > 500)},
             map_pgm_zlib=f"map of {seed}",
         )
 
 
-def _job(repeats: int, seed: int = 1234) -> EvaluationJob:
+def _job(repeats: int, seed: int = 1234, aggregate: Aggregate | None = None) -> EvaluationJob:
     request = EvaluationRequest(candidate=3, generation=2, attempt=0, seed=seed, params={"Vis/MinInliers": 15})
     return EvaluationJob(
-        study="s", job_id="s-g2-c3-a0", request=request, setup=3, runner=RunnerChoice(), repeats=repeats
+        study="s",
+        job_id="s-g2-c3-a0",
+        request=request,
+        setup=3,
+        runner=RunnerChoice(),
+        repeats=repeats,
+        aggregate=aggregate or Aggregate(),
     )
 
 
@@ -48,6 +55,14 @@ def test_k_runs_with_derived_seeds_are_averaged_and_their_spread_kept():
     assert outcome.metrics["closed"] is True and outcome.ground_truth["ate_m"] == fmean(v / 1000 for v in n_c)
     assert outcome.map_pgm_zlib == f"map of {float(n_c[0])}"  # the first run's map
     assert run_repeated(SeedEcho(), _job(3)).model_dump() == outcome.model_dump()  # derived seeds are fixed
+
+
+def test_the_studys_aggregate_combines_the_repeats_and_a_rate_stays_a_mean():
+    runner = SeedEcho()
+    outcome = run_repeated(runner, _job(4, aggregate=Aggregate(how="worst")))
+    n_c = [s % 1000 for s in runner.seeds]
+    assert outcome.objectives == {"n_c": max(n_c), "n_e": 2 * max(n_c)}
+    assert outcome.measures == {"ate": max(n_c) / 1000, "broken_runs": fmean(float(v > 500) for v in n_c)}
 
 
 def test_one_failed_run_fails_the_evaluation_with_its_reason():

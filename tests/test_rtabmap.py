@@ -238,6 +238,23 @@ def test_the_lidar_space_starts_from_rtabmaps_own_defaults(rtabmap):
         assert float(table[gene.name]) == pytest.approx(gene.default), gene.name
 
 
+def test_the_loop_space_starts_from_the_launch_and_otherwise_from_rtabmaps_own_defaults(rtabmap):
+    """space rtabmap-loop's defaults: the demo launch's value where it sets one, else the installed library's;
+    every gene a parameter of its table (real RTAB-Map takes them all)."""
+    import subprocess
+
+    from ga.space import RTABMAP_LOOP
+    from slam_runner.backends.launch import DEMO_TURTLEBOT_MAPPING
+
+    listing = subprocess.run(
+        [str(rtabmap.binary(BRIDGE)), "--parameters"], capture_output=True, text=True, env=rtabmap.env(), check=True
+    ).stdout
+    table = dict(line.split("\t", 1) for line in listing.splitlines() if line)
+    for gene in RTABMAP_LOOP.genes:
+        expected = DEMO_TURTLEBOT_MAPPING.get(gene.name, table[gene.name])
+        assert float({"true": 1, "false": 0}.get(expected, expected)) == pytest.approx(gene.default), gene.name
+
+
 def test_setup_1_on_the_turtlebot3_reprocesses_a_lidar_recording(rtabmap):
     result = simulate({"Icp/MaxCorrespondenceDistance": 0.1}, **{**TB3, "mode": "replay"}, time_cap_s=SHORT_S)
     assert result.stats["map_from"] == "rtabmap-reprocess -g2 -db"

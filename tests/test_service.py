@@ -82,7 +82,7 @@ def test_every_setup_and_ranking_runs_to_the_end_sharing_two_workers(processes):
     assert {s["id"] for s in listed} == set(studies.values())
 
 
-@pytest.mark.parametrize("strategy", ["ga", "random"])
+@pytest.mark.parametrize("strategy", ["ga", "random", "tpe"])
 def test_setup_2_reaches_the_same_final_population_as_the_engine_in_one_process(processes, strategy):
     _, url = processes.api()
     processes.workers(2, url)
@@ -337,6 +337,36 @@ def test_repeats_rank_on_the_mean_and_show_the_spread(processes):
     assert len(runs) == 2 and evaluation["objectives"]["n_c"] == (runs[0]["n_c"] + runs[1]["n_c"]) / 2
     report = httpx.get(f"{url}/studies/{study}/report?format=md").text
     assert "the mean of 2 runs" in report and " ± " in report
+
+
+def test_a_racing_study_matches_the_engine_and_reports_the_runs_it_saved(processes):
+    _, url = processes.api()
+    processes.workers(2, url)
+    racing = {"min_runs": 2, "max_runs": 4, "alpha": 0.1}
+    body = spec(setup=3, population=4, generations=2, seed=4, racing=racing, aggregate={"how": "worst"})
+    study = submit(url, body)
+    status = finish(url, study, timeout_s=240)
+    expected = reference(body)
+    assert status["status"] == "finished" and status["evaluations"]["failed"] == 0
+    assert status["evaluations"]["done"] == sum(g.runs for g in expected.history) < 2 * 8 * 4
+    record, engine = last_generation(url, study), expected.history[-1]
+    assert [m["candidate"] for m in record["members"] if m["survived"]] == expected.population
+    assert (record["runs"], record["eliminated"], record["runs_saved"]) == (
+        engine.runs, engine.eliminated, engine.runs_saved,
+    )  # fmt: skip
+    by_id = {m.candidate: m for m in engine.members}
+    for member in record["members"]:
+        mine = by_id[member["candidate"]]
+        assert (member["objectives"], member["runs"], member["eliminated_by"]) == (
+            mine.objectives, mine.runs, mine.eliminated_by,
+        )  # fmt: skip
+    raced = next(m for m in record["members"] if m["runs"] == 4)
+    evaluations = httpx.get(f"{url}/studies/{study}/candidates/{raced['candidate']}").json()["evaluations"]
+    last = [e for e in evaluations if e["generation"] == record["generation"]]
+    assert [e["run"] for e in last] == [0, 1, 2, 3] and len({e["seed"] for e in last}) == 4
+    assert raced["objectives"]["n_c"] == max(e["objectives"]["n_c"] for e in last)  # aggregate: worst
+    report = httpx.get(f"{url}/studies/{study}/report?format=md").text
+    assert "Racing: every member ran 2 times" in report and "ranked on the worst of its runs" in report
 
 
 def test_a_coverage_share_of_the_default_is_bound_once_the_baseline_is_in(processes, clean_redis):

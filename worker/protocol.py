@@ -6,7 +6,7 @@ from typing import Annotated, Any, Literal, Self
 
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
 
-from ga import EvaluationRequest
+from ga import Aggregate, EvaluationRequest
 from ga.numbers import JsonInt, json_float
 from worker.inline_world import StrictInlineWorld
 
@@ -99,7 +99,9 @@ class EvaluationJob(BaseModel):
     setup: Literal[1, 2, 3]
     runner: RunnerChoice
     repeats: JsonInt = Field(default=1, ge=1, le=10)
-    """Runs of the candidate this job makes and averages (worker.repeats)."""
+    """Runs of the candidate this job makes and combines (worker.repeats)."""
+    aggregate: Aggregate = Aggregate()
+    """How the repeats combine (the study's `aggregate`)."""
 
 
 MAX_BATCH = 16
@@ -132,13 +134,20 @@ class EvaluationBatch(BaseModel):
     setup: Literal[1, 2, 3]
     runner: RunnerChoice
     repeats: JsonInt = Field(default=1, ge=1, le=10)
+    aggregate: Aggregate = Aggregate()
     member_timeout_s: JsonInt | None = Field(default=None, ge=1)
     """Each member's time limit (the study's evaluation timeout × repeats): a member that overruns fails alone
     and the batch goes on. None: only rq's timeout for the whole job."""
 
     def jobs(self) -> list[EvaluationJob]:
         """Each member as the one-candidate job a runner evaluates."""
-        shared = {"study": self.study, "setup": self.setup, "runner": self.runner, "repeats": self.repeats}
+        shared = {
+            "study": self.study,
+            "setup": self.setup,
+            "runner": self.runner,
+            "repeats": self.repeats,
+            "aggregate": self.aggregate,
+        }
         return [EvaluationJob(job_id=m.job_id, request=m.request, **shared) for m in self.members]
 
     @classmethod
@@ -152,6 +161,7 @@ class EvaluationBatch(BaseModel):
             setup=first.setup,
             runner=first.runner,
             repeats=first.repeats,
+            aggregate=first.aggregate,
         )
 
 

@@ -100,12 +100,16 @@ function poolTable(record) {
     if (y === null || y === undefined) return -1;
     return (x < y ? -1 : 1) * (asc ? 1 : -1);
   });
-  const cols = ["place", "candidate", "score", ...names, ...objectives, ...(objectives.includes("ate") ? [] : ["ate"]), "survived"];
+  const raced = record.runs !== null && record.runs !== undefined;  // racing: how many runs each got, who was out
+  const cols = ["place", "candidate", "score", ...names, ...objectives, ...(objectives.includes("ate") ? [] : ["ate"]),
+    ...(raced ? ["runs"] : []), "survived"];
   // a parameter's name may break after its group ("Mem/ RehearsalSimilarity"): the table fits 1,280 px
   const head = cols.map((c) => `<th data-key="${esc(c)}" class="${c === key ? "sorted" + (asc ? " asc" : "") : ""}">${esc(c).replace("/", "/<wbr>")}</th>`).join("");
   const body = members.map((m) => `<tr data-cid="${m.candidate}" class="${m.nondominated ? "front" : ""} ${m.violation > 0 ? "infeasible" : ""} ${m.candidate === state.selected ? "selected" : ""}"` +
     (m.violation > 0 ? ` title="infeasible: its map misses the coverage constraint by ${Math.round(m.violation * 100)} %"` : "") + ">" +
-    cols.map((c) => `<td>${c === "survived" ? (m.survived ? "yes" : "") : c === "ate" ? fmt(value(m, c) === null ? null : value(m, c) * 100) + (value(m, c) === null ? "" : " cm")
+    cols.map((c) => `<td>${c === "survived" ? (m.survived ? "yes" : "")
+      : c === "runs" ? m.runs + (m.eliminated_by !== null && m.eliminated_by !== undefined ? ` (out: #${m.eliminated_by})` : "")
+      : c === "ate" ? fmt(value(m, c) === null ? null : value(m, c) * 100) + (value(m, c) === null ? "" : " cm")
       : fmt(value(m, c), c) + (m.objectives_std && m.objectives_std[c] !== undefined ? ` ± ${fmt(m.objectives_std[c], c)}` : "")}</td>`).join("") + `</tr>`).join("");
   return `<table id="pool"><thead><tr>${head}</tr></thead><tbody>${body}</tbody></table>`;
 }

@@ -29,9 +29,18 @@ class Measure:
     needs: Needs = "truth"
 
 
+BROKEN_ATE_M = 0.10
+"""A run whose ATE exceeds this broke its map (issue 32's rule, with a wrong closure the other way to break one)."""
+
 TRUTH_MEASURES: dict[str, Measure] = {
     m.name: m
     for m in (
+        Measure(
+            "broken_runs",
+            "share",
+            f"1 when the run broke its map (ATE above {BROKEN_ATE_M:.2f} m, or a wrong loop closure accepted), "
+            "else 0: over several runs of a member (racing, repeats) the share of its runs that broke",
+        ),
         Measure("ate", "m", "absolute trajectory error: RMSE of the node positions against the true path"),
         Measure("ate_aligned", "m", "ATE after the least-squares SE(2) alignment of the estimated path"),
         Measure("occupied_error", "share", "1 − occupied precision: map walls farther than a cell from a true wall"),
@@ -67,6 +76,9 @@ def run_measures(truth: GroundTruth) -> dict[str, float]:
         "free_iou_loss": 1.0 - truth.free_iou,
         "wrong_closures": float(truth.closures_wrong),
         "coverage_loss": 1.0 - truth.coverage,
+        "broken_runs": float(truth.ate_m > BROKEN_ATE_M or truth.closures_wrong > 0)
+        if math.isfinite(truth.ate_m)
+        else math.nan,
     }
     aligned = truth.source_map.aligned if truth.source_map is not None else None
     if aligned is not None:
