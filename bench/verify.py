@@ -65,7 +65,12 @@ def run_one(task: dict) -> dict:
     started = _cpu_s()
     try:
         result = simulate(
-            task["params"], world=WORLD, mode=MODE, odometry=ODOMETRY, seed=task["seed"], backend=task["backend"]
+            task["params"],
+            world=task.get("world", WORLD),
+            mode=MODE,
+            odometry=ODOMETRY,
+            seed=task["seed"],
+            backend=task["backend"],
         )
     except Exception as error:
         return {"failed": f"{type(error).__name__}: {error}", "cpu_s": _cpu_s() - started}

@@ -85,22 +85,24 @@ class RaceStatus:
 
 
 def race(table: RunTable, racing: Racing) -> RaceStatus:
-    """Replay the race over the runs recorded so far: the runs it needs next, or its outcome."""
+    """Replay the race over the runs recorded so far: the runs it needs next, or its outcome. A member whose run
+    failed every attempt took part in the rounds before that run (an elimination it made stands) and none after."""
     pool = list(table.rows)
-    failed = {c for c in pool if any(isinstance(v, str) for v in table.rows[c])}
-    contenders = [c for c in pool if c not in failed]
+    failed_at = {c: next((r for r, v in enumerate(table.rows[c]) if isinstance(v, str)), None) for c in pool}
     eliminated: dict[int, int] = {}
     eliminated_at: dict[int, int] = {}
     k = racing.min_runs
+    contenders = [c for c in pool if failed_at[c] is None or failed_at[c] >= k]
     needed = [(c, r) for c in contenders for r in range(k) if _pending(table, c, r)]
     while not needed:
         for loser, winner in eliminations(table, contenders, k, racing.alpha).items():
             eliminated[loser], eliminated_at[loser] = winner, k
-        contenders = [c for c in contenders if c not in eliminated]
+        contenders = [c for c in contenders if c not in eliminated and failed_at[c] != k]
         if k >= racing.max_runs or not contenders:
             break
         needed = [(c, k) for c in contenders if _pending(table, c, k)]
         k += 1
+    failed = {c for c, at in failed_at.items() if at is not None}
     runs = {c: _successes(table, c) for c in pool}
     return RaceStatus(needed=needed, runs=runs, eliminated=eliminated, failed=failed, eliminated_at=eliminated_at)
 

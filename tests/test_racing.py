@@ -67,6 +67,13 @@ def test_a_failed_run_takes_its_candidate_out_and_the_race_goes_on():
     assert status.failed == {1} and status.eliminated == {2: 0} and status.needed == [(0, 2)]
 
 
+def test_a_member_failing_mid_race_keeps_the_eliminations_it_made_and_gets_no_more_runs():
+    before = race(table(c0=[1.0, 1.1], c1=[5.0, 5.2], c2=[1.1, 1.0]), RACING)
+    after = race(table(c0=[1.0, 1.1, FAILED], c1=[5.0, 5.2], c2=[1.1, 1.0]), RACING)
+    assert before.eliminated == after.eliminated == {1: 0}
+    assert after.failed == {0} and after.needed == [(2, 2)]
+
+
 def test_an_infeasible_incumbent_never_eliminates_a_feasible_candidate():
     rows = table(c0=[1.0, 1.1], c1=[5.0, 5.2]).rows
     infeasible_best = RunTable(rows=rows, violation=lambda c, k: 1.0 if c == 0 else 0.0)

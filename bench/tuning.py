@@ -1,0 +1,170 @@
+"""What the search is worth: strategies at one budget of runs, every recommendation verified on held-out seeds.
+
+    python bench/tuning.py [--backend mimic|rtabmap] [--budget 150] [--study-seeds 0 1] [--seeds 20]
+                           [--methods dr-racing nsga2 random tpe gp] [--world roboticslab] [--jobs 2]
+                           [--space thesis|short-depth|loop] [--batch P] [--cache DIR] [--out tuning.json]
+
+Each method is one study spec (setup 3: noisy runs, Kobuki odometry, paired seeds; objectives ATE and occupied
+error, the truth), sized so that its runs come to about `--budget`: DR with racing, NSGA-II, random search, and
+Optuna's TPE and GP, in-process through `ga`'s ask/tell as the service runs them. Each runs on every study seed;
+its recommendation (the last generation's best) and the defaults then run on `--seeds` held-out seeds — apart
+from every seed any study ran — and api.comparison says better, worse or not distinguishable. The table: method ×
+world × back-end → runs spent, the verified ATE and occupied-error improvement over the defaults (mean, 95 % CI,
+Wilcoxon p), wrong closures a run, the verdict, and the hypervolume of the recommendation's verified means of the
+truth objectives (one reference point for every row and the defaults: 1.1 × the worst verified mean; a study's
+own last front is one noisy draw of its last seed, comparable with no other study's).
+
+Every run is cached (bench/verify.py's RunCache), so the bench resumes; it prints its CPU-hours and the time the
+samplers themselves took (GP's model fitting is not free).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from racing import SPACES, space
+from tqdm import tqdm
+from verify import RunCache
+
+from api.comparison import PairedComparison, compare_paired
+from ga import Evaluation, MogaConfig, Racing, StudyState, ask, hypervolume, start, tell
+from ga.seeds import held_out_seeds
+from slam_runner.backends.rtabmap.locate import mogaslam_home
+
+OBJECTIVES = ["ate", "occupied_error"]
+HELD_OUT_KEY = 0x7475  # the bench's own stream of held-out seeds
+METHODS = ("dr-racing", "nsga2", "random", "tpe", "gp")
+RACING = Racing(min_runs=2, max_runs=4, alpha=0.1)
+
+
+def config(method: str, budget: int, seed: int, space_name: str, batch: int | None = None) -> MogaConfig:
+    """The method's spec at about `budget` runs: setup 3 spends 2·P runs a generation (racing: 2·P·min_runs at
+    least, 2·P·max_runs at most; sized for the middle). `batch` sets P (the children asked at once) instead."""
+    population = batch or max(3, round(budget / 30))
+    per_generation = 2 * population * ((RACING.min_runs + RACING.max_runs) / 2 if method == "dr-racing" else 1)
+    generations = max(2, round(budget / per_generation))
+    return MogaConfig(
+        space=space(space_name),
+        objectives=OBJECTIVES,
+        ranking="nsga2" if method == "nsga2" else "dr",
+        strategy={"random": "random", "tpe": "tpe", "gp": "gp"}.get(method, "ga"),
+        policy="every_generation",
+        population_size=population,
+        generations=generations,
+        seed=seed,
+        paired=True,
+        racing=RACING if method == "dr-racing" else None,
+    )
+
+
+def run_study(config: MogaConfig, ctx: dict, label: str) -> tuple[StudyState, int, float]:
+    """The study to its end; (its final state, the runs it made, the seconds its strategy and ranking took)."""
+    state, runs, engine_s = start(config), 0, 0.0
+    while not state.finished:
+        requests = ask(state)
+        tasks = [{"backend": ctx["backend"], "params": dict(r.params), "seed": r.seed, "world": ctx["world"]}
+                 for r in requests]  # fmt: skip
+        results = ctx["cache"].run(tasks, ctx["pool"], f"{label} generation {state.generation}")
+        runs += len(tasks)
+        evaluations = [
+            Evaluation.failure(r, out["failed"])
+            if "failed" in out
+            else Evaluation.success(r, out["objectives"], measures=out["measures"])
+            for r, out in zip(requests, results, strict=True)
+        ]
+        started = time.process_time()
+        state = tell(state, evaluations)
+        engine_s += time.process_time() - started
+    return state, runs, engine_s
+
+
+def held_out(params: dict, seeds: list[int], ctx: dict, label: str) -> dict[str, list[float]]:
+    tasks = [{"backend": ctx["backend"], "params": params, "seed": s, "world": ctx["world"]} for s in seeds]
+    runs = ctx["cache"].run(tasks, ctx["pool"], label)
+    if any("failed" in r for r in runs):
+        raise RuntimeError(f"{label}: a held-out run failed")
+    return {name: [r["measures"][name] for r in runs] for name in (*OBJECTIVES, "wrong_closures")}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--backend", default="mimic", choices=("mimic", "rtabmap"))
+    parser.add_argument("--world", default="roboticslab")
+    parser.add_argument("--budget", type=int, default=150, help="runs per study, about (150)")
+    parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    parser.add_argument("--study-seeds", nargs="+", type=int, default=[0, 1])
+    parser.add_argument("--seeds", type=int, default=20, help="held-out seeds per verification (20)")
+    parser.add_argument("--space", default="thesis", choices=SPACES)
+    parser.add_argument("--batch", type=int, help="population (children asked at once); default: budget / 30")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--cache", type=Path, default=mogaslam_home() / "tuning-bench")
+    parser.add_argument("--out", type=Path, default=Path("tuning.json"))
+    args = parser.parse_args(argv)
+    cache = RunCache(args.cache)
+    studies: dict[tuple[str, int], tuple[StudyState, int, float]] = {}
+    with ProcessPoolExecutor(args.jobs) as pool:
+        ctx = {"backend": args.backend, "cache": cache, "pool": pool, "world": args.world}
+        for method in tqdm(args.methods, desc="methods"):
+            for seed in args.study_seeds:
+                spec = config(method, args.budget, seed, args.space, args.batch)
+                studies[(method, seed)] = run_study(spec, ctx, method)
+        used = {e.seed for s, _, _ in studies.values() for es in s.evaluations.values() for e in es}
+        seeds = held_out_seeds(HELD_OUT_KEY, 1, args.seeds, used)
+        defaults = held_out(space(args.space).defaults(), seeds, ctx, "defaults")
+        rows = []
+        for (method, seed), (state, runs, engine_s) in studies.items():
+            params = dict(state.candidates[state.history[-1].best].params)
+            values = held_out(params, seeds, ctx, f"verify {method}/seed {seed}")
+            rows.append(
+                {
+                    "method": method,
+                    "study_seed": seed,
+                    "runs": runs,
+                    "engine_s": engine_s,
+                    "params": params,
+                    "verified": [float(np.mean(values[o])) for o in OBJECTIVES],
+                    "comparisons": {n: compare_paired(n, values[n], defaults[n]).model_dump() for n in values},
+                }
+            )
+        defaults_point = [float(np.mean(defaults[o])) for o in OBJECTIVES]
+        reference = [float(v) for v in 1.1 * np.max([defaults_point, *(r["verified"] for r in rows)], axis=0)]
+        for row in rows:
+            row["hypervolume"] = hypervolume(np.array([row["verified"]]), reference)
+    print_table(rows, args, len(seeds))
+    shown = ", ".join(f"{v:.4g}" for v in reference)
+    print(f"defaults' hypervolume: {hypervolume(np.array([defaults_point]), reference):.4g} (reference {shown})")
+    total, count = sum(cache.cpu_s_by_run.values()), len(cache.cpu_s_by_run)
+    print(f"\nCPU-hours: {cache.cpu_s_now / 3600:.3f} this sitting, {total / 3600:.3f} for the {count} runs")
+    args.out.write_text(json.dumps({"held_out_seeds": seeds, "reference": reference, "rows": rows}, indent=1))
+    return 0
+
+
+def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
+    batch = f", population {args.batch}" if args.batch else ""
+    print(f"\n{args.backend}, {args.world}, space {args.space}, budget ~{args.budget} runs a study{batch};")
+    print(f"recommendation − defaults on {n} held-out seeds (paired; Wilcoxon p); hypervolume of the verified means,")
+    print("one reference:")
+    print("| method | study seed | runs | sampler s | ATE cm: rec. / defaults | difference (95 % CI) | p | verdict "
+          "| occupied error: rec. / defaults | p | wrong closures a run | hypervolume |")  # fmt: skip
+    print("|---" * 12 + "|")
+    for row in rows:
+        ate, occ, wrong = (
+            PairedComparison.model_validate(row["comparisons"][k]) for k in (*OBJECTIVES, "wrong_closures")
+        )
+        ci = f"[{ate.ci_low * 100:+.2f}, {ate.ci_high * 100:+.2f}]" if ate.ci_low is not None else ""
+        print(
+            f"| {row['method']} | {row['study_seed']} | {row['runs']} | {row['engine_s']:.1f} "
+            f"| {ate.candidate_mean * 100:.2f} / {ate.default_mean * 100:.2f} | {ate.difference_mean * 100:+.2f} {ci} "
+            f"| {ate.p_value:.2g} | {ate.verdict} | {occ.candidate_mean:.3f} / {occ.default_mean:.3f} "
+            f"| {occ.p_value:.2g} | {wrong.candidate_mean:.2f} / {wrong.default_mean:.2f} | {row['hypervolume']:.4g} |"
+        )
+
+
+if __name__ == "__main__":
+    sys.exit(main())
