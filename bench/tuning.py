@@ -2,7 +2,8 @@
 
     python bench/tuning.py [--backend mimic|rtabmap] [--budget 150] [--study-seeds 0 1] [--seeds 20]
                            [--methods dr-racing nsga2 random tpe gp] [--world roboticslab] [--jobs 2]
-                           [--space thesis|short-depth|loop] [--batch P] [--cache DIR] [--out tuning.json]
+                           [--space thesis|short-depth|loop] [--batch P] [--max-coverage-loss 0.5]
+                           [--cache DIR] [--out tuning.json]
 
 Each method is one study spec (setup 3: noisy runs, Kobuki odometry, paired seeds; objectives ATE and occupied
 error, the truth), sized so that its runs come to about `--budget`: DR with racing, NSGA-II, random search, and
@@ -33,7 +34,7 @@ from tqdm import tqdm
 from verify import RunCache
 
 from api.comparison import PairedComparison, compare_paired
-from ga import Evaluation, MogaConfig, Racing, StudyState, ask, hypervolume, start, tell
+from ga import Constraint, Evaluation, MogaConfig, Racing, StudyState, ask, hypervolume, start, tell
 from ga.seeds import held_out_seeds
 from slam_runner.backends.rtabmap.locate import mogaslam_home
 
@@ -43,7 +44,14 @@ METHODS = ("dr-racing", "nsga2", "random", "tpe", "gp")
 RACING = Racing(min_runs=2, max_runs=4, alpha=0.1)
 
 
-def config(method: str, budget: int, seed: int, space_name: str, batch: int | None = None) -> MogaConfig:
+def config(
+    method: str,
+    budget: int,
+    seed: int,
+    space_name: str,
+    batch: int | None = None,
+    max_coverage_loss: float | None = None,
+) -> MogaConfig:
     """The method's spec at about `budget` runs: setup 3 spends 2·P runs a generation (racing: 2·P·min_runs at
     least, 2·P·max_runs at most; sized for the middle). `batch` sets P (the children asked at once) instead."""
     population = batch or max(3, round(budget / 30))
@@ -60,6 +68,7 @@ def config(method: str, budget: int, seed: int, space_name: str, batch: int | No
         seed=seed,
         paired=True,
         racing=RACING if method == "dr-racing" else None,
+        constraints=[] if max_coverage_loss is None else [Constraint(measure="coverage_loss", max=max_coverage_loss)],
     )
 
 
@@ -89,7 +98,7 @@ def held_out(params: dict, seeds: list[int], ctx: dict, label: str) -> dict[str,
     runs = ctx["cache"].run(tasks, ctx["pool"], label)
     if any("failed" in r for r in runs):
         raise RuntimeError(f"{label}: a held-out run failed")
-    return {name: [r["measures"][name] for r in runs] for name in (*OBJECTIVES, "wrong_closures")}
+    return {name: [r["measures"][name] for r in runs] for name in (*OBJECTIVES, "wrong_closures", "coverage_loss")}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -102,6 +111,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=20, help="held-out seeds per verification (20)")
     parser.add_argument("--space", default="thesis", choices=SPACES)
     parser.add_argument("--batch", type=int, help="population (children asked at once); default: budget / 30")
+    parser.add_argument(
+        "--max-coverage-loss", type=float, help="bound coverage_loss (a map that sees less is infeasible); default none"
+    )
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--cache", type=Path, default=mogaslam_home() / "tuning-bench")
     parser.add_argument("--out", type=Path, default=Path("tuning.json"))
@@ -112,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
         ctx = {"backend": args.backend, "cache": cache, "pool": pool, "world": args.world}
         for method in tqdm(args.methods, desc="methods"):
             for seed in args.study_seeds:
-                spec = config(method, args.budget, seed, args.space, args.batch)
+                spec = config(method, args.budget, seed, args.space, args.batch, args.max_coverage_loss)
                 studies[(method, seed)] = run_study(spec, ctx, method)
         used = {e.seed for s, _, _ in studies.values() for es in s.evaluations.values() for e in es}
         seeds = held_out_seeds(HELD_OUT_KEY, 1, args.seeds, used)
@@ -147,22 +159,25 @@ def main(argv: list[str] | None = None) -> int:
 
 def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
     batch = f", population {args.batch}" if args.batch else ""
+    batch += f", coverage_loss ≤ {args.max_coverage_loss:g}" if args.max_coverage_loss is not None else ""
     print(f"\n{args.backend}, {args.world}, space {args.space}, budget ~{args.budget} runs a study{batch};")
     print(f"recommendation − defaults on {n} held-out seeds (paired; Wilcoxon p); hypervolume of the verified means,")
     print("one reference:")
     print("| method | study seed | runs | sampler s | ATE cm: rec. / defaults | difference (95 % CI) | p | verdict "
-          "| occupied error: rec. / defaults | p | wrong closures a run | hypervolume |")  # fmt: skip
-    print("|---" * 12 + "|")
+          "| occupied error: rec. / defaults | p | wrong closures a run | coverage loss | hypervolume |")  # fmt: skip
+    print("|---" * 13 + "|")
     for row in rows:
-        ate, occ, wrong = (
-            PairedComparison.model_validate(row["comparisons"][k]) for k in (*OBJECTIVES, "wrong_closures")
+        ate, occ, wrong, coverage = (
+            PairedComparison.model_validate(row["comparisons"][k])
+            for k in (*OBJECTIVES, "wrong_closures", "coverage_loss")
         )
         ci = f"[{ate.ci_low * 100:+.2f}, {ate.ci_high * 100:+.2f}]" if ate.ci_low is not None else ""
         print(
             f"| {row['method']} | {row['study_seed']} | {row['runs']} | {row['engine_s']:.1f} "
             f"| {ate.candidate_mean * 100:.2f} / {ate.default_mean * 100:.2f} | {ate.difference_mean * 100:+.2f} {ci} "
             f"| {ate.p_value:.2g} | {ate.verdict} | {occ.candidate_mean:.3f} / {occ.default_mean:.3f} "
-            f"| {occ.p_value:.2g} | {wrong.candidate_mean:.2f} / {wrong.default_mean:.2f} | {row['hypervolume']:.4g} |"
+            f"| {occ.p_value:.2g} | {wrong.candidate_mean:.2f} / {wrong.default_mean:.2f} "
+            f"| {coverage.candidate_mean:.3f} / {coverage.default_mean:.3f} | {row['hypervolume']:.4g} |"
         )
 
 
