@@ -141,9 +141,11 @@ def main(argv: list[str] | None = None) -> int:
                     "engine_s": engine_s,
                     "params": params,
                     "verified": [float(np.mean(values[o])) for o in OBJECTIVES],
+                    "_values": values,
                     "comparisons": {n: compare_paired(n, values[n], defaults[n]).model_dump() for n in values},
                 }
             )
+        _against_random(rows, {(r["method"], r["study_seed"]): r.pop("_values") for r in rows})
         defaults_point = [float(np.mean(defaults[o])) for o in OBJECTIVES]
         reference = [float(v) for v in 1.1 * np.max([defaults_point, *(r["verified"] for r in rows)], axis=0)]
         for row in rows:
@@ -157,6 +159,15 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _against_random(rows: list[dict], values: dict[tuple[str, int], dict[str, list[float]]]) -> None:
+    """Each recommendation's ATE against random search's of the same study seed, paired on the held-out seeds."""
+    for row in rows:
+        rival = values.get(("random", row["study_seed"]))
+        if rival is not None and row["method"] != "random":
+            mine = values[(row["method"], row["study_seed"])]["ate"]
+            row["against_random"] = compare_paired("ate", mine, rival["ate"]).model_dump()
+
+
 def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
     batch = f", population {args.batch}" if args.batch else ""
     batch += f", coverage_loss ≤ {args.max_coverage_loss:g}" if args.max_coverage_loss is not None else ""
@@ -164,8 +175,9 @@ def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
     print(f"recommendation − defaults on {n} held-out seeds (paired; Wilcoxon p); hypervolume of the verified means,")
     print("one reference:")
     print("| method | study seed | runs | sampler s | ATE cm: rec. / defaults | difference (95 % CI) | p | verdict "
-          "| occupied error: rec. / defaults | p | wrong closures a run | coverage loss | hypervolume |")  # fmt: skip
-    print("|---" * 13 + "|")
+          "| occupied error: rec. / defaults | p | wrong closures a run | coverage loss | hypervolume "
+          "| ATE − random's (95 % CI), p |")  # fmt: skip
+    print("|---" * 14 + "|")
     for row in rows:
         ate, occ, wrong, coverage = (
             PairedComparison.model_validate(row["comparisons"][k])
@@ -177,8 +189,16 @@ def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
             f"| {ate.candidate_mean * 100:.2f} / {ate.default_mean * 100:.2f} | {ate.difference_mean * 100:+.2f} {ci} "
             f"| {ate.p_value:.2g} | {ate.verdict} | {occ.candidate_mean:.3f} / {occ.default_mean:.3f} "
             f"| {occ.p_value:.2g} | {wrong.candidate_mean:.2f} / {wrong.default_mean:.2f} "
-            f"| {coverage.candidate_mean:.3f} / {coverage.default_mean:.3f} | {row['hypervolume']:.4g} |"
+            f"| {coverage.candidate_mean:.3f} / {coverage.default_mean:.3f} | {row['hypervolume']:.4g} "
+            f"| {_versus(row.get('against_random'))} |"
         )
+
+
+def _versus(raw: dict | None) -> str:
+    if raw is None:
+        return ""
+    c = PairedComparison.model_validate(raw)
+    return f"{c.difference_mean * 100:+.2f} [{c.ci_low * 100:+.2f}, {c.ci_high * 100:+.2f}], {c.p_value:.2g}"
 
 
 if __name__ == "__main__":
