@@ -1,4 +1,5 @@
-"""mogaslam's genetic-algorithm core: a pure library (numpy, pydantic, moocore) with an ask/tell seam.
+"""mogaslam's genetic-algorithm core: a pure library (numpy, scipy, pydantic, moocore; Optuna for
+strategies tpe and gp) with an ask/tell seam: no I/O, no queue, no HTTP.
 
 from ga import MogaConfig, ParameterSpace, start, ask, tell
 state = start(MogaConfig(space=ParameterSpace.preset("rtabmap"), objectives=["n_c", "n_e", "eta"]))

@@ -92,9 +92,7 @@ def race_status(state: StudyState) -> RaceStatus:
     rows = {}
     for cid in state.pool:
         rows[cid] = [
-            run
-            if run is None or isinstance(run, str)
-            else np.array([float((run.objectives or {})[name]) for name in relevant])
+            np.array([float((run.objectives or {})[name]) for name in relevant]) if isinstance(run, Evaluation) else run
             for run in state.runs_of(cid, state.generation)
         ]
     table = RunTable(rows=rows, violation=lambda cid, k: state.violation_of(cid, state.generation, first=k))

@@ -16,7 +16,7 @@ and after any restart.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Self
 
 import numpy as np
@@ -75,9 +75,8 @@ class RaceStatus:
     eliminated: dict[int, int]
     """Eliminated candidate → the incumbent that eliminated it."""
     failed: set[int]
-    """Candidates with a run that failed every attempt: out of the race, ranked last."""
-    eliminated_at: dict[int, int] = field(default_factory=dict)
-    """Eliminated candidate → the number of runs it had."""
+    """Candidates with a run that failed every attempt: out of the race, ranked last (an eliminated member's
+    `runs` are the runs it had when it was eliminated: it gets none after)."""
 
     @property
     def over(self) -> bool:
@@ -90,13 +89,12 @@ def race(table: RunTable, racing: Racing) -> RaceStatus:
     pool = list(table.rows)
     failed_at = {c: next((r for r, v in enumerate(table.rows[c]) if isinstance(v, str)), None) for c in pool}
     eliminated: dict[int, int] = {}
-    eliminated_at: dict[int, int] = {}
     k = racing.min_runs
     contenders = [c for c in pool if failed_at[c] is None or failed_at[c] >= k]
     needed = [(c, r) for c in contenders for r in range(k) if _pending(table, c, r)]
     while not needed:
         for loser, winner in eliminations(table, contenders, k, racing.alpha).items():
-            eliminated[loser], eliminated_at[loser] = winner, k
+            eliminated[loser] = winner
         contenders = [c for c in contenders if c not in eliminated and failed_at[c] != k]
         if k >= racing.max_runs or not contenders:
             break
@@ -104,7 +102,7 @@ def race(table: RunTable, racing: Racing) -> RaceStatus:
         k += 1
     failed = {c for c, at in failed_at.items() if at is not None}
     runs = {c: _successes(table, c) for c in pool}
-    return RaceStatus(needed=needed, runs=runs, eliminated=eliminated, failed=failed, eliminated_at=eliminated_at)
+    return RaceStatus(needed=needed, runs=runs, eliminated=eliminated, failed=failed)
 
 
 def _pending(table: RunTable, c: int, r: int) -> bool:

@@ -15,7 +15,6 @@ into account.
 
 from __future__ import annotations
 
-import math
 import warnings
 from abc import ABC, abstractmethod
 from typing import ClassVar
@@ -146,7 +145,6 @@ def trials_of(state: StudyState, F: np.ndarray, violation: np.ndarray) -> list[T
             violation=float(violation[i]),
         )
         for i in fresh
-        if math.isfinite(violation[i])
     ]
 
 

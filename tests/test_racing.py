@@ -40,7 +40,7 @@ def table(**rows: list) -> RunTable:
 
 def test_a_clearly_worse_candidate_stops_after_min_runs_and_a_tied_one_runs_on():
     status = race(table(c0=[1.0, 1.1], c1=[5.0, 5.2], c2=[1.1, 1.0]), RACING)
-    assert status.eliminated == {1: 0} and status.eliminated_at == {1: 2}
+    assert status.eliminated == {1: 0} and status.runs[1] == 2
     assert status.needed == [(0, 2), (2, 2)]  # the tied pair gets run 2, the loser nothing
     full = race(table(c0=[1.0, 1.1, 0.9, 1.2, 1.0, 1.1], c1=[5.0, 5.2], c2=[1.1, 1.0, 1.2, 0.9, 1.1, 1.0]), RACING)
     assert full.over and full.runs == {0: 6, 1: 2, 2: 6} and full.eliminated == {1: 0}
