@@ -5,7 +5,8 @@
 
 64 mimic runs (two rooms × both odometries × four parameter sets × replay, deterministic and two noisy seeds) and,
 with `--real`, three real RTAB-Map runs (deterministic, noisy, replay). A digest is the SHA-256 of a run's result
-as JSON without what measures the machine instead of the run: its wall time and its timings.
+as JSON without what measures the machine instead of the run: its wall time and its timings. `--exclude NAME`
+leaves out a field of RunResult the older commit did not have yet (its digests were taken without it).
 """
 
 from __future__ import annotations
@@ -29,9 +30,9 @@ PARAMETER_SETS = (
 RUNS = [("deterministic", 0), ("noisy", 1), ("noisy", 2), ("replay", 0)]
 
 
-def digest(result) -> str:
-    """The run's result without what measures the machine (RunResult.MACHINE_FIELDS), hashed."""
-    data = json.loads(result.model_dump_json(exclude=RunResult.MACHINE_FIELDS))
+def digest(result, exclude: frozenset[str] = frozenset()) -> str:
+    """The run's result without what measures the machine (RunResult.MACHINE_FIELDS) nor `exclude`, hashed."""
+    data = json.loads(result.model_dump_json(exclude=RunResult.MACHINE_FIELDS | exclude))
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -67,12 +68,13 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--real", action="store_true", help="also three real RTAB-Map runs")
     parser.add_argument("--compare", metavar="FILE", help="digests printed by an earlier run of this script")
+    parser.add_argument("--exclude", nargs="*", default=[], metavar="NAME", help="fields the older commit lacked")
     args = parser.parse_args()
     before = dict(line.rsplit(" ", 1) for line in Path(args.compare).read_text().splitlines()) if args.compare else {}
     runs = [*mimic_runs(), *(real_runs() if args.real else [])]
     differ = 0
     for key, run in runs:
-        now = digest(run())
+        now = digest(run(), frozenset(args.exclude))
         was = before.get(key)
         differ += was is not None and was != now
         note = "" if was is None else ("  same" if was == now else f"  DIFFERS (was {was})")

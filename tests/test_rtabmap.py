@@ -91,6 +91,23 @@ def test_a_run_is_the_same_map_in_a_fresh_bridge_and_in_one_that_served_runs_bef
     assert _result_of(fresh) == _result_of(reused) == _result_of(fresh_again)
 
 
+def test_real_closures_are_traced_with_rtabmaps_own_figures(rtabmap):
+    """Kobuki odometry in roboticslab closes loops: each accepted one carries the statistics of the frame that
+    accepted it (its hypothesis, matched words, RANSAC's inliers, the optimisation's error ratio)."""
+    result = simulate({}, backend="rtabmap", world="roboticslab", mode="noisy", odometry="kobuki", seed=0)
+    records = result.closure_records
+    assert records and [(r.older, r.newer) for r in records] == result.closures
+    assert sum(r.wrong for r in records) == result.ground_truth.closures_wrong
+    traced = [r for r in records if r.evidence]
+    assert traced and all(r.older < r.newer for r in records)
+    for r in traced:
+        e = r.evidence
+        assert (
+            0 < e["Loop/Visual_inliers/"] <= e["Loop/Visual_matches/"] and e["Loop/Optimization_max_error_ratio/"] >= 0
+        )
+    assert any(r.kind == "global" and r.evidence["Loop/Highest_hypothesis_value/"] >= 0.11 for r in traced)
+
+
 def test_a_run_says_where_its_time_went(rtabmap):
     result = simulate(
         {}, backend="rtabmap", world="qbot2_room", mode="noisy", odometry="kobuki", seed=2, time_cap_s=SHORT_S

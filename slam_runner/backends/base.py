@@ -9,7 +9,8 @@ alike.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 from typing import ClassVar, Literal, Protocol
 
 import numpy as np
@@ -28,6 +29,11 @@ class Closure:
     newer: int
     kind: ClosureKind
     wrong: bool
+    error_m: float = math.nan
+    error_rad: float = math.nan
+    """How far the closure's transform is off the truth (truth.closures.closure_error)."""
+    evidence: dict[str, float] = field(default_factory=dict)
+    """The back-end's own figures for this closure, under RTAB-Map's statistic names (truth.closures.ClosureRecord)."""
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from typing import ClassVar
 
@@ -17,6 +18,7 @@ from slam_runner.maps.metrics import MapMetrics, map_metrics
 from slam_runner.maps.occupancy import OccupancyMap
 from slam_runner.runs.request import RunRequest
 from slam_runner.runs.setups import Mode
+from slam_runner.truth.closures import ClosureRecord
 from slam_runner.truth.groundtruth import (
     GroundTruth,
     absolute_trajectory_error,
@@ -49,6 +51,8 @@ class RunResult(BaseModel):
     true_path: list[tuple[float, float, float]]
     closures: list[tuple[int, int]]
     """Accepted loop closures as (older node, newer node), by their positions on the path."""
+    closure_records: list[ClosureRecord] = []
+    """The same closures traced: how far off the truth, how far apart the places, the back-end's figures."""
     stats: dict[str, float | int | str]
     duration_s: float
     timings: dict[str, float] = {}
@@ -104,6 +108,7 @@ def run_result(
         estimated_path=_path(estimated),
         true_path=_path(truth),
         closures=_on_path(outcome),
+        closure_records=_records(outcome),
         stats={
             **stats,
             **outcome.stats,
@@ -123,3 +128,20 @@ def _on_path(outcome: BackendResult) -> list[tuple[int, int]]:
     """The closures between nodes still on the path, as (older, newer) positions on it."""
     index = {node: k for k, node in enumerate(outcome.node_ids)}
     return [(index[c.older], index[c.newer]) for c in outcome.closures if c.older in index and c.newer in index]
+
+
+def _records(outcome: BackendResult) -> list[ClosureRecord]:
+    """The closures between nodes still on the path, traced (truth.closures.ClosureRecord)."""
+    index = {node: k for k, node in enumerate(outcome.node_ids)}
+    records = []
+    for c in outcome.closures:
+        if c.older in index and c.newer in index:
+            older, newer = index[c.older], index[c.newer]
+            apart = float(np.hypot(*(outcome.truth[older, :2] - outcome.truth[newer, :2])))
+            error_deg = math.degrees(c.error_rad)
+            record = ClosureRecord(
+                older=older, newer=newer, kind=c.kind, wrong=c.wrong, error_m=c.error_m, error_deg=error_deg,
+                apart_m=apart, evidence=c.evidence,
+            )  # fmt: skip
+            records.append(record)
+    return records

@@ -1,10 +1,13 @@
-"""When an accepted loop closure is wrong: the one rule every back-end's closures are judged by."""
+"""When an accepted loop closure is wrong — the one rule every back-end's closures are judged by — and the record
+of an accepted closure a reader traces a broken map with."""
 
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
 from slam_runner.se2 import between, wrap
 
@@ -14,8 +17,38 @@ WRONG_CLOSURE_RAD = math.radians(5)
 a visible kink in a wall."""
 
 
-def is_wrong_closure(measured: np.ndarray, true: np.ndarray) -> bool:
-    """Whether a closure's `measured` transform (x, y, yaw from the older node to the newer one) is off the `true`
-    transform between the two nodes' true poses by more than 0.2 m or 5°."""
+def closure_error(measured: np.ndarray, true: np.ndarray) -> tuple[float, float]:
+    """(metres, radians) by which a closure's `measured` transform is off the `true` one (both x, y, yaw between
+    the same two nodes, in the same direction)."""
     error = between(np.asarray(true, float), np.asarray(measured, float))
-    return bool(math.hypot(error[0], error[1]) > WRONG_CLOSURE_M or abs(wrap(error[2])) > WRONG_CLOSURE_RAD)
+    return math.hypot(error[0], error[1]), abs(float(wrap(error[2])))
+
+
+def is_wrong_closure(measured: np.ndarray, true: np.ndarray) -> bool:
+    """Whether a closure's `measured` transform (x, y, yaw from one node to the other) is off the `true`
+    transform between the two nodes' true poses by more than 0.2 m or 5°."""
+    metres, radians = closure_error(measured, true)
+    return bool(metres > WRONG_CLOSURE_M or radians > WRONG_CLOSURE_RAD)
+
+
+class ClosureRecord(BaseModel):
+    """One accepted loop closure, as someone tracing a broken map needs it: which two nodes (their positions on
+    the run's path, so `true_path` gives where each view was taken), how far the closure is off the truth, how
+    far apart the two places really were (metres apart: two look-alike places; centimetres: one place
+    mis-registered), and the back-end's own figures for it — for real RTAB-Map the statistics of the frame that
+    accepted it, under RTAB-Map's names (Statistics.h): `Loop/Highest_hypothesis_value/` (to set against
+    `Rtabmap/LoopThr`), `Loop/Hypothesis_ratio/`, `Loop/Visual_matches/` (words matched between the two
+    signatures), `Loop/Visual_inliers/` (after RANSAC), `Loop/Optimization_max_error_ratio/` (to set against
+    `RGBD/OptimizeMaxError`); empty where the back-end logged none for it (rtabmap-reprocess; a second proximity
+    link of one frame, whose figures RTAB-Map does not report apart)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    older: int
+    newer: int
+    kind: Literal["global", "proximity"]
+    wrong: bool
+    error_m: float
+    error_deg: float
+    apart_m: float
+    evidence: dict[str, float] = {}

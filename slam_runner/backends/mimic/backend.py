@@ -38,7 +38,7 @@ from slam_runner.se2 import between, compose, inverse
 from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, CameraModel
 from slam_runner.sensors.scan import SCAN_BEAMS
-from slam_runner.truth.closures import is_wrong_closure
+from slam_runner.truth.closures import closure_error, is_wrong_closure
 
 CAMERA_IN_BASE = np.array([CAMERA_OFFSET_X_M, 0.0, 0.0])
 
@@ -150,7 +150,7 @@ class RtabmapMimic:
             estimated_map=estimated_map,
             reference_map=reference,
             local_grids=[local_grid_counts(self.bearings, r, cell, points) for r in self._scans],
-            closures=[Closure(a.source, a.to, a.kind, a.wrong) for a in accepted],  # type: ignore[arg-type]
+            closures=[closure_of(a) for a in accepted],
             closures_rejected=len(attempts) - len(accepted),
             stats=self._statistics(accepted),
         )
@@ -370,17 +370,20 @@ class RtabmapMimic:
         return compose(compose(CAMERA_IN_BASE, inverse(registration.transform)), inverse(CAMERA_IN_BASE))
 
     def _close(self, frame: Frame, found: list[tuple[str, Node, Registration]], node: Node, offset: np.ndarray) -> None:
-        links, wrong = [], []
+        links, judged = [], []
         for _, old, registration in found:
             measured = compose(self._link_measure(registration), offset)
             links.append(
                 Link(old.id, node.id, tuple(measured), registration.linear_variance, registration.angular_variance)
             )
-            wrong.append(is_wrong_closure(measured, between(old.truth, node.truth)))
+            true = between(old.truth, node.truth)
+            judged.append((is_wrong_closure(measured, true), *closure_error(measured, true)))
         accepted = self.graph.try_closures(links)
-        for (kind, old, registration), is_wrong in zip(found, wrong, strict=True):
+        for (kind, old, registration), (wrong, error_m, error_rad) in zip(found, judged, strict=True):
             self.stats.attempts.append(
-                ClosureAttempt(frame.t_s, kind, old.id, node.id, registration.inliers, True, accepted, is_wrong)
+                ClosureAttempt(
+                    frame.t_s, kind, old.id, node.id, registration.inliers, True, accepted, wrong, error_m, error_rad
+                )
             )
         if accepted:
             node.loop_links += len(links)
@@ -391,3 +394,11 @@ class RtabmapMimic:
             self.stats.attempts.append(
                 ClosureAttempt(frame.t_s, kind, old.id, to, registration.inliers, False, False, False)
             )
+
+
+def closure_of(attempt: ClosureAttempt) -> Closure:
+    """An accepted attempt as the seam's closure, with the one figure of RTAB-Map's the mimic has for it."""
+    return Closure(
+        attempt.source, attempt.to, attempt.kind, attempt.wrong, attempt.error_m, attempt.error_rad,  # type: ignore[arg-type]
+        {"Loop/Visual_inliers/": float(attempt.inliers)},
+    )  # fmt: skip

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,6 +44,8 @@ class ClosureAttempt:
     registered: bool
     accepted: bool
     wrong: bool
+    error_m: float = math.nan
+    error_rad: float = math.nan
 
 
 @dataclass

@@ -24,10 +24,25 @@ from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import CAMERA_HEIGHT_M, CAMERA_OFFSET_X_M, SCAN_RANGE_MIN_M, CameraModel, Lidar
 from slam_runner.sensors.scan import scan_from_depth
 from slam_runner.stopwatch import Stopwatch
-from slam_runner.truth.closures import is_wrong_closure
+from slam_runner.truth.closures import closure_error, is_wrong_closure
 
 CLOSURE_KINDS: dict[int, ClosureKind] = {1: "global", 2: "proximity", 3: "proximity"}
 """RTAB-Map's Link::Type of a loop closure: global, proximity by space, proximity by time."""
+EVIDENCE_STATISTICS = (
+    "Loop/Highest_hypothesis_value/",
+    "Loop/Hypothesis_ratio/",
+    "Loop/Visual_words/",
+    "Loop/Visual_matches/",
+    "Loop/Visual_inliers/",
+    "Loop/Visual_inliers_ratio/",
+    "Loop/Optimization_max_error/",
+    "Loop/Optimization_max_error_ratio/",
+    "Loop/Optimization_max_ang_error/",
+    "Proximity/Space_paths/",
+    "Proximity/Space_detections_added_visually/",
+    "Proximity/Space_detections_added_icp_multi/",
+)
+"""What a closure's trace keeps of the statistics of the frame that accepted it (Statistics.h's names)."""
 STAMP_EPOCH_S = 1_000_000.0
 """Frames are stamped epoch + simulated time: RTAB-Map replaces a zero stamp by the wall clock, which made the
 first node's stamp, and through it reprocessing's results, differ from run to run."""
@@ -160,6 +175,7 @@ class RtabmapBackend:
         return rtabmap_result(
             final.poses, final.links, frames, estimated_map, reference_map, statistics, map_file=pgm,
             closures_rejected=int(statistics["rejected_hypotheses"]),
+            evidence=closure_evidence(self.last_ids, self.frame_stats),
         )  # fmt: skip
 
 
@@ -203,12 +219,15 @@ def rtabmap_result(
     map_file: bytes | None = None,
     closures_rejected: int = 0,
     closure_total: int | None = None,
+    evidence: dict[tuple[int, int], dict[str, float]] | None = None,
 ) -> BackendResult:
     """RTAB-Map's graph (`poses` by node id) over the nodes whose frames are known, its loop-closure `links`
-    judged against those frames' true poses, the reference map moved onto the estimated map's canvas."""
+    judged against those frames' true poses (with the `evidence` of each, by (newer, older) node), the reference
+    map moved onto the estimated map's canvas."""
     ids = [i for i in sorted(poses) if i in frames]
     grids = [frames[i].local_grid for i in ids if frames[i].local_grid is not None]
-    closures = [_closure(link, frames) for link in links if link.kind in CLOSURE_KINDS]
+    evidence = evidence or {}
+    closures = [_closure(link, frames, evidence) for link in links if link.kind in CLOSURE_KINDS]
     return BackendResult(
         node_ids=ids,
         estimated=np.array([poses[i] for i in ids]).reshape(-1, 3),
@@ -224,11 +243,31 @@ def rtabmap_result(
     )
 
 
-def _closure(link: LoopLink, frames: dict[int, NodeFrame]) -> Closure:
-    """A link as a closure from the older node (its target) to the newer (its source), wrong by the one rule."""
+def _closure(
+    link: LoopLink, frames: dict[int, NodeFrame], evidence: dict[tuple[int, int], dict[str, float]]
+) -> Closure:
+    """A link as a closure between its older and newer node (RTAB-Map's ids grow with time; the final graph's
+    links run from either end), wrong by the one rule, with the figures of the frame that accepted it."""
+    older, newer = sorted((link.source, link.target))
+    kind, figures = CLOSURE_KINDS[link.kind], evidence.get((newer, older), {})
     a, b = frames.get(link.source), frames.get(link.target)
-    wrong = a is not None and b is not None and is_wrong_closure(link.transform, between(a.truth, b.truth))
-    return Closure(older=link.target, newer=link.source, kind=CLOSURE_KINDS[link.kind], wrong=wrong)
+    if a is None or b is None:
+        return Closure(older=older, newer=newer, kind=kind, wrong=False, evidence=figures)
+    true = between(a.truth, b.truth)  # the link's transform is its target's pose in its source's frame
+    wrong = is_wrong_closure(link.transform, true)
+    return Closure(older, newer, kind, wrong, *closure_error(link.transform, true), figures)
+
+
+def closure_evidence(last_ids: list[int], per_frame: list[dict[str, float]]) -> dict[tuple[int, int], dict[str, float]]:
+    """RTAB-Map's figures for the closures it accepted, by (newer, older) node: the statistics of the frame whose
+    node is the newer one and whose `Loop/Id/` — the accepted loop hypothesis, else the frame's last proximity
+    link (Rtabmap.cpp: `loopId`) — is the older one."""
+    found = {}
+    for node, stats in zip(last_ids, per_frame, strict=True):
+        older = int(stats.get("Loop/Id/", 0))
+        if older > 0:
+            found[(node, older)] = {name: float(stats[name]) for name in EVIDENCE_STATISTICS if name in stats}
+    return found
 
 
 def frame_statistics(per_frame: list[dict[str, float]]) -> dict[str, float | int | str]:
