@@ -15,7 +15,7 @@ Spearman ρ (sets with ≥ 10 runs on each back-end).
 Every wrong closure is traced (truth.closures.ClosureRecord): which node matched which, how far apart the two
 places really were, how far off the closure was, RTAB-Map's own figures for it (the hypothesis against
 `Rtabmap/LoopThr` 0.11, matched words, inliers after RANSAC, the optimisation error ratio against
-`RGBD/OptimizeMaxError` 3.0), how much of one view the other shows (truth.views.view_overlap), and a mechanism by
+`RGBD/OptimizeMaxError` 3.0), how much of one view the other shows (sensors.views.view_overlap), and a mechanism by
 a stated rule: "look-alike places" when the two views share < 10 % of their surfaces, else "one place,
 mis-registered"; prefixed by the closure's kind (global loop or proximity by space). The two views, re-rendered at
 the true poses, are saved side by side in `--out`/pairs/.
@@ -237,7 +237,7 @@ def trace_wrong_closures(runs: list[dict], out: Path) -> list[dict]:
     """Every wrong closure with its views' overlap and mechanism; the view pairs saved as pictures."""
     from slam_runner.runs.world_cache import world_and_bank
     from slam_runner.sensors.platform import platform
-    from slam_runner.truth.views import camera_pose, render_view, view_overlap
+    from slam_runner.sensors.views import camera_pose, render_view, view_overlap
 
     traces = []
     (out / "pairs").mkdir(parents=True, exist_ok=True)

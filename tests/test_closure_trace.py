@@ -13,8 +13,8 @@ from slam_runner.backends.rtabmap.backend import NodeFrame, _closure, closure_ev
 from slam_runner.backends.rtabmap.bridge import LoopLink
 from slam_runner.runs.world_cache import world_and_bank
 from slam_runner.sensors.platform import platform
+from slam_runner.sensors.views import camera_pose, render_view, view_overlap
 from slam_runner.truth.closures import WRONG_CLOSURE_M, closure_error
-from slam_runner.truth.views import camera_pose, render_view, view_overlap
 
 
 def _frame(node: int, truth: tuple[float, float, float]) -> NodeFrame:

@@ -102,8 +102,8 @@ def test_local_map_eta_counts_hit_points_and_empty_cells_as_rtabmap_does():
     bearings = np.linspace(-0.5, 0.5, 160)
     ranges = np.full(160, 2.0, np.float32)
     ranges[:20] = np.nan  # no returns
-    obstacles, empty = local_grid_counts(bearings, ranges, 0.05, points_per_beam=4.0)
-    assert obstacles == 140 * 4.0  # the hit points, not their cells
+    obstacles, empty = local_grid_counts(bearings, ranges, 0.05, 0.0)
+    assert obstacles == 140  # the hit points, not their cells
     fan_m2 = 0.5 * 2.0**2 * (bearings[-1] - bearings[20])
     assert empty * 0.05**2 == pytest.approx(fan_m2, rel=0.15)  # the traced free cells fill the fan
     assert local_map_eta([(10, 90), (30, 70), (0, 0)]) == pytest.approx(0.2)  # empty local maps are skipped
@@ -156,7 +156,9 @@ def test_a_map_moves_onto_another_canvas_cell_for_cell():
 def test_a_scan_clears_only_the_cells_its_rays_cross(wall_m, yaw):
     """RTAB-Map ray-traces free space: nothing behind a wall is cleared, wherever in its cells the wall lies (a
     polygon through the returns, drawn half a cell off, cleared cells behind walls on the +x and +y sides, and
-    the explorer then saw frontiers in them)."""
+    the explorer then saw frontiers in them). The fan is mostly free: RTAB-Map keeps a local grid's empty cells as
+    their lower corners, and a corner that lands on a global cell boundary (this scan's sensor sits on one) may
+    fall into the neighbour's cell, leaving a cell of the fan unknown."""
     grid = LogOddsGrid(0.05, 5.0, sensor_x_m=CAMERA_OFFSET_X_M)
     bearings = np.linspace(-0.5, 0.5, 160)
     ranges = (wall_m / np.cos(bearings)).astype(np.float32)  # a wall `wall_m` ahead of the sensor
@@ -171,7 +173,7 @@ def test_a_scan_clears_only_the_cells_its_rays_cross(wall_m, yaw):
 
     wall_cell_m = (math.floor(wall_m / 0.05) + 0.5) * 0.05
     assert ahead_m(occupancy.free).max() < wall_cell_m  # the fan up to the wall, nothing beyond it
-    assert occupancy.free.sum() > 0.9 * wall_m**2 * math.tan(0.5) / 0.05**2
+    assert occupancy.free.sum() > 0.8 * wall_m**2 * math.tan(0.5) / 0.05**2
     assert np.allclose(ahead_m(occupancy.occupied), wall_cell_m)  # the wall's own cells, and only those
 
 
@@ -199,7 +201,7 @@ def test_a_reused_map_is_a_fresh_one_and_a_changed_scan_is_recomputed():
     assert np.array_equal(moved.grid, assemble(poses, scans, bearings, 0.05, 6.0, sensor_x_m=X).grid)
 
     ranges = np.full(160, 2.0, np.float32)
-    before = local_grid_counts(bearings, ranges, 0.05)
+    before = local_grid_counts(bearings, ranges, 0.05, 0.0)
     ranges[:80] = np.nan
-    after = local_grid_counts(bearings, ranges, 0.05)
+    after = local_grid_counts(bearings, ranges, 0.05, 0.0)
     assert after[0] == 80 and before[0] == 160 and after[1] < before[1]

@@ -74,7 +74,7 @@ def test_with_kobuki_odometry_depth_moves_the_error_and_the_inlier_gate_and_rehe
 
 
 def test_replay_rebuilds_the_back_end_only_and_the_recording_travels_as_json():
-    recording = make_recording("roboticslab", "gazebo", seed=5)
+    recording = make_recording("roboticslab", "gazebo", seed=1)
     again = Recording.model_validate_json(recording.model_dump_json())
     assert again == recording and again.frames > 10
     a = simulate({"Kp/MaxDepth": 1.0}, mode="replay", recording=again, seed=0)

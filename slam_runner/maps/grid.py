@@ -1,13 +1,11 @@
-"""Occupancy grid assembly from scans at poses, with RTAB-Map's log-odds rule.
+"""Occupancy grid assembly from scans at poses, as RTAB-Map 0.23.8 assembles its global grid.
 
-Each node's local grid comes from its laser scan (occupancy2DFromLaserScan): the cells of returns are hits; the
-cells each return's ray crosses on its way from the sensor are free (RTAB-Map's rayTrace, 4-connected, though
-rayTrace also stops at another return's cell); no-return beams clear nothing. Only cells a ray crosses: a polygon
-through the returns also cleared the slivers between rays that end at different depths and cells behind a wall's
-surface, which opened gaps in walls and left the explorer frontiers that RTAB-Map's own map did not have. The global
-map adds logodds(ProbMiss 0.4) to free cells and logodds(ProbHit 0.7) to hits, clamped to [logodds(0.1192),
-logodds(0.971)]; a touched cell is occupied when its value ≥ 0 (OccupancyThr 0.5). The canvas covers at least
-[−10, 10] m around the origin (GridGlobal/MinSize 20), as RTAB-Map's does, which fixes the denominator of η.
+Each node's local grid is RTAB-Map's (maps.local_grid: the scan's points as obstacles, rays from the sensor that
+clear cells until they enter an obstacle cell); the global map adds logodds(ProbMiss 0.4) once per node to the
+cells its empty corners fall in and logodds(ProbHit 0.7) once per node to its points' cells, clamped to
+[logodds(0.1192), logodds(0.971)]; a touched cell is occupied when its value ≥ 0 (OccupancyThr 0.5). No-return
+beams clear nothing. The canvas covers at least [−10, 10] m around the origin (GridGlobal/MinSize 20), as
+RTAB-Map's does, which fixes the denominator of η.
 """
 
 from __future__ import annotations
@@ -15,28 +13,17 @@ from __future__ import annotations
 import functools
 import math
 
-import cv2
 import numpy as np
 
+from slam_runner.maps.local_grid import LocalGrid, add_local_grid, local_grid
 from slam_runner.maps.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap
 
 LOGODDS_HIT = math.log(0.7 / 0.3)
 LOGODDS_MISS = math.log(0.4 / 0.6)
 LOGODDS_MIN = math.log(0.1192 / (1 - 0.1192))
 LOGODDS_MAX = math.log(0.971 / (1 - 0.971))
+ODDS = np.array([LOGODDS_MISS, LOGODDS_HIT, LOGODDS_MIN, LOGODDS_MAX])
 MIN_HALF_SIZE_M = 10.0
-
-
-def ray_cells(shape: tuple[int, int], sensor: np.ndarray, ends: np.ndarray) -> np.ndarray:
-    """(rows, cols) bool mask of the cells crossed by the rays from `sensor` (2,) to each of `ends` (K, 2), both
-    in float cell coordinates (col, row), cell k spanning [k, k + 1): RTAB-Map's rayTrace, 4-connected."""
-    drawn = np.zeros(shape, dtype=np.uint8)
-    if len(ends):
-        rays = np.empty((len(ends), 2, 2), dtype=np.int32)  # axes: (ray, [from, to], [col, row])
-        rays[:, 0] = np.round((sensor - 0.5) * 8)  # cv2 puts pixel k's centre at k, with 3 fractional bits
-        rays[:, 1] = np.round((ends - 0.5) * 8)
-        cv2.polylines(drawn, rays, False, 1, lineType=cv2.LINE_4, shift=3)
-    return drawn.astype(bool)
 
 
 class _Key:
@@ -53,45 +40,23 @@ class _Key:
         return isinstance(other, _Key) and self._id == other._id
 
 
-Placed = tuple[tuple[int, int, int, int], np.ndarray, np.ndarray]
+@functools.lru_cache(maxsize=4096)
+def _local_grid(bearings: _Key, ranges: _Key, resolution_m: float, sensor_x_m: float) -> LocalGrid:
+    b, r = bearings.array, ranges.array
+    valid = np.isfinite(r)
+    reach, angle = r[valid].astype(np.float64), b[valid]
+    points = np.column_stack([sensor_x_m + reach * np.cos(angle), reach * np.sin(angle)])
+    return local_grid(points, (sensor_x_m, 0.0), resolution_m)
 
 
-def _placed(
-    shape: tuple[int, int],
-    origin_m: tuple[float, float],
-    resolution_m: float,
-    pose: np.ndarray,
-    bearings: np.ndarray,
-    ranges: np.ndarray,
-    sensor_x_m: float,
-) -> Placed | None:
-    """Where a scan taken at base `pose` by a sensor `sensor_x_m` ahead of the base lands on a canvas of `shape`
-    cells whose cell (0, 0) starts at `origin_m`: its window (row0, row1, col0, col1) and the window's (free, hit)
-    masks; None if it misses the canvas."""
-    x, y, yaw = pose
-    c, s = math.cos(yaw), math.sin(yaw)
-    sensor = np.array([x + c * sensor_x_m, y + s * sensor_x_m])
-    valid = np.isfinite(ranges)
-    reach, angle = ranges[valid], bearings[valid] + yaw
-    ends = sensor + np.column_stack([reach * np.cos(angle), reach * np.sin(angle)])
-    cells = (np.vstack([sensor, ends]) - origin_m) / resolution_m  # axes: (sensor + returns, [col, row])
-    rows, cols = shape
-    lo = np.floor(cells.min(axis=0)).astype(int) - 1
-    hi = np.ceil(cells.max(axis=0)).astype(int) + 2
-    lo, hi = np.maximum(lo, 0), np.minimum(hi, [cols, rows])
-    if (hi <= lo).any() or reach.size == 0:
-        return None
-    free = ray_cells((hi[1] - lo[1], hi[0] - lo[0]), cells[0] - lo, cells[1:] - lo)
-    hit = np.zeros_like(free)
-    hit_cells = np.floor(cells[1:] - lo).astype(int)
-    inside = (hit_cells >= 0).all(axis=1) & (hit_cells[:, 0] < free.shape[1]) & (hit_cells[:, 1] < free.shape[0])
-    hit[hit_cells[inside, 1], hit_cells[inside, 0]] = True
-    free &= ~hit
-    return (int(lo[1]), int(hi[1]), int(lo[0]), int(hi[0])), free, hit
+def scan_local_grid(bearings: np.ndarray, ranges: np.ndarray, resolution_m: float, sensor_x_m: float) -> LocalGrid:
+    """A scan's local grid in its base frame (the scanner `sensor_x_m` ahead of the base), cached by the arrays'
+    contents: the estimated and the reference map, the live map's rebuilds and η all draw the same node's."""
+    return _local_grid(_Key(bearings), _Key(ranges), resolution_m, sensor_x_m)
 
 
 class LogOddsGrid:
-    """A fixed canvas of log-odds cells; row 0 is the lowest y (ROS order)."""
+    """A fixed canvas of log-odds cells; row 0 is the lowest y (ROS order). Each `add_scan` is the next node."""
 
     def __init__(self, resolution_m: float, half_size_m: float = MIN_HALF_SIZE_M, *, sensor_x_m: float) -> None:
         self.resolution_m = resolution_m
@@ -100,18 +65,20 @@ class LogOddsGrid:
         self.origin_m = (-cells * resolution_m / 2, -cells * resolution_m / 2)
         self.logodds = np.zeros((cells, cells), dtype=np.float32)
         self.touched = np.zeros((cells, cells), dtype=bool)
+        self._writers = np.full((2, cells, cells), -1, dtype=np.int32)  # the last node that cleared / hit a cell
+        self._nodes = 0
 
     def add_scan(self, pose: np.ndarray, bearings: np.ndarray, ranges: np.ndarray) -> None:
         """One node's local grid at base `pose` (x, y, yaw), from the scanner's scan."""
-        placed = _placed(self.logodds.shape, self.origin_m, self.resolution_m, pose, bearings, ranges, self.sensor_x_m)
-        if placed is None:
-            return
-        (r0, r1, c0, c1), free, hit = placed
-        view = self.logodds[r0:r1, c0:c1]
-        view[free] += LOGODDS_MISS
-        view[hit] += LOGODDS_HIT
-        np.clip(view, LOGODDS_MIN, LOGODDS_MAX, out=view)
-        self.touched[r0:r1, c0:c1] |= free | hit
+        grid = scan_local_grid(bearings, ranges, self.resolution_m, self.sensor_x_m)
+        x, y, yaw = (float(v) for v in pose)
+        rotation = np.array([[math.cos(yaw), math.sin(yaw)], [-math.sin(yaw), math.cos(yaw)]])
+        empty, hits = grid.empty @ rotation + (x, y), grid.hits @ rotation + (x, y)
+        add_local_grid(
+            self.logodds, self.touched, self._writers, self._nodes, empty, hits, *self.origin_m, self.resolution_m,
+            ODDS,
+        )  # fmt: skip
+        self._nodes += 1
 
     def to_map(self) -> OccupancyMap:
         grid = np.full(self.logodds.shape, UNKNOWN, dtype=np.int8)
@@ -162,35 +129,13 @@ def _assembled_cached(
 
 
 def local_grid_counts(
-    bearings: np.ndarray, ranges: np.ndarray, resolution_m: float, points_per_beam: float = 1.0
-) -> tuple[float, int]:
-    """(obstacles, empty cells) of one node's local grid from its scan, as RTAB-Map's 2D local grid counts them
-    (util3d::occupancy2DFromLaserScan): obstacles are the scan's hit *points* (not deduplicated into cells) and
-    empty the free cells between the sensor and the hits. These are the counts the thesis's η averages.
-    `points_per_beam` scales a thinned scan to the points the full depthimage_to_laserscan scan would have
-    (640 / 160 for the mimic). Drawn on a window around the scan only, in the sensor's frame; a scan's
-    counts are its own, so replay's candidates, which share the recording's scans, count each once."""
-    return _local_grid_counts(_Key(bearings), _Key(ranges), resolution_m, points_per_beam)
-
-
-@functools.lru_cache(maxsize=1024)
-def _local_grid_counts(
-    bearings_key: _Key, ranges_key: _Key, resolution_m: float, points_per_beam: float
-) -> tuple[float, int]:
-    bearings, ranges = bearings_key.array, ranges_key.array
-    valid = np.isfinite(ranges)
-    hits = int(valid.sum())
-    if hits == 0:
-        return 0.0, 0
-    reach, angle = ranges[valid], bearings[valid]
-    cells = np.vstack([[0.0, 0.0], np.column_stack([reach * np.cos(angle), reach * np.sin(angle)])])
-    cells /= resolution_m  # axes: (sensor + returns, [col, row]) in cells, the sensor at the origin
-    lo = np.floor(cells.min(axis=0)).astype(int) - 1
-    shape = (np.ceil(cells.max(axis=0)).astype(int) + 2 - lo)[::-1]
-    free = ray_cells(tuple(shape), cells[0] - lo, cells[1:] - lo)
-    hit_cells = np.floor(cells[1:] - lo).astype(int)
-    free[hit_cells[:, 1], hit_cells[:, 0]] = False
-    return hits * points_per_beam, int(free.sum())
+    bearings: np.ndarray, ranges: np.ndarray, resolution_m: float, sensor_x_m: float
+) -> tuple[int, int]:
+    """(obstacles, empty cells) of one node's local grid from its scan, as RTAB-Map's 2D local grid counts them:
+    obstacles are the scan's hit *points* (not deduplicated into cells) and empty the cells its rays cleared.
+    These are the counts the thesis's η averages."""
+    grid = scan_local_grid(bearings, ranges, resolution_m, sensor_x_m)
+    return len(grid.hits), len(grid.empty)
 
 
 def local_map_eta(counts: list[tuple[float, float]]) -> float:

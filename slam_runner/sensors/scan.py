@@ -16,7 +16,10 @@ import numpy as np
 from slam_runner.sensors.kernels import cast_rays, segments_meeting_box
 from slam_runner.sensors.platform import SCAN_RANGE_MIN_M, CameraModel, Lidar
 
-SCAN_BEAMS = 160  # every 4th of 640 columns: beam spacing stays under one 5 cm cell at 5 m
+SCAN_BEAMS = 640
+"""One beam per image column, the scan depthimage_to_laserscan gives RTAB-Map: every 4th column (160 beams) left
+walls seen at grazing angles dotted in the mimic's map — beams 4 columns apart meet a wall 10–30 cm apart there —
+where real RTAB-Map's are solid (n_e 64.5 against 8.5 in a straight corridor)."""
 
 
 def depth_scan(

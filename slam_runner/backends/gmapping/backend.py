@@ -88,7 +88,7 @@ class GmappingBackend:
             truth=truth,
             estimated_map=gmapping_map,
             reference_map=on_canvas(reference, gmapping_map),
-            local_grids=[local_grid_counts(bearings, r, cell, 1.0) for r in scans],
+            local_grids=[local_grid_counts(bearings, r, cell, self.lidar.x_m) for r in scans],
             closures=[],
             closures_rejected=0,
             stats={

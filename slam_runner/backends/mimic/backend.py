@@ -140,7 +140,6 @@ class RtabmapMimic:
         reference = assemble(
             truth, self._scans, self.bearings, cell, half, sensor_x_m=offset, reuse=self.cache_reference
         )
-        points = self.camera.width_px / SCAN_BEAMS  # the full scan's points per beam of the thinned one
         attempts = self.stats.attempts
         accepted = [a for a in attempts if a.accepted]
         return BackendResult(
@@ -149,7 +148,7 @@ class RtabmapMimic:
             truth=truth,
             estimated_map=estimated_map,
             reference_map=reference,
-            local_grids=[local_grid_counts(self.bearings, r, cell, points) for r in self._scans],
+            local_grids=[local_grid_counts(self.bearings, r, cell, offset) for r in self._scans],
             closures=[closure_of(a) for a in accepted],
             closures_rejected=len(attempts) - len(accepted),
             stats=self._statistics(accepted),
