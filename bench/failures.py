@@ -15,9 +15,10 @@ Spearman ρ (sets with ≥ 10 runs on each back-end).
 Every wrong closure is traced (truth.closures.ClosureRecord): which node matched which, how far apart the two
 places really were, how far off the closure was, RTAB-Map's own figures for it (the hypothesis against
 `Rtabmap/LoopThr` 0.11, matched words, inliers after RANSAC, the optimisation error ratio against
-`RGBD/OptimizeMaxError` 3.0), how much of one view the other shows (sensors.views.view_overlap), and a mechanism by
-a stated rule: "look-alike places" when the two views share < 10 % of their surfaces, else "one place,
-mis-registered"; prefixed by the closure's kind (global loop or proximity by space). The two views, re-rendered at
+`RGBD/OptimizeMaxError` 3.0), how much of one view the other shows (sensors.views.view_overlap), the displacement
+it carries, and a mechanism by a stated rule (`mechanism`): the spacing of two identical objects, a whole number of
+a tiled texture's tiles, else look-alike places (views sharing < 10 % of their surfaces) or one place
+mis-registered; prefixed by the closure's kind (global loop or proximity by space). The two views, re-rendered at
 the true poses, are saved side by side in `--out`/pairs/.
 
 Every run is cached in ~/.mogaslam/failures-bench, keyed by the run and a digest of the sources it executes, so
@@ -48,6 +49,8 @@ BACKENDS = ("rtabmap", "mimic")
 BROKEN_ATE_CM = 10.0
 BROKEN_N_C_FACTOR = 1.5
 LOOK_ALIKE_OVERLAP = 0.1
+TWIN_TOLERANCE_M = 0.25
+TILE_TOLERANCE_M = 0.15
 MIN_RUNS_PER_SET = 10
 CACHE_FORMAT = 1
 EVIDENCE_SHOWN = ("Highest_hypothesis_value", "Visual_matches", "Visual_inliers", "Optimization_max_error_ratio")
@@ -233,6 +236,36 @@ def _paired(runs: list[dict], world: str, odometry: str) -> list[tuple[dict, dic
 # --- the wrong closures, traced ---------------------------------------------------------------------------------
 
 
+def twins_of(world) -> list[tuple[str, np.ndarray]]:
+    """Every pair of identical objects (one layout, one heading) with the displacement from one to the other in
+    the world frame: the offset a match carries when it takes one for the other."""
+    from slam_runner.world.model import layout_key
+
+    twins = []
+    objects = world.spec.objects
+    for i, a in enumerate(objects):
+        for b in objects[i + 1 :]:
+            if layout_key(a) == layout_key(b) and a.yaw_deg == b.yaw_deg:
+                twins.append((f"{a.name} / {b.name}", np.subtract(b.at, a.at, dtype=float)))
+    return twins
+
+
+def mechanism(kind: str, offset: np.ndarray, overlap: float, world) -> str:
+    """The stated rule, first match wins: the closure's offset is (±) the spacing of two identical objects
+    (within 0.25 m): "repeated object"; a whole number of a tiled texture's tiles (within 0.15 m): "tiled
+    texture"; else "look-alike places" when the views share < 10 % of their surfaces, else "one place,
+    mis-registered"."""
+    for name, spacing in twins_of(world):
+        if min(np.hypot(*(offset - spacing)), np.hypot(*(offset + spacing))) < TWIN_TOLERANCE_M:
+            return f"{kind}: repeated object ({name})"
+    size = float(np.hypot(*offset))
+    for name, texture in world.spec.textures.items():
+        tiles = round(size / texture.tile_m) if texture.tile_m > 0 else 0
+        if tiles >= 1 and abs(size - tiles * texture.tile_m) < TILE_TOLERANCE_M:
+            return f"{kind}: tiled texture ({name}, {tiles} × {texture.tile_m} m)"
+    return f"{kind}: {'look-alike places' if overlap < LOOK_ALIKE_OVERLAP else 'one place, mis-registered'}"
+
+
 def trace_wrong_closures(runs: list[dict], out: Path) -> list[dict]:
     """Every wrong closure with its views' overlap and mechanism; the view pairs saved as pictures."""
     from slam_runner.runs.world_cache import world_and_bank
@@ -252,13 +285,16 @@ def trace_wrong_closures(runs: list[dict], out: Path) -> list[dict]:
                 view_overlap(camera, pose_a, view_a, pose_b, view_b),
                 view_overlap(camera, pose_b, view_b, pose_a, view_a),
             )
-            place = "look-alike places" if overlap < LOOK_ALIKE_OVERLAP else "one place, mis-registered"
+            start_yaw = world.start_pose[2]  # the record's offset is in the run's start frame
+            c, s = math.cos(start_yaw), math.sin(start_yaw)
+            offset = np.array([[c, -s], [s, c]]) @ np.array(record["offset_m"])
             trace = {
                 **{key: run[key] for key in ("backend", "world", "odometry", "seed", "set", "ate_cm", "n_c")},
                 **{key: record[key] for key in ("older", "newer", "kind", "error_m", "error_deg", "apart_m")},
+                "offset_m": offset.tolist(),
                 "evidence": record["evidence"],
                 "overlap": overlap,
-                "mechanism": f"{record['kind']}: {place}",
+                "mechanism": mechanism(record["kind"], offset, overlap, world),
             }
             name = f"{run['backend']}-{run['world']}-{run['odometry']}-s{run['seed']}-{run['set'].replace(' ', '')}-{k}"
             trace["picture"] = str(_save_pair(out / "pairs" / f"{name}.png", view_a.bgr, view_b.bgr, trace))
@@ -288,13 +324,14 @@ def _save_pair(path: Path, older, newer, trace: dict) -> Path:
 def traces_table(traces: list[dict]) -> None:
     print(f"\nWrong closures traced: {len(traces)} (pictures in pairs/)")
     print(f"{'back-end':9}{'world':18}{'odom':8}{'seed':>5} {'set':12}{'nodes':>10}{'kind':>11}{'apart':>8}{'off':>13}"
-          f"{'overlap':>9}{'hyp':>7}{'match':>7}{'inl':>5}{'opt ratio':>10}{'ATE':>8}")  # fmt: skip
+          f"{'offset':>15}{'overlap':>9}{'hyp':>7}{'match':>7}{'inl':>5}{'opt ratio':>10}{'ATE':>8}")  # fmt: skip
     for t in traces:
         hyp, matches, inliers, ratio = (t["evidence"].get(f"Loop/{name}/", math.nan) for name in EVIDENCE_SHOWN)
         print(
             f"{t['backend']:9}{t['world']:18}{t['odometry']:8}{t['seed']:>5} {t['set']:12}"
             f"{t['older']:>4}~{t['newer']:<5}{t['kind']:>11}{t['apart_m']:>6.2f} m{t['error_m']:>6.2f} m "
-            f"{t['error_deg']:>4.0f}°{t['overlap']:>8.0%}{hyp:>7.3f}{matches:>7.0f}{inliers:>5.0f}{ratio:>10.2f}"
+            f"{t['error_deg']:>4.0f}°  ({t['offset_m'][0]:+.2f}, {t['offset_m'][1]:+.2f}){t['overlap']:>8.0%}"
+            f"{hyp:>7.3f}{matches:>7.0f}{inliers:>5.0f}{ratio:>10.2f}"
             f"{t['ate_cm']:>6.1f}cm"
         )
     counts: dict[tuple[str, str], int] = defaultdict(int)

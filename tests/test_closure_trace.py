@@ -14,7 +14,7 @@ from slam_runner.backends.rtabmap.bridge import LoopLink
 from slam_runner.runs.world_cache import world_and_bank
 from slam_runner.sensors.platform import platform
 from slam_runner.sensors.views import camera_pose, render_view, view_overlap
-from slam_runner.truth.closures import WRONG_CLOSURE_M, closure_error
+from slam_runner.truth.closures import WRONG_CLOSURE_M, closure_error, judge_closure
 
 
 def _frame(node: int, truth: tuple[float, float, float]) -> NodeFrame:
@@ -44,14 +44,24 @@ def test_a_link_is_older_to_newer_whichever_way_rtabmap_stored_it_and_judged_by_
     off = LoopLink(source=7, target=1, kind=2, transform=np.array([-1.0, 0.3, 0.0]))  # the truth is (-1, 0, 0)
     good, bad = _closure(right, frames, evidence), _closure(off, frames, evidence)
     assert (good.older, good.newer, good.kind, good.wrong) == (1, 7, "global", False)
-    assert good.error_m == pytest.approx(0.0) and good.evidence == {"Loop/Visual_inliers/": 30.0}
+    assert good.judgement.error_m == pytest.approx(0.0) and good.evidence == {"Loop/Visual_inliers/": 30.0}
     assert (bad.older, bad.newer, bad.kind, bad.wrong) == (1, 7, "proximity", True)
-    assert bad.error_m == pytest.approx(0.3) and bad.error_m > WRONG_CLOSURE_M
+    assert bad.judgement.error_m == pytest.approx(0.3) and bad.judgement.error_m > WRONG_CLOSURE_M
+    assert bad.judgement.offset_xy == pytest.approx((0.0, 0.3))  # node 1 put 0.3 m to the side of its true place
 
 
 def test_a_closures_error_is_its_offset_from_the_truth_in_metres_and_radians():
     metres, radians = closure_error(np.array([1.0, 0.1, 0.1]), np.array([1.0, 0.0, 0.0]))
     assert metres == pytest.approx(0.1) and radians == pytest.approx(0.1)
+
+
+def test_a_judgement_says_how_far_the_closure_moves_a_node_in_the_runs_frame():
+    """A match that latched onto the twin of an object 1.2 m along +y: it puts the second node 1.2 m off."""
+    first, second = np.array([0.0, 0.0, math.pi / 2]), np.array([0.0, 1.0, math.pi / 2])
+    judged = judge_closure(np.array([2.2, 0.0, 0.0]), first, second)  # 2.2 m ahead instead of 1 m
+    assert judged.wrong and judged.error_m == pytest.approx(1.2) and judged.error_rad == pytest.approx(0.0)
+    assert judged.offset_xy == pytest.approx((0.0, 1.2))
+    assert not judge_closure(np.array([1.0, 0.0, 0.0]), first, second).wrong
 
 
 def test_two_views_of_one_place_overlap_and_two_facing_away_share_nothing():
@@ -85,3 +95,4 @@ def test_the_mimics_closures_are_traced_on_the_path_with_their_inliers():
         assert r.older < r.newer and r.evidence["Loop/Visual_inliers/"] > 0
         assert r.apart_m == pytest.approx(float(np.hypot(*(path[r.older, :2] - path[r.newer, :2]))))
         assert r.wrong == (r.error_m > WRONG_CLOSURE_M or r.error_deg > 5)
+        assert math.hypot(*r.offset_m) == pytest.approx(r.error_m)  # the same translation error, in the run's frame

@@ -9,7 +9,6 @@ alike.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import ClassVar, Literal, Protocol
 
@@ -17,6 +16,7 @@ import numpy as np
 
 from slam_runner.maps.occupancy import OccupancyMap
 from slam_runner.sensors.frame import Frame
+from slam_runner.truth.closures import Judgement
 
 ClosureKind = Literal["global", "proximity"]
 
@@ -29,9 +29,8 @@ class Closure:
     newer: int
     kind: ClosureKind
     wrong: bool
-    error_m: float = math.nan
-    error_rad: float = math.nan
-    """How far the closure's transform is off the truth (truth.closures.closure_error)."""
+    judgement: Judgement | None = None
+    """How far the closure's transform is off the truth, where the nodes' true poses are known."""
     evidence: dict[str, float] = field(default_factory=dict)
     """The back-end's own figures for this closure, under RTAB-Map's statistic names (truth.closures.ClosureRecord)."""
 

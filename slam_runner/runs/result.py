@@ -138,9 +138,12 @@ def _records(outcome: BackendResult) -> list[ClosureRecord]:
         if c.older in index and c.newer in index:
             older, newer = index[c.older], index[c.newer]
             apart = float(np.hypot(*(outcome.truth[older, :2] - outcome.truth[newer, :2])))
-            error_deg = math.degrees(c.error_rad)
+            judged = c.judgement
             record = ClosureRecord(
-                older=older, newer=newer, kind=c.kind, wrong=c.wrong, error_m=c.error_m, error_deg=error_deg,
+                older=older, newer=newer, kind=c.kind, wrong=c.wrong,
+                error_m=judged.error_m if judged else math.nan,
+                error_deg=math.degrees(judged.error_rad) if judged else math.nan,
+                offset_m=judged.offset_xy if judged else (math.nan, math.nan),
                 apart_m=apart, evidence=c.evidence,
             )  # fmt: skip
             records.append(record)

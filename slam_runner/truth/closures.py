@@ -4,12 +4,13 @@ of an accepted closure a reader traces a broken map with."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
-from slam_runner.se2 import between, wrap
+from slam_runner.se2 import between, compose, wrap
 
 WRONG_CLOSURE_M = 0.2
 WRONG_CLOSURE_RAD = math.radians(5)
@@ -31,6 +32,30 @@ def is_wrong_closure(measured: np.ndarray, true: np.ndarray) -> bool:
     return bool(metres > WRONG_CLOSURE_M or radians > WRONG_CLOSURE_RAD)
 
 
+@dataclass(frozen=True)
+class Judgement:
+    """An accepted closure against the truth: wrong by the one rule, how far off, and where it puts one node."""
+
+    wrong: bool
+    error_m: float
+    error_rad: float
+    offset_xy: tuple[float, float]
+    """The measured transform applied to the first node's true pose, minus the second node's true position (the
+    run's start frame): the displacement a wrong match carries — two identical objects' spacing, a texture's
+    tile."""
+
+
+def judge_closure(measured: np.ndarray, first: np.ndarray, second: np.ndarray) -> Judgement:
+    """A closure whose `measured` transform is the `second` node's pose in the `first`'s frame, against the two
+    nodes' true poses."""
+    first, second = np.asarray(first, float), np.asarray(second, float)
+    true = between(first, second)
+    metres, radians = closure_error(measured, true)
+    implied = compose(first, np.asarray(measured, float))
+    offset = (float(implied[0] - second[0]), float(implied[1] - second[1]))
+    return Judgement(is_wrong_closure(measured, true), metres, radians, offset)
+
+
 class ClosureRecord(BaseModel):
     """One accepted loop closure, as someone tracing a broken map needs it: which two nodes (their positions on
     the run's path, so `true_path` gives where each view was taken), how far the closure is off the truth, how
@@ -50,5 +75,7 @@ class ClosureRecord(BaseModel):
     wrong: bool
     error_m: float
     error_deg: float
+    offset_m: tuple[float, float]
+    """Judgement.offset_xy: the displacement the closure carries, in the run's start frame."""
     apart_m: float
     evidence: dict[str, float] = {}

@@ -74,7 +74,7 @@ def _local_parts(obj: WorldObject) -> list[tuple[list[Vec2], float, float, str]]
     raise AssertionError(obj)
 
 
-def _layout_key(obj: WorldObject) -> str:
+def layout_key(obj: WorldObject) -> str:
     """Identical objects share a key: everything but name, position and heading."""
     return obj.model_dump_json(exclude={"name", "at", "yaw_deg"})
 
@@ -103,7 +103,7 @@ class World:
         parts = [*self._room_walls(), *self._line_walls()]
         for obj in self.spec.objects:
             frame = (obj.at[0], obj.at[1], math.radians(obj.yaw_deg))
-            key = _layout_key(obj)
+            key = layout_key(obj)
             for polygon, z_min, z_max, piece in _local_parts(obj):
                 parts.append(
                     Part(

@@ -38,7 +38,7 @@ from slam_runner.se2 import between, compose, inverse
 from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import CAMERA_OFFSET_X_M, CameraModel
 from slam_runner.sensors.scan import SCAN_BEAMS
-from slam_runner.truth.closures import closure_error, is_wrong_closure
+from slam_runner.truth.closures import judge_closure
 
 CAMERA_IN_BASE = np.array([CAMERA_OFFSET_X_M, 0.0, 0.0])
 
@@ -375,13 +375,12 @@ class RtabmapMimic:
             links.append(
                 Link(old.id, node.id, tuple(measured), registration.linear_variance, registration.angular_variance)
             )
-            true = between(old.truth, node.truth)
-            judged.append((is_wrong_closure(measured, true), *closure_error(measured, true)))
+            judged.append(judge_closure(measured, old.truth, node.truth))
         accepted = self.graph.try_closures(links)
-        for (kind, old, registration), (wrong, error_m, error_rad) in zip(found, judged, strict=True):
+        for (kind, old, registration), judgement in zip(found, judged, strict=True):
             self.stats.attempts.append(
                 ClosureAttempt(
-                    frame.t_s, kind, old.id, node.id, registration.inliers, True, accepted, wrong, error_m, error_rad
+                    frame.t_s, kind, old.id, node.id, registration.inliers, True, accepted, judgement.wrong, judgement
                 )
             )
         if accepted:
@@ -398,6 +397,6 @@ class RtabmapMimic:
 def closure_of(attempt: ClosureAttempt) -> Closure:
     """An accepted attempt as the seam's closure, with the one figure of RTAB-Map's the mimic has for it."""
     return Closure(
-        attempt.source, attempt.to, attempt.kind, attempt.wrong, attempt.error_m, attempt.error_rad,  # type: ignore[arg-type]
+        attempt.source, attempt.to, attempt.kind, attempt.wrong, attempt.judgement,  # type: ignore[arg-type]
         {"Loop/Visual_inliers/": float(attempt.inliers)},
     )  # fmt: skip

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from slam_runner.backends.mimic.registration import RegistrationSet
+from slam_runner.truth.closures import Judgement
 
 
 @dataclass(frozen=True)
@@ -44,8 +44,7 @@ class ClosureAttempt:
     registered: bool
     accepted: bool
     wrong: bool
-    error_m: float = math.nan
-    error_rad: float = math.nan
+    judgement: Judgement | None = None
 
 
 @dataclass

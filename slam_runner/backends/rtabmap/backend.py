@@ -24,7 +24,7 @@ from slam_runner.sensors.frame import Frame
 from slam_runner.sensors.platform import CAMERA_HEIGHT_M, CAMERA_OFFSET_X_M, SCAN_RANGE_MIN_M, CameraModel, Lidar
 from slam_runner.sensors.scan import scan_from_depth
 from slam_runner.stopwatch import Stopwatch
-from slam_runner.truth.closures import closure_error, is_wrong_closure
+from slam_runner.truth.closures import judge_closure
 
 CLOSURE_KINDS: dict[int, ClosureKind] = {1: "global", 2: "proximity", 3: "proximity"}
 """RTAB-Map's Link::Type of a loop closure: global, proximity by space, proximity by time."""
@@ -253,9 +253,8 @@ def _closure(
     a, b = frames.get(link.source), frames.get(link.target)
     if a is None or b is None:
         return Closure(older=older, newer=newer, kind=kind, wrong=False, evidence=figures)
-    true = between(a.truth, b.truth)  # the link's transform is its target's pose in its source's frame
-    wrong = is_wrong_closure(link.transform, true)
-    return Closure(older, newer, kind, wrong, *closure_error(link.transform, true), figures)
+    judgement = judge_closure(link.transform, a.truth, b.truth)  # the link: its target's pose in its source's frame
+    return Closure(older, newer, kind, judgement.wrong, judgement, figures)
 
 
 def closure_evidence(last_ids: list[int], per_frame: list[dict[str, float]]) -> dict[tuple[int, int], dict[str, float]]:
