@@ -63,6 +63,7 @@ class LogOddsGrid:
         self.sensor_x_m = sensor_x_m  # where the scanner sits ahead of the base (the platform's)
         cells = round(2 * half_size_m / resolution_m)
         self.origin_m = (-cells * resolution_m / 2, -cells * resolution_m / 2)
+        self._origin = np.array(self.origin_m)
         self.logodds = np.zeros((cells, cells), dtype=np.float32)
         self.touched = np.zeros((cells, cells), dtype=bool)
         self._writers = np.full((2, cells, cells), -1, dtype=np.int32)  # the last node that cleared / hit a cell
@@ -71,12 +72,10 @@ class LogOddsGrid:
     def add_scan(self, pose: np.ndarray, bearings: np.ndarray, ranges: np.ndarray) -> None:
         """One node's local grid at base `pose` (x, y, yaw), from the scanner's scan."""
         grid = scan_local_grid(bearings, ranges, self.resolution_m, self.sensor_x_m)
-        x, y, yaw = (float(v) for v in pose)
-        rotation = np.array([[math.cos(yaw), math.sin(yaw)], [-math.sin(yaw), math.cos(yaw)]])
-        empty, hits = grid.empty @ rotation + (x, y), grid.hits @ rotation + (x, y)
+        pose = np.asarray(pose, dtype=np.float64)
         add_local_grid(
-            self.logodds, self.touched, self._writers, self._nodes, empty, hits, *self.origin_m, self.resolution_m,
-            ODDS,
+            self.logodds, self.touched, self._writers, self._nodes, grid.empty, grid.hits, pose, self._origin,
+            self.resolution_m, ODDS,
         )  # fmt: skip
         self._nodes += 1
 

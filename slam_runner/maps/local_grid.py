@@ -4,9 +4,9 @@ grid, updated as RTAB-Map's OccupancyGrid updates it.
 The local grid (LocalGridMaker::createLocalMap → util3d::occupancy2DFromLaserScan → util3d::create2DMap): the
 scan's points in the base frame, a grid around them and the sensor with a 10-cell margin, the points' cells
 marked obstacles first, then a ray from the sensor's cell to each point's cell (util3d::rayTrace,
-stopOnObstacle) clearing cells until it enters an obstacle cell — so a ray grazing a wall stops at the wall's
-nearer returns instead of cutting through it, which keeps walls seen at grazing angles whole. The local grid
-keeps the obstacle *points* and the empty cells as their cells' lower corners (what RTAB-Map stores).
+stopOnObstacle) clearing cells until it enters an obstacle cell — so a ray past a nearer return (a table leg,
+a corner) clears nothing behind it. The local grid keeps the obstacle *points* and the empty cells as their
+cells' lower corners (what RTAB-Map stores).
 
 The global update (global_map/OccupancyGrid.cpp, update): each node's empty corners and points, moved by its
 pose, fall into the global cells; a cell gets logodds(ProbMiss) once per node for its empty corners and
@@ -116,23 +116,26 @@ def add_local_grid(
     touched: np.ndarray,
     writers: np.ndarray,
     node: int,
-    empty: np.ndarray,
-    hits: np.ndarray,
-    x0: float,
-    y0: float,
+    grid_empty: np.ndarray,
+    grid_hits: np.ndarray,
+    pose: np.ndarray,
+    origin: np.ndarray,
     cell: float,
     odds: np.ndarray,
 ) -> None:
-    """One node's local grid, already moved into the global frame, into the global log-odds (origin (x0, y0)):
-    a miss once per cell for its empty corners, then a hit once per cell for its points; off-canvas cells
-    skipped. `writers` (2, rows, cols) holds the last node that cleared and that hit each cell (what RTAB-Map's
-    mapInfo node id and cell value decide together); `odds` is (miss, hit, clamp low, clamp high)."""
-    miss, hit, low, high = odds[0], odds[1], odds[2], odds[3]
+    """One node's local grid (its empty corners and points, base frame) at base `pose` (x, y, yaw) into the
+    global log-odds whose cell (0, 0) starts at `origin`: a miss once per cell for its empty corners, then a hit
+    once per cell for its points; off-canvas cells skipped. `writers` (2, rows, cols) holds the last node that
+    cleared and that hit each cell (what RTAB-Map's mapInfo node id and cell value decide together); `odds` is
+    (miss, hit, clamp low, clamp high)."""
+    x, y, c, s = pose[0], pose[1], math.cos(pose[2]), math.sin(pose[2])
     rows, cols = logodds.shape
-    for points, kind, change in ((empty, 0, miss), (hits, 1, hit)):
+    for kind in range(2):
+        points, change = (grid_empty, odds[0]) if kind == 0 else (grid_hits, odds[1])
         for i in range(points.shape[0]):
-            c, r = math.floor((points[i, 0] - x0) / cell), math.floor((points[i, 1] - y0) / cell)
-            if 0 <= r < rows and 0 <= c < cols and writers[kind, r, c] != node:
-                writers[kind, r, c] = node
-                touched[r, c] = True
-                logodds[r, c] = min(max(logodds[r, c] + change, low), high)
+            px, py = x + c * points[i, 0] - s * points[i, 1], y + s * points[i, 0] + c * points[i, 1]
+            col, row = math.floor((px - origin[0]) / cell), math.floor((py - origin[1]) / cell)
+            if 0 <= row < rows and 0 <= col < cols and writers[kind, row, col] != node:
+                writers[kind, row, col] = node
+                touched[row, col] = True
+                logodds[row, col] = min(max(logodds[row, col] + change, odds[2]), odds[3])
