@@ -58,9 +58,10 @@ LHS_SEED = 2020
 TOP_K = 10
 REAL_CACHE_FORMAT = 1
 # Sources that cannot change a real run's result, so changing them keeps the cached real runs: the mimic's
-# back-end (never executed by a real run), simulate.py's mimic path, and features.py (a real run still observes
-# the feature bank, but after the scan has drawn its noise, and nothing of the real path reads the observation)
-MIMIC_ONLY = {"backend.py", "registration.py", "posegraph.py", "rtabmap_params.py", "simulate.py", "features.py"}
+# back-end and its run (never executed by a real run), and sensors/features.py (a real run still observes the
+# feature bank, but after the scan has drawn its noise, and nothing of the real path reads the observation). By
+# path: a name alone also matched backends/rtabmap/backend.py, so changes to real RTAB-Map's back-end kept stale runs.
+MIMIC_ONLY = ("backends/mimic/", "runs/mimic.py", "sensors/features.py")
 
 
 def latin_hypercube(count: int, rng: np.random.Generator) -> list[dict[str, float | int]]:
@@ -93,13 +94,23 @@ def parameter_sets(count: int, thesis: bool = True) -> dict[str, dict[str, float
 # --- one run ------------------------------------------------------------------------------------------------
 
 
+def real_sources() -> list[Path]:
+    """Every slam_runner source a real run executes (all but the mimic's own), in a stable order."""
+    root = Path(__file__).resolve().parent.parent / "slam_runner"
+    return [
+        path
+        for path in sorted(root.rglob("*"))
+        if path.suffix in {".py", ".yaml", ".cpp", ".txt"}
+        and not path.relative_to(root).as_posix().startswith(MIMIC_ONLY)
+    ]
+
+
 def real_source_digest() -> str:
-    """A digest of every slam_runner source a real run executes (all but the mimic's own modules)."""
+    """A digest of real_sources(): a cached real run is reused only while none of them changed."""
     root = Path(__file__).resolve().parent.parent / "slam_runner"
     digest = hashlib.sha256()
-    for path in sorted(root.rglob("*")):
-        if path.suffix in {".py", ".yaml", ".cpp", ".txt"} and path.name not in MIMIC_ONLY:
-            digest.update(str(path.relative_to(root)).encode() + path.read_bytes())
+    for path in real_sources():
+        digest.update(str(path.relative_to(root)).encode() + path.read_bytes())
     return digest.hexdigest()[:16]
 
 

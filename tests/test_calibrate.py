@@ -53,3 +53,14 @@ def test_calibrate_compares_both_back_ends_and_reuses_real_runs(tmp_path: Path) 
     assert all(r["seconds"] == by_key[key(r)]["seconds"] for r in again if r["backend"] == "rtabmap")
     assert sorted((tmp_path / "home" / "calibration").glob("*.json")) == cached
     assert second.stdout.count("qbot2_room / noisy") == 1
+
+
+def test_a_cached_real_run_is_keyed_by_real_rtabmaps_back_end_and_not_by_the_mimics():
+    sys.path.insert(0, str(ROOT / "bench"))
+    try:
+        from calibrate import real_sources
+    finally:
+        sys.path.remove(str(ROOT / "bench"))
+    names = {path.relative_to(ROOT / "slam_runner").as_posix() for path in real_sources()}
+    assert {"backends/rtabmap/backend.py", "backends/gmapping/backend.py", "maps/grid.py", "runs/rtabmap.py"} <= names
+    assert not {n for n in names if n.startswith("backends/mimic/")} and "runs/mimic.py" not in names

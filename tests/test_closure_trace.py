@@ -86,13 +86,17 @@ def test_two_views_of_one_place_overlap_and_two_facing_away_share_nothing():
     assert overlap("here", "behind") == 0.0
 
 
-def test_the_mimics_closures_are_traced_on_the_path_with_their_inliers():
+def test_the_mimics_closures_are_traced_on_the_path_with_the_figures_rtabmap_would_log():
     result = simulate({}, world="roboticslab", mode="noisy", odometry="kobuki", seed=3, backend="mimic")
     records = result.closure_records
     assert records and [(r.older, r.newer) for r in records] == result.closures
+    assert any(r.kind == "global" for r in records) and any(r.kind == "proximity" for r in records)
     path = np.array(result.true_path)
     for r in records:
-        assert r.older < r.newer and r.evidence["Loop/Visual_inliers/"] > 0
+        e = r.evidence
+        assert r.older < r.newer and 15 <= e["Loop/Visual_inliers/"] <= e["Loop/Visual_matches/"]  # Vis/MinInliers
+        assert 0 <= e["Loop/Optimization_max_error_ratio/"] <= 3.0  # RGBD/OptimizeMaxError
+        assert r.kind == "proximity" or e["Loop/Highest_hypothesis_value/"] >= 0.11  # Rtabmap/LoopThr
         assert r.apart_m == pytest.approx(float(np.hypot(*(path[r.older, :2] - path[r.newer, :2]))))
         assert r.wrong == (r.error_m > WRONG_CLOSURE_M or r.error_deg > 5)
         assert math.hypot(*r.offset_m) == pytest.approx(r.error_m)  # the same translation error, in the run's frame

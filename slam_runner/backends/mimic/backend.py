@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from slam_runner.backends.base import BackendResult, Closure
+from slam_runner.backends.base import BackendResult, Closure, ClosureKind
 from slam_runner.backends.mimic.likelihood import PREDICTION_KERNEL, VIRTUAL_PLACE_PRIOR, adjusted_likelihood
 from slam_runner.backends.mimic.live_map import ScanLiveMap
 from slam_runner.backends.mimic.params import RtabmapParams
@@ -78,6 +78,7 @@ class RtabmapMimic:
         self._posterior: dict[int, float] = {}
         self._likelihood: dict[int, float] = {}  # the last frame's adjusted likelihood per node (proximity's order)
         self._virtual_posterior = 1.0
+        self._highest_hypothesis = 0.0  # the last frame's best posterior (RTAB-Map's Loop/Highest_hypothesis_value)
         self._good_keypoint_total = 0
         self._good_nodes = 0
 
@@ -317,6 +318,7 @@ class RtabmapMimic:
         self._posterior = dict(zip(ids.tolist(), posterior.tolist(), strict=True))
         self._virtual_posterior = virtual
         best = int(np.argmax(posterior))
+        self._highest_hypothesis = float(posterior[best])
         return memory[best] if posterior[best] >= self.params.loop_thr else None
 
     def _proximity_targets(self, memory: list[Node], pose: np.ndarray) -> list[Node]:
@@ -378,11 +380,17 @@ class RtabmapMimic:
             judged.append(judge_closure(measured, old.truth, node.truth))
         accepted = self.graph.try_closures(links)
         for (kind, old, registration), judgement in zip(found, judged, strict=True):
-            self.stats.attempts.append(
-                ClosureAttempt(
-                    frame.t_s, kind, old.id, node.id, registration.inliers, True, accepted, judgement.wrong, judgement
-                )
-            )
+            evidence = {
+                "Loop/Highest_hypothesis_value/": self._highest_hypothesis,
+                "Loop/Visual_matches/": float(registration.matches),
+                "Loop/Visual_inliers/": float(registration.inliers),
+                "Loop/Optimization_max_error_ratio/": self.graph.last_error_ratio,
+            }
+            attempt = ClosureAttempt(
+                frame.t_s, kind, old.id, node.id, registration.inliers, True, accepted, judgement.wrong, judgement,
+                evidence,
+            )  # fmt: skip
+            self.stats.attempts.append(attempt)
         if accepted:
             node.loop_links += len(links)
             self.version += 1
@@ -395,8 +403,6 @@ class RtabmapMimic:
 
 
 def closure_of(attempt: ClosureAttempt) -> Closure:
-    """An accepted attempt as the seam's closure, with the one figure of RTAB-Map's the mimic has for it."""
-    return Closure(
-        attempt.source, attempt.to, attempt.kind, attempt.wrong, attempt.judgement,  # type: ignore[arg-type]
-        {"Loop/Visual_inliers/": float(attempt.inliers)},
-    )  # fmt: skip
+    """An accepted attempt as the seam's closure, with the figures RTAB-Map would have logged for it."""
+    kind: ClosureKind = "global" if attempt.kind == "global" else "proximity"
+    return Closure(attempt.source, attempt.to, kind, attempt.wrong, attempt.judgement, attempt.evidence)

@@ -45,6 +45,8 @@ class ClosureAttempt:
     accepted: bool
     wrong: bool
     judgement: Judgement | None = None
+    evidence: dict[str, float] = field(default_factory=dict)
+    """The figures RTAB-Map would log for it, under its statistic names (truth.closures.ClosureRecord)."""
 
 
 @dataclass
