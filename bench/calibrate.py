@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -149,27 +150,35 @@ def _cache_path(task: dict, digest: str) -> Path:
     return mogaslam_home() / "calibration" / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.json"
 
 
-def run_all(tasks: list[dict], jobs: int) -> list[dict]:
-    """Every task's summary: real runs from the cache where present, the rest in a pool of `jobs` processes."""
-    digest = real_source_digest()
+def run_cached(tasks: list[dict], jobs: int, run, path_of) -> list[dict]:
+    """Every task's summary: read from `path_of(task)` where that file exists (None: never cached), the rest made
+    by `run` in a pool of `jobs` processes, the real runs first so the pool ends together; a failed run's
+    summary (with "failed") is returned but not cached, so the next sitting tries it again."""
     done, todo = [], []
     for task in tasks:
-        path = _cache_path(task, digest)
-        if task["backend"] == "rtabmap" and path.is_file():
+        path = path_of(task)
+        if path is not None and path.is_file():
             done.append(json.loads(path.read_text()))
         else:
             todo.append(task)
-    todo.sort(key=lambda t: t["backend"] != "rtabmap")  # the slow ones first, so the pool ends together
+    todo.sort(key=lambda t: t["backend"] != "rtabmap")
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = {pool.submit(run_one, task): task for task in todo}
+        futures = {pool.submit(run, task): task for task in todo}
         for future in tqdm(as_completed(futures), total=len(futures), desc="runs", unit="run", smoothing=0.05):
-            summary = future.result()
-            if summary["backend"] == "rtabmap" and "failed" not in summary:
-                path = _cache_path(futures[future], digest)
+            summary, path = future.result(), path_of(futures[future])
+            if "failed" in summary:
+                print(f"a run failed: {summary['failed']}", file=sys.stderr)
+            elif path is not None:
                 path.parent.mkdir(parents=True, exist_ok=True)
                 path.write_text(json.dumps(summary))
             done.append(summary)
     return done
+
+
+def run_all(tasks: list[dict], jobs: int) -> list[dict]:
+    """Every task's summary: real runs from the cache where present, the rest in a pool of `jobs` processes."""
+    digest = real_source_digest()
+    return run_cached(tasks, jobs, run_one, lambda t: _cache_path(t, digest) if t["backend"] == "rtabmap" else None)
 
 
 # --- comparison -----------------------------------------------------------------------------------------------

@@ -31,16 +31,13 @@ import argparse
 import hashlib
 import json
 import math
-import resource
-import sys
 from collections import defaultdict
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
-from calibrate import parameter_sets, real_source_digest
+from calibrate import parameter_sets, real_source_digest, run_cached
+from proc_cpu import tree_cpu_s
 from scipy import stats as scipy_stats
-from tqdm import tqdm
 
 from slam_runner.backends.rtabmap.locate import mogaslam_home
 
@@ -65,8 +62,9 @@ def mimic_source_digest() -> str:
 
 
 def _cpu_s() -> float:
-    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+    """This process's CPU, its finished children's and its live ones' (the pooled bridge of real RTAB-Map lives
+    on between runs: its own rusage never saw that, and real runs were counted at about a third)."""
+    return tree_cpu_s()
 
 
 def run_one(task: dict) -> dict:
@@ -98,6 +96,8 @@ def run_one(task: dict) -> dict:
 
 
 class Cache:
+    """One JSON file per run of either back-end, keyed by the run and a digest of the sources it executes."""
+
     def __init__(self, folder: Path) -> None:
         self.folder = folder
         folder.mkdir(parents=True, exist_ok=True)
@@ -109,24 +109,7 @@ class Cache:
         return self.folder / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.json"
 
     def run_all(self, tasks: list[dict], jobs: int) -> list[dict]:
-        done, todo = [], []
-        for task in tasks:
-            path = self.path(task)
-            if path.is_file():
-                done.append(json.loads(path.read_text()))
-            else:
-                todo.append(task)
-        todo.sort(key=lambda t: t["backend"] != "rtabmap")  # the slow ones first, so the pool ends together
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {pool.submit(run_one, task): task for task in todo}
-            for future in tqdm(as_completed(futures), total=len(futures), desc="runs", unit="run", smoothing=0.05):
-                summary = future.result()
-                if "failed" in summary:
-                    print(f"a run failed: {summary['failed']}", file=sys.stderr)
-                else:
-                    self.path(futures[future]).write_text(json.dumps(summary))
-                done.append(summary)
-        return done
+        return run_cached(tasks, jobs, run_one, self.path)
 
 
 def tasks_of(plan: list[str], sets: dict[str, dict]) -> list[dict]:

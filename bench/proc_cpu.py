@@ -17,6 +17,29 @@ def cpu_s(pid: int) -> float:
     return sum(int(v) for v in fields[11:15]) / TICKS_S  # utime, stime, cutime, cstime
 
 
+def descendants(pid: int) -> list[int]:
+    """The live processes below `pid` (children, theirs, ...), from /proc's children lists."""
+    found, todo = [], [pid]
+    while todo:
+        parent = todo.pop()
+        for task in Path(f"/proc/{parent}/task").glob("*"):
+            try:
+                children = [int(c) for c in (task / "children").read_text().split()]
+            except OSError:
+                continue
+            found += children
+            todo += children
+    return found
+
+
+def tree_cpu_s(pid: int | None = None) -> float:
+    """CPU seconds of a process (this one by default), of the children it has waited for, and of its live
+    descendants: a worker's pooled bridge (real RTAB-Map, GMapping) lives on between runs, so the process's own
+    rusage never sees its CPU."""
+    pid = os.getpid() if pid is None else pid
+    return cpu_s(pid) + sum(cpu_s(child) for child in descendants(pid))
+
+
 def cpu_by_role(roles: dict[str, list[int]]) -> dict[str, float]:
     return {role: sum(cpu_s(pid) for pid in pids) for role, pids in roles.items()}
 

@@ -20,12 +20,12 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import resource
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from calibrate import real_source_digest
+from proc_cpu import tree_cpu_s
 from tqdm import tqdm
 
 from api.comparison import PairedComparison, compare_paired
@@ -83,9 +83,9 @@ def run_one(task: dict) -> dict:
 
 
 def _cpu_s() -> float:
-    """This process's CPU and that of its finished children (real RTAB-Map's bridge runs in one)."""
-    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+    """This process's CPU, its finished children's and its live ones' (the pooled bridge of real RTAB-Map lives
+    on between runs: its own rusage never saw that, and real runs were counted at about a third)."""
+    return tree_cpu_s()
 
 
 class RunCache:
