@@ -70,7 +70,7 @@ class Backend(Protocol):
     wants_images: ClassVar[bool]
     """Whether `process` needs the frame's rendered RGB-D images (rendering costs more than the rest of a frame)."""
     wants_mimic_inputs: ClassVar[bool]
-    """Whether `process` reads a Kinect frame's simulated 160-beam scan and visual words (the mimic's own inputs;
+    """Whether `process` reads a Kinect frame's simulated scan and visual words (the mimic's own inputs;
     real RTAB-Map makes both from the images). A LiDAR's frame always carries its scan."""
 
     def process(self, frame: Frame) -> None:

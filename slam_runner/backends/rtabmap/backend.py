@@ -107,7 +107,7 @@ class RtabmapBackend:
 
     def _sensor_frame(self, frame: Frame) -> SensorFrame:
         """The frame as rtabmap_ros received it: images, and the scan depthimage_to_laserscan made of the depth
-        image (640 beams; the mimic's 160-beam scan is its own speed-up, not what RTAB-Map saw)."""
+        image (640 beams, one per column; the mimic's scan is cast in the world instead, with the same bearings)."""
         if frame.rgbd is None or self.camera is None:
             raise ValueError("real RTAB-Map on a camera needs the frame's RGB-D images (render them: wants_images)")
         scan_xy = scan_points(scan_from_depth(frame.rgbd.depth_mm, self.camera, SCAN_RANGE_MIN_M), self.image_bearings)
