@@ -40,7 +40,7 @@ class _Key:
         return isinstance(other, _Key) and self._id == other._id
 
 
-@functools.lru_cache(maxsize=4096)
+@functools.lru_cache(maxsize=1024)  # a building run's nodes; 40 kB a grid (95 kB at most): ≤ 100 MB a process
 def _local_grid(bearings: _Key, ranges: _Key, resolution_m: float, sensor_x_m: float) -> LocalGrid:
     b, r = bearings.array, ranges.array
     valid = np.isfinite(r)
