@@ -96,7 +96,8 @@ def test_command_runners_through_the_service(processes, tmp_path):
     record = httpx.get(f"{url}/studies/{hung}/generations/0").json()
     failed = [m for m in record["members"] if m["objectives"] is None]
     assert failed and all(m["candidate"] % 2 for m in failed)
-    assert all(f"timed out after {HANG_TIMEOUT_S} s (process group killed)" in m["error"] for m in failed)
+    errors = [m["error"] for m in failed]
+    assert all(f"timed out after {HANG_TIMEOUT_S} s (process group killed)" in e for e in errors), errors
     assert [m["objectives"] is None for m in record["members"]] == sorted(
         m["objectives"] is None for m in record["members"]
     )
