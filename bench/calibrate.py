@@ -106,6 +106,15 @@ def real_sources() -> list[Path]:
     ]
 
 
+def mimic_source_digest() -> str:
+    """A digest of every slam_runner Python source (a mimic run may execute any of them)."""
+    root = Path(__file__).resolve().parent.parent / "slam_runner"
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode() + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def real_source_digest() -> str:
     """A digest of real_sources(): a cached real run is reused only while none of them changed."""
     root = Path(__file__).resolve().parent.parent / "slam_runner"

@@ -35,7 +35,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
-from calibrate import parameter_sets, real_source_digest, run_cached
+from calibrate import mimic_source_digest, parameter_sets, real_source_digest, run_cached
 from proc_cpu import tree_cpu_s
 from scipy import stats as scipy_stats
 
@@ -53,32 +53,18 @@ CACHE_FORMAT = 1
 EVIDENCE_SHOWN = ("Highest_hypothesis_value", "Visual_matches", "Visual_inliers", "Optimization_max_error_ratio")
 
 
-def mimic_source_digest() -> str:
-    root = Path(__file__).resolve().parent.parent / "slam_runner"
-    digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(str(path.relative_to(root)).encode() + path.read_bytes())
-    return digest.hexdigest()[:16]
-
-
-def _cpu_s() -> float:
-    """This process's CPU, its finished children's and its live ones' (the pooled bridge of real RTAB-Map lives
-    on between runs: its own rusage never saw that, and real runs were counted at about a third)."""
-    return tree_cpu_s()
-
-
 def run_one(task: dict) -> dict:
     """One run's summary with its closures traced (executed in a pool process); a failure is recorded."""
     from slam_runner import simulate
 
-    started = _cpu_s()
+    started = tree_cpu_s()
     try:
         result = simulate(
             task["params"], world=task["world"], mode="noisy", odometry=task["odometry"], seed=task["seed"],
             backend=task["backend"],
         )  # fmt: skip
     except Exception as error:  # a data point, with its reason
-        return {**task, "failed": f"{type(error).__name__}: {error}", "cpu_s": _cpu_s() - started}
+        return {**task, "failed": f"{type(error).__name__}: {error}", "cpu_s": tree_cpu_s() - started}
     path = result.true_path
     records = [
         {**r.model_dump(), "older_pose": path[r.older], "newer_pose": path[r.newer]} for r in result.closure_records
@@ -91,7 +77,7 @@ def run_one(task: dict) -> dict:
         "closures": result.ground_truth.closures_accepted,
         "wrong": result.ground_truth.closures_wrong,
         "records": records,
-        "cpu_s": _cpu_s() - started,
+        "cpu_s": tree_cpu_s() - started,
     }
 
 

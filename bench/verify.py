@@ -24,7 +24,7 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from calibrate import real_source_digest
+from calibrate import mimic_source_digest, real_source_digest
 from proc_cpu import tree_cpu_s
 from tqdm import tqdm
 
@@ -48,13 +48,7 @@ SHOWN = (("ate", "ATE", 100.0, " cm"), ("occupied_error", "occupied error", 1.0,
 
 
 def _digest(backend: str) -> str:
-    if backend == "rtabmap":
-        return real_source_digest()
-    root = Path(__file__).resolve().parent.parent / "slam_runner"
-    digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(str(path.relative_to(root)).encode() + path.read_bytes())
-    return digest.hexdigest()[:16]
+    return real_source_digest() if backend == "rtabmap" else mimic_source_digest()
 
 
 def run_one(task: dict) -> dict:
@@ -62,7 +56,7 @@ def run_one(task: dict) -> dict:
     from slam_runner import simulate
     from slam_runner.truth.measures import run_measures
 
-    started = _cpu_s()
+    started = tree_cpu_s()
     try:
         result = simulate(
             task["params"],
@@ -73,19 +67,13 @@ def run_one(task: dict) -> dict:
             backend=task["backend"],
         )
     except Exception as error:
-        return {"failed": f"{type(error).__name__}: {error}", "cpu_s": _cpu_s() - started}
+        return {"failed": f"{type(error).__name__}: {error}", "cpu_s": tree_cpu_s() - started}
     return {
         "objectives": result.objectives,
         "measures": run_measures(result.ground_truth),
-        "cpu_s": _cpu_s() - started,
+        "cpu_s": tree_cpu_s() - started,
         "wall_s": result.duration_s,
     }
-
-
-def _cpu_s() -> float:
-    """This process's CPU, its finished children's and its live ones' (the pooled bridge of real RTAB-Map lives
-    on between runs: its own rusage never saw that, and real runs were counted at about a third)."""
-    return tree_cpu_s()
 
 
 class RunCache:

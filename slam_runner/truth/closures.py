@@ -28,7 +28,10 @@ def closure_error(measured: np.ndarray, true: np.ndarray) -> tuple[float, float]
 def is_wrong_closure(measured: np.ndarray, true: np.ndarray) -> bool:
     """Whether a closure's `measured` transform (x, y, yaw from one node to the other) is off the `true`
     transform between the two nodes' true poses by more than 0.2 m or 5°."""
-    metres, radians = closure_error(measured, true)
+    return _beyond(*closure_error(measured, true))
+
+
+def _beyond(metres: float, radians: float) -> bool:
     return bool(metres > WRONG_CLOSURE_M or radians > WRONG_CLOSURE_RAD)
 
 
@@ -53,7 +56,7 @@ def judge_closure(measured: np.ndarray, first: np.ndarray, second: np.ndarray) -
     metres, radians = closure_error(measured, true)
     implied = compose(first, np.asarray(measured, float))
     offset = (float(implied[0] - second[0]), float(implied[1] - second[1]))
-    return Judgement(is_wrong_closure(measured, true), metres, radians, offset)
+    return Judgement(_beyond(metres, radians), metres, radians, offset)
 
 
 class ClosureRecord(BaseModel):
