@@ -128,18 +128,25 @@ def mark_broken(runs: list[dict]) -> None:
 
 def rates_table(runs: list[dict], plan: list[str]) -> None:
     print("\nPer world × odometry × back-end (setup 3):")
-    print(f"{'world':18}{'odometry':10}{'back-end':9}{'runs':>6}{'closures/run':>14}{'wrong-closure runs/100':>24}"
-          f"{'broken runs/100':>17}{'median n_c':>12}{'median ATE':>12}")  # fmt: skip
+    print(f"{'world':18}{'odometry':10}{'back-end':9}{'runs':>6}{'closures/run':>14}{'global + proximity':>20}"
+          f"{'wrong-closure runs/100':>24}{'broken runs/100':>17}{'median n_c':>12}{'median ATE':>12}")  # fmt: skip
     for world, odometry in _worlds(plan):
         for backend in BACKENDS:
             group = [r for r in runs if (r["world"], r["odometry"], r["backend"]) == (world, odometry, backend)]
             if not group:
                 continue
             closures = np.mean([r["closures"] for r in group])
+            kinds = "{:.2f} + {:.2f}".format(*(_per_run(group, kind) for kind in ("global", "proximity")))
             wrong, broken = (100 * np.mean([r[key] > 0 for r in group]) for key in ("wrong", "broken"))
             n_c, ate = (np.median([r[key] for r in group]) for key in ("n_c", "ate_cm"))
-            print(f"{world:18}{odometry:10}{backend:9}{len(group):>6}{closures:>14.2f}{wrong:>24.1f}{broken:>17.1f}"
-                  f"{n_c:>12.0f}{ate:>9.2f} cm")  # fmt: skip
+            print(f"{world:18}{odometry:10}{backend:9}{len(group):>6}{closures:>14.2f}{kinds:>20}{wrong:>24.1f}"
+                  f"{broken:>17.1f}{n_c:>12.0f}{ate:>9.2f} cm")  # fmt: skip
+
+
+def _per_run(group: list[dict], kind: str) -> float:
+    """Closures of one kind per run, from the closures traced on the path (a run's count includes any
+    RTAB-Map left off it, so the two kinds can sum to a little less)."""
+    return float(np.mean([sum(c["kind"] == kind for c in r["records"]) for r in group]))
 
 
 def same_run_table(runs: list[dict], plan: list[str]) -> None:

@@ -87,7 +87,7 @@ def test_two_views_of_one_place_overlap_and_two_facing_away_share_nothing():
 
 
 def test_the_mimics_closures_are_traced_on_the_path_with_the_figures_rtabmap_would_log():
-    result = simulate({}, world="roboticslab", mode="noisy", odometry="kobuki", seed=3, backend="mimic")
+    result = simulate({}, world="roboticslab", mode="noisy", odometry="kobuki", seed=1, backend="mimic")
     records = result.closure_records
     assert records and [(r.older, r.newer) for r in records] == result.closures
     assert any(r.kind == "global" for r in records) and any(r.kind == "proximity" for r in records)
@@ -100,3 +100,11 @@ def test_the_mimics_closures_are_traced_on_the_path_with_the_figures_rtabmap_wou
         assert r.apart_m == pytest.approx(float(np.hypot(*(path[r.older, :2] - path[r.newer, :2]))))
         assert r.wrong == (r.error_m > WRONG_CLOSURE_M or r.error_deg > 5)
         assert math.hypot(*r.offset_m) == pytest.approx(r.error_m)  # the same translation error, in the run's frame
+
+
+def test_a_node_is_linked_to_another_once_however_many_frames_rehearsal_merges_into_it():
+    """Rtabmap.cpp tries proximity only with nodes `!signature->hasLink(nearestId)`, and Memory::addLink keeps
+    one link per pair: a frame merged into a node that already closed on a place adds no second closure there."""
+    result = simulate({}, world="roboticslab", mode="noisy", odometry="gazebo", seed=1, backend="mimic")
+    assert result.closures and len(set(result.closures)) == len(result.closures)
+    assert result.stats["rehearsal_merged"] > 0

@@ -23,7 +23,7 @@ BAD_SPECS = [
     ({"space": {"Vis/MinInliers": {"low": 1}}}, "space.genes", "required"),
     ({"space": "rtabmapp"}, "space",
      "a space is 'rtabmap', 'rtabmap-loop', 'rtabmap-lidar', 'gmapping' or a mapping with genes"),
-    ({"space": "rtabmap-loop"}, "body", "the simulator runner's mimic does not model RGBD/ProximityMaxGraphDepth, "
+    ({"space": "rtabmap-loop"}, "body", "the simulator runner's mimic does not model "
      "RGBD/ProximityPathMaxNeighbors, Vis/MaxDepth, Optimizer/Robust, Grid/RangeMax (it models"),
     ({"strategy": "annealing"}, "strategy", "should be 'ga', 'random', 'tpe' or 'gp'"),
     ({"strategy": "random", "crossover_rate": 0.5}, "body", "strategy random does not breed"),

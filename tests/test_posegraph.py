@@ -63,3 +63,15 @@ def test_nodes_come_in_order():
     graph.add_node(0, None, np.zeros(3))
     with pytest.raises(ValueError, match="expected 1, got 2"):
         graph.add_node(2, graph.odometry_link(0, 2, STEP), STEP)
+
+
+def test_graph_depth_counts_the_nodes_on_a_path_and_a_kept_closure_is_a_shortcut():
+    """RGBD/ProximityMaxGraphDepth: a node is within depth d if a path of at most d nodes joins them."""
+    graph = PoseGraph()
+    _square(graph, 6, np.zeros(3))
+    assert graph.within_depth(6, 1) == {6}
+    assert graph.within_depth(6, 3) == {4, 5, 6}
+    assert graph.within_depth(6, 2) == {5, 6}
+    assert graph.try_closures([Link(2, 6, (0.0, 0.0, 0.0), 1e-6, 1e-6)])  # node 6 is back where node 2 was
+    assert graph.within_depth(6, 2) == {2, 5, 6}
+    assert graph.within_depth(6, 3) == {1, 2, 3, 4, 5, 6}

@@ -343,7 +343,7 @@ def test_a_racing_study_matches_the_engine_and_reports_the_runs_it_saved(process
     _, url = processes.api()
     processes.workers(2, url)
     racing = {"min_runs": 2, "max_runs": 4, "alpha": 0.1}
-    body = spec(setup=3, population=4, generations=2, seed=4, racing=racing, aggregate={"how": "worst"})
+    body = spec(setup=3, population=4, generations=2, seed=2, racing=racing, aggregate={"how": "worst"})
     study = submit(url, body)
     status = finish(url, study, timeout_s=240)
     expected = reference(body)

@@ -6,15 +6,18 @@ import numpy as np
 import pytest
 
 from slam_runner import Recording, make_recording, simulate
-from slam_runner.backends.mimic.likelihood import adjusted_likelihood
+from slam_runner.backends.mimic.likelihood import adjusted_likelihood, loop_hypothesis, predict
 from slam_runner.maps.files import decode_pgm
 from slam_runner.world.model import WorldError, load_world
 
 SEEDS = range(6)
 
 
-def mean_ate(params: dict, odometry: str = "kobuki") -> float:
-    return float(np.mean([simulate(params, mode="noisy", odometry=odometry, seed=s).ground_truth.ate_m for s in SEEDS]))
+def median_ate(params: dict, odometry: str = "kobuki") -> float:
+    """The typical run's ATE: a median, so that one broken run (a wrong closure, which any parameter may tip
+    into or out of a run) does not decide a parameter's effect."""
+    runs = [simulate(params, mode="noisy", odometry=odometry, seed=s) for s in SEEDS]
+    return float(np.median([run.ground_truth.ate_m for run in runs]))
 
 
 def test_identical_inputs_give_a_byte_identical_map_also_in_another_process():
@@ -66,10 +69,10 @@ def test_kp_max_depth_zero_means_no_limit():
 def test_with_kobuki_odometry_depth_moves_the_error_and_the_inlier_gate_and_rehearsal_barely_do():
     """As real RTAB-Map on the rendered images: a closure carries ~100 inliers or more, so a gate of 10–20
     rarely decides one, while a short Kp/MaxDepth leaves nothing to close on (bench/calibrate.py)."""
-    depth = mean_ate({"Kp/MaxDepth": 1.0}) - mean_ate({"Kp/MaxDepth": 4.0})
-    inliers = abs(mean_ate({"Vis/MinInliers": 20}) - mean_ate({"Vis/MinInliers": 10}))
-    rehearsal = abs(mean_ate({"Mem/RehearsalSimilarity": 0.0}) - mean_ate({"Mem/RehearsalSimilarity": 1.0}))
-    assert depth > 0.01  # a centimetre or more of ATE across the range (1.9 cm over these seeds)
+    depth = median_ate({"Kp/MaxDepth": 1.0}) - median_ate({"Kp/MaxDepth": 4.0})
+    inliers = abs(median_ate({"Vis/MinInliers": 20}) - median_ate({"Vis/MinInliers": 10}))
+    rehearsal = abs(median_ate({"Mem/RehearsalSimilarity": 0.0}) - median_ate({"Mem/RehearsalSimilarity": 1.0}))
+    assert depth > 0.01  # a centimetre or more of ATE across the range (4.7 cm over these seeds)
     assert inliers < 0.5 * depth and rehearsal < 0.2 * depth
 
 
@@ -179,3 +182,23 @@ def test_the_likelihood_adjustment_is_rtabmaps_over_the_nodes_that_share_a_word(
     assert likelihood == pytest.approx([1, 1, 1, 1, 1, 1, 1, (0.8 - (std - 1e-4)) / mean])
     assert virtual == pytest.approx(mean / std + 1)
     assert adjusted_likelihood(np.zeros(3))[1] == 2.0  # nothing shared: RTAB-Map's fallback
+
+
+def test_the_loop_hypothesis_is_the_likeliest_node_valued_as_all_loop_hypotheses_together():
+    """RTAB-Map 0.23.8 compares 1 − P(virtual place) with Rtabmap/LoopThr, not the likeliest node's own share."""
+    posterior = np.array([0.02, 0.06, 0.04])  # no node alone reaches 0.11; together they are 0.12
+    assert loop_hypothesis(posterior, 0.88, 0.11) == (1, pytest.approx(0.12))
+    assert loop_hypothesis(posterior, 0.90, 0.11) == (None, pytest.approx(0.10))
+    assert loop_hypothesis(np.array([0.5]), 0.5, 0.11) == (None, 0.5)  # a single hypothesis is rejected
+
+
+def test_the_bayes_prediction_keeps_every_places_mass_and_normalises_its_column_as_rtabmap_does():
+    """BayesFilter::normalize: a place's column sums to 1 − 0.1 over its neighbours, 0.1 to the new place."""
+    end, middle = np.zeros(12), np.zeros(12)
+    end[0], middle[6] = 1.0, 1.0
+    assert predict(end, 0.0)[0][:3] == pytest.approx([0.36, 0.30, 0.16])  # one-sided: 0.9 already
+    assert predict(middle, 0.0)[0][5:8] == pytest.approx(np.array([0.30, 0.36, 0.30]) * 0.9 / 1.44, rel=1e-3)
+    previous = 0.3 * end + 0.3 * middle
+    predicted, virtual = predict(previous, 0.4)
+    assert predicted.sum() + virtual == pytest.approx(1.0)
+    assert virtual == pytest.approx(0.4 * 0.9 + 0.6 * 0.1)

@@ -1,5 +1,5 @@
-"""A back-end that follows RTAB-Map's per-frame control flow for the three tuned parameters (0.19's, with
-0.23's keypoint counting, proximity detection and graph-error check, as the real back-end runs them).
+"""A back-end that follows RTAB-Map 0.23.8's per-frame control flow (Rtabmap::process), as the real back-end
+runs it, for the parameters it names (params.RtabmapParams).
 
 Per 1 Hz frame (the design notes' simulator chapter, §1 and §4.5, trace each step to RTAB-Map's source):
 1. Signature: features within Kp/MaxDepth (0 = no limit), strongest first; the top Vis/MaxFeatures are the
@@ -11,12 +11,15 @@ Per 1 Hz frame (the design notes' simulator chapter, §1 and §4.5, trace each s
    frame only changes weights (unused: memory management is off). An unmerged frame that has not moved is a
    small displacement: it runs detection only while the previous node has no loop closure, and is kept only
    if a closure is found.
-3. Global loop closure: tf-idf likelihood over working memory (all but the last Mem/STMSize nodes), RTAB-Map's
-   likelihood adjustment, a Bayes filter with a virtual "new place" hypothesis; the best hypothesis at or
-   above Rtabmap/LoopThr is registered (the Vis/MinInliers gate).
-4. Proximity by space, also after a global closure: up to RGBD/ProximityMaxPaths paths of working-memory
-   nodes within RGBD/LocalRadius, one node per path within 1 m and 45°, registered without a guess.
-5. Accepted registrations become stiff loop links, kept only if the optimised graph passes OptimizeMaxError.
+3. Loop hypothesis: tf-idf likelihood over working memory (all but the last Mem/STMSize nodes), RTAB-Map's
+   likelihood adjustment, a Bayes filter with a virtual "new place" hypothesis; the likeliest node is the
+   hypothesis when all loop hypotheses together, 1 − P(new place), reach Rtabmap/LoopThr (0.23.8's rule).
+4. Proximity by space, before the hypothesis is registered: up to RGBD/ProximityMaxPaths paths of
+   working-memory nodes within RGBD/LocalRadius and RGBD/ProximityMaxGraphDepth, one node per path within 1 m
+   and 45° and not yet linked, registered without a guess. A closure on the hypothesis is the global one; any
+   closure while the hypothesis is within the radius suppresses its own registration.
+5. Otherwise the hypothesis is registered (the Vis/MinInliers gate). Accepted registrations become stiff loop
+   links, kept only if the optimised graph passes OptimizeMaxError.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import math
 import numpy as np
 
 from slam_runner.backends.base import BackendResult, Closure, ClosureKind
-from slam_runner.backends.mimic.likelihood import PREDICTION_KERNEL, VIRTUAL_PLACE_PRIOR, adjusted_likelihood
+from slam_runner.backends.mimic.likelihood import adjusted_likelihood, loop_hypothesis, predict
 from slam_runner.backends.mimic.live_map import ScanLiveMap
 from slam_runner.backends.mimic.params import RtabmapParams
 from slam_runner.backends.mimic.posegraph import Link, PoseGraph
@@ -107,7 +110,7 @@ class RtabmapMimic:
                 self._detect(frame, signature, last, offset=inverse(delta))
                 return
         if not moving:
-            found = last.loop_links == 0 and not signature.bad and self._detect_small_displacement(frame, signature)
+            found = not last.linked and not signature.bad and self._detect_small_displacement(frame, signature)
             if not found:
                 self.stats.small_displacement_dropped += 1
             return
@@ -241,16 +244,17 @@ class RtabmapMimic:
         self._document_frequency[words] += 1
 
     def _working_memory(self, exclude: int) -> list[Node]:
-        """Nodes eligible for loop closure: all but the last STM nodes, with good signatures."""
+        """Nodes beyond the short-term memory: all but the last Mem/STMSize, and not `exclude`. Those with a
+        bad signature are not hypotheses, but proximity by space goes by their poses all the same."""
         limit = len(self.nodes) - self.params.stm_size
-        return [n for n in self.nodes[: max(limit, 0)] if not n.signature.bad and n.id != exclude]
+        return [n for n in self.nodes[: max(limit, 0)] if n.id != exclude]
 
     # --- detection -----------------------------------------------------------------------------------------
 
     def _detect_small_displacement(self, frame: Frame, signature: Signature) -> bool:
         """A stationary frame is kept as a node only if a loop closure is found for it."""
         target_pose = self.estimate(frame.odom)
-        found = self._candidates(frame, signature, target_pose, exclude=-1)
+        found = self._candidates(frame, signature, target_pose, None)
         if not found:
             return False
         node = self._add_node(frame, signature)
@@ -260,38 +264,60 @@ class RtabmapMimic:
     def _detect(self, frame: Frame, signature: Signature, node: Node, offset: np.ndarray) -> None:
         """Loop closure and proximity detection for `signature`; links attach to `node`, which sits at
         `offset` from the frame (zero unless the frame was merged into an older node)."""
-        found = self._candidates(frame, signature, self.estimate(frame.odom), exclude=node.id)
+        found = self._candidates(frame, signature, self.estimate(frame.odom), node)
         if found:
             self._close(frame, found, node, offset)
 
     def _candidates(
-        self, frame: Frame, signature: Signature, pose: np.ndarray, exclude: int
+        self, frame: Frame, signature: Signature, pose: np.ndarray, node: Node | None
     ) -> list[tuple[str, Node, Registration]]:
-        memory = self._working_memory(exclude)
+        """Rtabmap::process's order: the Bayes filter names a hypothesis; proximity by space registers its
+        paths' nodes, a closure on the hypothesis counting as the global one, and any closure made while the
+        hypothesis lies within RGBD/LocalRadius suppresses the global registration (`loopIdSuppressedByProximity`);
+        otherwise the hypothesis is registered. `node` is the one the links attach to (None: the frame is a small
+        displacement, not yet a node). Nodes it is already linked to are skipped (`signature->hasLink`)."""
+        memory = self._working_memory(node.id if node else -1)
         if not memory:
             return []
+        linked = node.linked if node else set()
+        good = [n for n in memory if not n.signature.bad]
+        hypothesis = self._loop_hypothesis(signature, good) if good else None
         found = []
-        hypothesis = self._loop_hypothesis(signature, memory)
-        if hypothesis is not None:
-            registration = self._register(hypothesis, signature)
-            self._log_failure("global", hypothesis, registration, frame, exclude)
-            if registration.ok:
-                found.append(("global", hypothesis, registration))
         if self.params.proximity_by_space:
-            linked = {old.id for _, old, _ in found}
-            for near in self._proximity_targets(memory, pose):
-                if near.id in linked:
-                    continue
+            for near in self._proximity_targets(memory, pose, self._reachable(node), linked):
                 registration = self._register(near, signature)
                 if registration.ok and np.hypot(*self._link_measure(registration)[:2]) > self.params.proximity_radius:
                     registration = Registration(None, registration.inliers, registration.matches, reason="too far")
-                self._log_failure("proximity", near, registration, frame, exclude)
+                kind = "global" if near is hypothesis else "proximity"
+                self._log_failure(kind, near, registration, frame, node)
                 if registration.ok:
-                    found.append(("proximity", near, registration))
+                    found.append((kind, near, registration))
+        suppressed = bool(found) and hypothesis is not None and self._near(hypothesis, pose)
+        if hypothesis is not None and not suppressed and hypothesis.id not in linked:
+            registration = self._register(hypothesis, signature)
+            self._log_failure("global", hypothesis, registration, frame, node)
+            if registration.ok:
+                found.append(("global", hypothesis, registration))
         return found
 
+    def _near(self, old: Node, pose: np.ndarray) -> bool:
+        """Within RGBD/LocalRadius of `pose` (RTAB-Map's nearestIds)."""
+        x, y = self.graph.pose(old.id)[:2]
+        return bool(np.hypot(x - pose[0], y - pose[1]) <= self.params.local_radius)
+
+    def _reachable(self, node: Node | None) -> set[int] | None:
+        """The nodes proximity may link `node` to by RGBD/ProximityMaxGraphDepth (None: any). A small
+        displacement is not a node yet: RTAB-Map has added it beside the last node, one link further."""
+        depth = self.params.proximity_max_graph_depth
+        if depth <= 0:
+            return None
+        if node is None:
+            return self.graph.within_depth(self.nodes[-1].id, depth - 1)
+        return self.graph.within_depth(node.id, depth)
+
     def _loop_hypothesis(self, signature: Signature, memory: list[Node]) -> Node | None:
-        """tf-idf likelihood, RTAB-Map's adjustment and a Bayes filter; the best node if ≥ Rtabmap/LoopThr."""
+        """tf-idf likelihood, RTAB-Map's adjustment and a Bayes filter; the hypothesis as RTAB-Map 0.23.8
+        accepts it (likelihood.loop_hypothesis)."""
         ids = np.array([n.id for n in memory])
         wanted = np.zeros(self._document_frequency.size, dtype=bool)
         wanted[signature.bow[signature.bow < wanted.size]] = True
@@ -307,26 +333,30 @@ class RtabmapMimic:
         likelihood, virtual_likelihood = adjusted_likelihood(score)
         self._likelihood = dict(zip(ids.tolist(), likelihood.tolist(), strict=True))
         prev = np.array([self._posterior.get(i, 0.0) for i in ids])
-        half = PREDICTION_KERNEL.size // 2
-        predicted = np.convolve(prev, PREDICTION_KERNEL)[half : half + ids.size]  # spread to graph neighbours
-        predicted += self._virtual_posterior * (1 - VIRTUAL_PLACE_PRIOR) / ids.size
-        predicted_virtual = self._virtual_posterior * VIRTUAL_PLACE_PRIOR + prev.sum() * 0.1
+        predicted, predicted_virtual = predict(prev, self._virtual_posterior)
         posterior = likelihood * predicted
         virtual = virtual_likelihood * predicted_virtual
         total = posterior.sum() + virtual
         posterior, virtual = posterior / total, virtual / total
         self._posterior = dict(zip(ids.tolist(), posterior.tolist(), strict=True))
         self._virtual_posterior = virtual
-        best = int(np.argmax(posterior))
-        self._highest_hypothesis = float(posterior[best])
-        return memory[best] if posterior[best] >= self.params.loop_thr else None
+        best, self._highest_hypothesis = loop_hypothesis(posterior, virtual, self.params.loop_thr)
+        return None if best is None else memory[best]
 
-    def _proximity_targets(self, memory: list[Node], pose: np.ndarray) -> list[Node]:
-        """RTAB-Map's one-to-one proximity detection: working-memory nodes within RGBD/LocalRadius, cut into
-        paths (runs of consecutive nodes), the RGBD/ProximityMaxPaths paths of highest likelihood (then most
-        recent) first; per path its likeliest node (the nearest of equals) if it faces within
-        RGBD/ProximityAngle, else the nearest that does, tried only if within RGBD/ProximityPathFilteringRadius."""
+    def _proximity_targets(
+        self, memory: list[Node], pose: np.ndarray, reachable: set[int] | None, linked: set[int]
+    ) -> list[Node]:
+        """RTAB-Map's one-to-one proximity detection: working-memory nodes within RGBD/LocalRadius (and
+        `reachable` through the graph), cut into paths (runs of consecutive nodes), the paths of highest
+        likelihood (then most recent) first; per path its likeliest node (the nearest of equals) if it faces
+        within RGBD/ProximityAngle, else the nearest that does. As Rtabmap.cpp counts them, a path whose node is
+        already `linked` or beyond RGBD/ProximityPathFilteringRadius is passed over without using up one of the
+        RGBD/ProximityMaxPaths."""
         p = self.params
+        if reachable is not None:
+            memory = [n for n in memory if n.id in reachable]
+            if not memory:
+                return []
         ids = np.array([n.id for n in memory])
         poses = self.graph.poses[ids]
         distance = np.hypot(poses[:, 0] - pose[0], poses[:, 1] - pose[1])
@@ -342,14 +372,16 @@ class RtabmapMimic:
             best = tied[int(np.argmin(distance[tied]))]  # the likeliest, the nearest of equals
             ranked.append((float(likelihood.max()), int(ids[best]), path, best))
         ranked.sort(key=lambda r: (r[0], r[1]), reverse=True)
-        targets = []
-        for top_likelihood, _, path, best in ranked[: p.proximity_max_paths or None]:
+        targets: list[Node] = []
+        for top_likelihood, _, path, best in ranked:
+            if p.proximity_max_paths > 0 and len(targets) == p.proximity_max_paths:
+                break
             candidates = path[facing[path]]
             if candidates.size == 0:
                 continue
             nearest = candidates[int(np.argmin(distance[candidates]))]
             chosen = best if top_likelihood > 0 and facing[best] else nearest
-            if distance[chosen] < p.proximity_radius:
+            if memory[int(chosen)].id not in linked and distance[chosen] < p.proximity_radius:
                 targets.append(memory[int(chosen)])
         return targets
 
@@ -392,13 +424,15 @@ class RtabmapMimic:
             )  # fmt: skip
             self.stats.attempts.append(attempt)
         if accepted:
-            node.loop_links += len(links)
+            node.linked.update(old.id for _, old, _ in found)
+            for _, old, _ in found:
+                old.linked.add(node.id)
             self.version += 1
 
-    def _log_failure(self, kind: str, old: Node, registration: Registration, frame: Frame, to: int) -> None:
+    def _log_failure(self, kind: str, old: Node, registration: Registration, frame: Frame, to: Node | None) -> None:
         if not registration.ok:
             self.stats.attempts.append(
-                ClosureAttempt(frame.t_s, kind, old.id, to, registration.inliers, False, False, False)
+                ClosureAttempt(frame.t_s, kind, old.id, to.id if to else -1, registration.inliers, False, False, False)
             )
 
 

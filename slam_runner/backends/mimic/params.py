@@ -21,6 +21,12 @@ def _param(rtabmap_name: str, kind: type):
     return field(default=_launch_value(rtabmap_name, kind), metadata={"rtabmap": rtabmap_name})
 
 
+def _rtabmap_default(rtabmap_name: str, value: float | int | bool):
+    """A field the launch leaves at RTAB-Map 0.23.8's own default (corelib/include/rtabmap/core/Parameters.h),
+    which real RTAB-Map therefore runs with too."""
+    return field(default=value, metadata={"rtabmap": rtabmap_name})
+
+
 @dataclass(frozen=True)
 class RtabmapParams:
     rehearsal_similarity: float = _param("Mem/RehearsalSimilarity", float)
@@ -38,6 +44,7 @@ class RtabmapParams:
     local_radius: float = _param("RGBD/LocalRadius", float)
     proximity_max_paths: int = _param("RGBD/ProximityMaxPaths", int)
     proximity_angle_deg: float = _param("RGBD/ProximityAngle", float)
+    proximity_max_graph_depth: int = _rtabmap_default("RGBD/ProximityMaxGraphDepth", 50)
     optimize_max_error: float = _param("RGBD/OptimizeMaxError", float)
     pnp_reproj_error: float = _param("Vis/PnPReprojError", float)
     vis_iterations: int = _param("Vis/Iterations", int)

@@ -36,6 +36,7 @@ class PoseGraph:
     _isam: gtsam.ISAM2 = field(default_factory=lambda: gtsam.ISAM2(gtsam.ISAM2Params()))
     _poses: list[np.ndarray] = field(default_factory=list)
     _links: list[Link] = field(default_factory=list)
+    _neighbours: list[list[int]] = field(default_factory=list)  # per node, the nodes a kept link joins it to
     last_error_ratio: float = 0.0
 
     def __len__(self) -> int:
@@ -62,10 +63,12 @@ class PoseGraph:
             graph.add(gtsam.PriorFactorPose2(node, gtsam.Pose2(*initial), noise))
         else:
             graph.add(self._factor(odometry_link))
-            self._links.append(odometry_link)
         values.insert(node, gtsam.Pose2(*initial))
         self._isam.update(graph, values)
         self._poses.append(np.asarray(initial, dtype=float))
+        self._neighbours.append([])
+        if odometry_link is not None:
+            self._keep(odometry_link)
 
     def odometry_link(self, source: int, to: int, measured: np.ndarray) -> Link:
         v = self.odometry_variance
@@ -86,9 +89,27 @@ class PoseGraph:
         if self.optimize_max_error > 0 and ratio > self.optimize_max_error:
             self._isam.update(gtsam.NonlinearFactorGraph(), gtsam.Values(), new_indices)
             return False
-        self._links.extend(links)
+        for link in links:
+            self._keep(link)
         self._poses = list(estimate)
         return True
+
+    def within_depth(self, node: int, depth: int) -> set[int]:
+        """The nodes a path of at most `depth` nodes joins to `node`, over every kept link (RTAB-Map's
+        RGBD/ProximityMaxGraphDepth test, Rtabmap.cpp: the path from the current node, `path.size() <= depth`).
+        RTAB-Map's path is A*'s metrically shortest; this is the one of fewest links, which is never longer."""
+        reached, frontier = {node}, [node]
+        for _ in range(depth - 1):
+            frontier = [n for f in frontier for n in self._neighbours[f] if n not in reached]
+            if not frontier:
+                break
+            reached.update(frontier)
+        return reached
+
+    def _keep(self, link: Link) -> None:
+        self._links.append(link)
+        self._neighbours[link.source].append(link.to)
+        self._neighbours[link.to].append(link.source)
 
     def _worst_error_ratio(self, poses: np.ndarray, links: list[Link]) -> float:
         if not links:

@@ -29,7 +29,7 @@ class Node:
     ranges: np.ndarray
     signature: Signature
     weight: int = 0
-    loop_links: int = 0
+    linked: set[int] = field(default_factory=set)  # the nodes its kept loop links join it to
 
 
 @dataclass(frozen=True)
