@@ -108,7 +108,7 @@ def real_inliers(frames: list[Frame], keyframes: Keyframes, install: RtabmapInst
 
 def measure(world_name: str, count: int, seed: int) -> list[dict]:
     keyframes = Keyframes(world_name, seed)
-    clearance = Clearance(keyframes.world)
+    clearance = Clearance(keyframes.world, keyframes.platform.body.height_m)
     install = require_rtabmap()
     rng = np.random.default_rng([seed, 2020])
     rows: list[dict] = []
