@@ -81,7 +81,7 @@ class RtabmapMimic:
         self._posterior: dict[int, float] = {}
         self._likelihood: dict[int, float] = {}  # the last frame's adjusted likelihood per node (proximity's order)
         self._virtual_posterior = 1.0
-        self._highest_hypothesis = 0.0  # the last frame's best posterior (RTAB-Map's Loop/Highest_hypothesis_value)
+        self._highest_hypothesis = 0.0  # the last frame's 1 − P(new place) (RTAB-Map's Loop/Highest_hypothesis_value)
         self._good_keypoint_total = 0
         self._good_nodes = 0
 
