@@ -95,33 +95,35 @@ def parameter_sets(count: int, thesis: bool = True) -> dict[str, dict[str, float
 # --- one run ------------------------------------------------------------------------------------------------
 
 
+SLAM_RUNNER = Path(__file__).resolve().parent.parent / "slam_runner"
+
+
 def real_sources() -> list[Path]:
     """Every slam_runner source a real run executes (all but the mimic's own), in a stable order."""
-    root = Path(__file__).resolve().parent.parent / "slam_runner"
     return [
         path
-        for path in sorted(root.rglob("*"))
+        for path in sorted(SLAM_RUNNER.rglob("*"))
         if path.suffix in {".py", ".yaml", ".cpp", ".txt"}
-        and not path.relative_to(root).as_posix().startswith(MIMIC_ONLY)
+        and not path.relative_to(SLAM_RUNNER).as_posix().startswith(MIMIC_ONLY)
     ]
+
+
+def _sources_digest(paths: list[Path]) -> str:
+    """16 hex digits of the sources' paths and contents: a cached run is reused only while none changed."""
+    digest = hashlib.sha256()
+    for path in paths:
+        digest.update(str(path.relative_to(SLAM_RUNNER)).encode() + path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def mimic_source_digest() -> str:
     """A digest of every slam_runner Python source (a mimic run may execute any of them)."""
-    root = Path(__file__).resolve().parent.parent / "slam_runner"
-    digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(str(path.relative_to(root)).encode() + path.read_bytes())
-    return digest.hexdigest()[:16]
+    return _sources_digest(sorted(SLAM_RUNNER.rglob("*.py")))
 
 
 def real_source_digest() -> str:
-    """A digest of real_sources(): a cached real run is reused only while none of them changed."""
-    root = Path(__file__).resolve().parent.parent / "slam_runner"
-    digest = hashlib.sha256()
-    for path in real_sources():
-        digest.update(str(path.relative_to(root)).encode() + path.read_bytes())
-    return digest.hexdigest()[:16]
+    """A digest of real_sources()."""
+    return _sources_digest(real_sources())
 
 
 def run_one(task: dict) -> dict:

@@ -424,8 +424,8 @@ class RtabmapMimic:
             )  # fmt: skip
             self.stats.attempts.append(attempt)
         if accepted:
-            node.linked.update(old.id for _, old, _ in found)
-            for _, old, _ in found:
+            for _, old, _ in found:  # a link belongs to both its nodes (RTAB-Map stores it on each signature)
+                node.linked.add(old.id)
                 old.linked.add(node.id)
             self.version += 1
 
