@@ -1,6 +1,6 @@
 """What the search is worth: strategies at one budget of runs, every recommendation verified on held-out seeds.
 
-    python bench/tuning.py [--backend mimic|rtabmap] [--budget 150] [--study-seeds 0 1] [--seeds 20]
+    python bench/tuning.py [--backend mimic|rtabmap] [--budget 150] [--study-seeds 0 1] [--seeds 20] [--verification 1]
                            [--methods dr-racing nsga2 random tpe gp] [--world roboticslab] [--jobs 2]
                            [--space thesis|short-depth|loop] [--batch P] [--max-coverage-loss 0.5]
                            [--cache DIR] [--out tuning.json]
@@ -9,7 +9,8 @@ Each method is one study spec (setup 3: noisy runs, Kobuki odometry, paired seed
 error, the truth), sized so that its runs come to about `--budget`: DR with racing, NSGA-II, random search, and
 Optuna's TPE and GP, in-process through `ga`'s ask/tell as the service runs them. Each runs on every study seed;
 its recommendation (the last generation's best) and the defaults then run on `--seeds` held-out seeds — apart
-from every seed any study ran — and api.comparison says better, worse or not distinguishable. The table: method ×
+from every seed any study ran (`--verification 2` and on: fresh seeds, apart from the earlier verifications' too)
+— and api.comparison says better, worse or not distinguishable. The table: method ×
 world × back-end → runs spent, the verified ATE and occupied-error improvement over the defaults (mean, 95 % CI,
 Wilcoxon p), wrong closures a run, the verdict, and the hypervolume of the recommendation's verified means of the
 truth objectives (one reference point for every row and the defaults: 1.1 × the worst verified mean; a study's
@@ -40,6 +41,7 @@ from slam_runner.backends.rtabmap.locate import mogaslam_home
 
 OBJECTIVES = ["ate", "occupied_error"]
 HELD_OUT_KEY = 0x7475  # the bench's own stream of held-out seeds
+EARLIER_SEEDS_KEPT = 1000
 METHODS = ("dr-racing", "nsga2", "random", "tpe", "gp")
 RACING = Racing(min_runs=2, max_runs=4, alpha=0.1)
 
@@ -93,6 +95,15 @@ def run_study(config: MogaConfig, ctx: dict, label: str) -> tuple[StudyState, in
     return state, runs, engine_s
 
 
+def verification_seeds(number: int, count: int, used: set[int]) -> list[int]:
+    """Verification `number`'s held-out seeds: apart from every seed a study ran and from every earlier
+    verification's (the first EARLIER_SEEDS_KEPT of each earlier stream, which holds any earlier count up to it:
+    a stream's seeds for a smaller count are the first of a larger one's). A second verification on fresh seeds,
+    its size fixed before it runs, tests anew what the first could not tell; the two are never pooled."""
+    earlier = {s for k in range(1, number) for s in held_out_seeds(HELD_OUT_KEY, k, EARLIER_SEEDS_KEPT, used)}
+    return held_out_seeds(HELD_OUT_KEY, number, count, used | earlier)
+
+
 def held_out(params: dict, seeds: list[int], ctx: dict, label: str) -> dict[str, list[float]]:
     tasks = [{"backend": ctx["backend"], "params": params, "seed": s, "world": ctx["world"]} for s in seeds]
     runs = ctx["cache"].run(tasks, ctx["pool"], label)
@@ -109,6 +120,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     parser.add_argument("--study-seeds", nargs="+", type=int, default=[0, 1])
     parser.add_argument("--seeds", type=int, default=20, help="held-out seeds per verification (20)")
+    parser.add_argument(
+        "--verification", type=int, default=1, help="which verification (1): a later one has fresh seeds of its own"
+    )
     parser.add_argument("--space", default="thesis", choices=SPACES)
     parser.add_argument("--batch", type=int, help="population (children asked at once); default: budget / 30")
     parser.add_argument(
@@ -127,7 +141,7 @@ def main(argv: list[str] | None = None) -> int:
                 spec = config(method, args.budget, seed, args.space, args.batch, args.max_coverage_loss)
                 studies[(method, seed)] = run_study(spec, ctx, method)
         used = {e.seed for s, _, _ in studies.values() for es in s.evaluations.values() for e in es}
-        seeds = held_out_seeds(HELD_OUT_KEY, 1, args.seeds, used)
+        seeds = verification_seeds(args.verification, args.seeds, used)
         defaults = held_out(space(args.space).defaults(), seeds, ctx, "defaults")
         rows = []
         for (method, seed), (state, runs, engine_s) in studies.items():

@@ -88,7 +88,7 @@ class RunCache:
         """Each run read or made once, however many studies and verifications share it."""
 
     def _path(self, task: dict) -> Path:
-        key = json.dumps({**task, "digest": self.digests[task["backend"]], "world": WORLD}, sort_keys=True)
+        key = json.dumps({"world": WORLD, **task, "digest": self.digests[task["backend"]]}, sort_keys=True)
         return self.folder / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.json"
 
     def run(self, tasks: list[dict], pool: ProcessPoolExecutor, label: str) -> list[dict]:

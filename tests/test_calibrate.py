@@ -1,6 +1,6 @@
-"""bench/calibrate.py end to end on a small grid: both back-ends, the table, the JSON, the figure, the cache.
-
-Needs real RTAB-Map (skipped where it is not installed; CI installs it)."""
+"""bench/calibrate.py end to end on a small grid: both back-ends, the table, the JSON, the figure, the cache
+(needs real RTAB-Map: skipped where it is not installed; CI installs it); the benches' run cache and a later
+verification's held-out seeds."""
 
 from __future__ import annotations
 
@@ -64,3 +64,28 @@ def test_a_cached_real_run_is_keyed_by_real_rtabmaps_back_end_and_not_by_the_mim
     names = {path.relative_to(ROOT / "slam_runner").as_posix() for path in real_sources()}
     assert {"backends/rtabmap/backend.py", "backends/gmapping/backend.py", "maps/grid.py", "runs/rtabmap.py"} <= names
     assert not {n for n in names if n.startswith("backends/mimic/")} and "runs/mimic.py" not in names
+
+
+def _bench_module(name: str):
+    sys.path.insert(0, str(ROOT / "bench"))
+    try:
+        return __import__(name)
+    finally:
+        sys.path.remove(str(ROOT / "bench"))
+
+
+def test_the_run_cache_keeps_runs_of_two_worlds_apart_and_a_task_without_one_is_the_benchs_world(tmp_path):
+    cache = _bench_module("verify").RunCache(tmp_path)
+    task = {"backend": "mimic", "params": {}, "seed": 3}
+    paths = {w: cache._path({**task, "world": w}) for w in ("roboticslab", "twin_shelves")}
+    assert paths["roboticslab"] != paths["twin_shelves"]
+    assert cache._path(task) == paths["roboticslab"]  # the runs cached before tasks named their world
+
+
+def test_a_later_verification_draws_seeds_apart_from_the_studies_and_every_earlier_verification():
+    tuning = _bench_module("tuning")
+    used = set(range(1000))
+    first, second = tuning.verification_seeds(1, 40, used), tuning.verification_seeds(2, 60, used)
+    assert len(set(second)) == 60 and not set(second) & (used | set(first))
+    assert tuning.verification_seeds(1, 20, used) == first[:20]  # a smaller first verification is a prefix
+    assert tuning.verification_seeds(2, 60, used) == second

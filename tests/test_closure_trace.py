@@ -108,3 +108,15 @@ def test_a_node_is_linked_to_another_once_however_many_frames_rehearsal_merges_i
     result = simulate({}, world="roboticslab", mode="noisy", odometry="gazebo", seed=1, backend="mimic")
     assert result.closures and len(set(result.closures)) == len(result.closures)
     assert result.stats["rehearsal_merged"] > 0
+
+
+def test_in_twin_shelves_the_mimic_takes_one_twin_for_its_sibling_as_real_rtabmap_does():
+    """The repeated-structure world: identical furniture shares its words, so a view of one twin registers
+    against a node that saw the other — a global closure one spacing (0.9 m) off along the wall the twins stand
+    on, with many inliers, that the optimisation check passes (RGBD/OptimizeMaxError 3.0)."""
+    result = simulate({}, world="twin_shelves", mode="noisy", odometry="kobuki", seed=0, backend="mimic")
+    wrong = [r for r in result.closure_records if r.wrong]
+    assert wrong and result.ground_truth.ate_m > 0.1
+    for r in wrong:
+        assert abs(math.hypot(*r.offset_m) - 0.9) < 0.1 and min(abs(r.offset_m[0]), abs(r.offset_m[1])) < 0.05
+        assert r.evidence["Loop/Visual_inliers/"] >= 20 and r.evidence["Loop/Optimization_max_error_ratio/"] < 3.0

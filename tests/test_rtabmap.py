@@ -108,6 +108,23 @@ def test_real_closures_are_traced_with_rtabmaps_own_figures(rtabmap):
     assert any(r.kind == "global" and r.evidence["Loop/Highest_hypothesis_value/"] >= 0.11 for r in traced)
 
 
+def test_in_twin_shelves_the_defaults_take_one_twin_for_the_other_and_a_tighter_optimisation_check_refuses_it(
+    rtabmap,
+):
+    """The repeated-structure world: with the launch's values real RTAB-Map registers one twin against its
+    sibling — a global closure 0.9 m off, the twins' spacing, with many inliers — and the optimisation check passes
+    it (its error ratio under `RGBD/OptimizeMaxError` 3.0), breaking the map; at 2.0 the check refuses it."""
+    run = {"backend": "rtabmap", "world": "twin_shelves", "mode": "noisy", "odometry": "kobuki", "seed": 2}
+    defaults, tighter = simulate({}, **run), simulate({"RGBD/OptimizeMaxError": 2.0}, **run)
+    wrong = [r for r in defaults.closure_records if r.wrong]
+    assert wrong and all(r.kind == "global" for r in wrong)
+    for r in wrong:
+        assert abs(np.hypot(*r.offset_m) - 0.9) < 0.05
+        assert 2.0 < r.evidence["Loop/Optimization_max_error_ratio/"] < 3.0 and r.evidence["Loop/Visual_inliers/"] >= 20
+    assert defaults.ground_truth.ate_m > 0.3
+    assert tighter.ground_truth.closures_wrong == 0 and tighter.ground_truth.ate_m < 0.1
+
+
 def test_a_run_says_where_its_time_went(rtabmap):
     result = simulate(
         {}, backend="rtabmap", world="qbot2_room", mode="noisy", odometry="kobuki", seed=2, time_cap_s=SHORT_S

@@ -16,7 +16,7 @@ from slam_runner.maps.files import MapFileError, encode_pgm, read_map_yaml
 from slam_runner.maps.occupancy import OCCUPIED, UNKNOWN, OccupancyMap
 from slam_runner.truth.groundtruth import agreement, path_alignment
 from slam_runner.world.from_map import FromMapOptions, derive_world_file, world_from_map
-from slam_runner.world.model import WorldError, load_world
+from slam_runner.world.model import BUILTIN_WORLDS, WorldError, load_world
 
 RESOLUTION_M = 0.05
 ORIGIN = (-3.0, -2.0, 0.0)
@@ -257,9 +257,7 @@ def test_every_example_study_is_a_valid_spec():
     for path in examples:
         spec = StudyCreate.model_validate(yaml.safe_load(path.read_text()))
         world = spec.runner.simulator.world
-        assert (
-            world in ("roboticslab", "qbot2_room", "office_partition", "tb3_office") or derived.get(path.name) == world
-        )
+        assert world in BUILTIN_WORLDS or derived.get(path.name) == world
         assert path.name not in derived or "mogaslam world from-map" in path.read_text()
 
 

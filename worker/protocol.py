@@ -44,10 +44,10 @@ class SimulatorOptions(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
     world: WorldName | StrictInlineWorld = Field(default="roboticslab", examples=["roboticslab"])
-    """A world by name — built in (roboticslab, qbot2_room, office_partition, tb3_office) or NAME.yaml in the
-    worker's worlds directory; never a path — or the world itself, inline: the world YAML's schema as JSON
-    (what `mogaslam world from-map` writes, without `source_map`), bounded in points, objects, textures and
-    visual features (worker.inline_world)."""
+    """A world by name — built in (roboticslab, qbot2_room, office_partition, tb3_office, twin_shelves) or
+    NAME.yaml in the worker's worlds directory; never a path — or the world itself, inline: the world YAML's
+    schema as JSON (what `mogaslam world from-map` writes, without `source_map`), bounded in points, objects,
+    textures and visual features (worker.inline_world)."""
 
     @property
     def world_name(self) -> str:

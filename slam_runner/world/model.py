@@ -209,7 +209,7 @@ class World:
         return (x, y, math.radians(yaw_deg))
 
 
-BUILTIN_WORLDS = ("roboticslab", "qbot2_room", "office_partition", "tb3_office")
+BUILTIN_WORLDS = ("roboticslab", "qbot2_room", "office_partition", "tb3_office", "twin_shelves")
 
 
 def load_world(name_or_path: str | Path) -> World:
