@@ -4,14 +4,15 @@
 
 `RGBD/OptimizeMaxError` refuses a closure when, after optimising the graph with it, some link's error exceeds that
 many of its standard deviations (`graph::computeMaxGraphErrors`, Graph.cpp). Real RTAB-Map optimises with TORO
-(`Optimizer/Strategy` 0, the only optimiser this build has) for `Optimizer/Iterations` 20; the mimic's pose graph
-solves to convergence (gtsam ISAM2). This bench records real runs with the launch's values (setup 3; the
-setup-1 recording, cached in ~/.mogaslam/recordings), reads every link RTAB-Map kept from the database — its
-transform and information matrix — and, for each accepted loop or proximity closure, rebuilds the graph as it stood
-when that closure was checked (the nodes up to the newer one, the links kept before it) in the mimic's
-`PoseGraph` and checks the closure there. It prints, per closure, real RTAB-Map's ratio
-(`Loop/Optimization_max_error_ratio/` of the frame that accepted it) beside the mimic's check of the same graph,
-and whether the closure was wrong (off the truth by > 0.2 m or 5°). Needs `mogaslam rtabmap install`.
+(`Optimizer/Strategy` 0, the only optimiser this build has) for `Optimizer/Iterations` 20, from poses recomputed
+along the odometry links; so does the mimic's pose graph (backends/mimic/toro.py). This bench records real runs
+with the launch's values (setup 3; the setup-1 recording, cached in ~/.mogaslam/recordings), reads every link
+RTAB-Map kept from the database — its transform and information matrix — and, for each accepted loop or proximity
+closure, rebuilds the graph as it stood when that closure was checked (the nodes up to the newer one, the links
+kept before it) in the mimic's `PoseGraph` and checks the closure there. It prints, per closure, real RTAB-Map's
+translation error ratio (`Loop/Optimization_max_error_ratio/` of the frame that accepted it) beside the mimic's
+check of the same graph, and whether the closure was wrong (off the truth by > 0.2 m or 5°). Needs `mogaslam
+rtabmap install`.
 """
 
 from __future__ import annotations
@@ -82,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     install = require_rtabmap()
     print(f"{args.world}, {args.odometry} odometry, setup 3, the launch's values; per accepted closure:")
-    print("| seed | closure (database ids) | kind | wrong | real RTAB-Map's ratio (TORO, 20 iterations) "
+    print("| seed | closure (database ids) | kind | wrong | real RTAB-Map's ratio "
           "| the mimic's check of the same graph | real ÷ mimic |")  # fmt: skip
     print("|---" * 7 + "|")
     pairs = []

@@ -70,7 +70,7 @@ class RtabmapMimic:
         self.cache_reference = cache_reference
         self.live_map = ScanLiveMap(self.bearings, live_half_size_m, CAMERA_OFFSET_X_M)
         self._scans: list[np.ndarray] = []  # per node, its scan (the live map's input)
-        self.graph = PoseGraph(optimize_max_error=params.optimize_max_error)
+        self.graph = PoseGraph(optimize_max_error=params.optimize_max_error, iterations=params.optimizer_iterations)
         self.nodes: list[Node] = []
         self.stats = BackendStats()
         self.version = 0  # bumps whenever optimised poses move (the live map must be rebuilt)
@@ -417,6 +417,7 @@ class RtabmapMimic:
                 "Loop/Visual_matches/": float(registration.matches),
                 "Loop/Visual_inliers/": float(registration.inliers),
                 "Loop/Optimization_max_error_ratio/": self.graph.last_error_ratio,
+                "Loop/Optimization_max_ang_error_ratio/": self.graph.last_angular_error_ratio,
             }
             attempt = ClosureAttempt(
                 frame.t_s, kind, old.id, node.id, registration.inliers, True, accepted, judgement.wrong, judgement,

@@ -46,6 +46,7 @@ class RtabmapParams:
     proximity_angle_deg: float = _param("RGBD/ProximityAngle", float)
     proximity_max_graph_depth: int = _rtabmap_default("RGBD/ProximityMaxGraphDepth", 50)
     optimize_max_error: float = _param("RGBD/OptimizeMaxError", float)
+    optimizer_iterations: int = _param("Optimizer/Iterations", int)
     pnp_reproj_error: float = _param("Vis/PnPReprojError", float)
     vis_iterations: int = _param("Vis/Iterations", int)
     grid_cell_size: float = _param("Grid/CellSize", float)
