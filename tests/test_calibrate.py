@@ -18,6 +18,15 @@ ROOT = Path(__file__).resolve().parent.parent
 INSTALLED = find_rtabmap()
 
 
+def _bench_module(name: str):
+    """A bench script as a module (the benches import each other by bare name, from bench/)."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    try:
+        return __import__(name)
+    finally:
+        sys.path.remove(str(ROOT / "bench"))
+
+
 def calibrate(tmp_path: Path, out: Path) -> subprocess.CompletedProcess:
     assert INSTALLED is not None
     env = {**os.environ, "MOGASLAM_HOME": str(tmp_path / "home"), "MOGASLAM_RTABMAP_PREFIX": str(INSTALLED.prefix)}
@@ -56,22 +65,9 @@ def test_calibrate_compares_both_back_ends_and_reuses_real_runs(tmp_path: Path) 
 
 
 def test_a_cached_real_run_is_keyed_by_real_rtabmaps_back_end_and_not_by_the_mimics():
-    sys.path.insert(0, str(ROOT / "bench"))
-    try:
-        from calibrate import real_sources
-    finally:
-        sys.path.remove(str(ROOT / "bench"))
-    names = {path.relative_to(ROOT / "slam_runner").as_posix() for path in real_sources()}
+    names = {path.relative_to(ROOT / "slam_runner").as_posix() for path in _bench_module("calibrate").real_sources()}
     assert {"backends/rtabmap/backend.py", "backends/gmapping/backend.py", "maps/grid.py", "runs/rtabmap.py"} <= names
     assert not {n for n in names if n.startswith("backends/mimic/")} and "runs/mimic.py" not in names
-
-
-def _bench_module(name: str):
-    sys.path.insert(0, str(ROOT / "bench"))
-    try:
-        return __import__(name)
-    finally:
-        sys.path.remove(str(ROOT / "bench"))
 
 
 def test_the_run_cache_keeps_runs_of_two_worlds_apart_and_a_task_without_one_is_the_benchs_world(tmp_path):

@@ -80,9 +80,8 @@ class PoseGraph:
         candidate = [*self._links, *links]
         estimate = self._optimised(candidate)
         self.last_error_ratio, self.last_angular_error_ratio = _worst_error_ratios(estimate, candidate)
-        if self.optimize_max_error > 0 and max(self.last_error_ratio, self.last_angular_error_ratio) > (
-            self.optimize_max_error
-        ):
+        worst = max(self.last_error_ratio, self.last_angular_error_ratio)
+        if self.optimize_max_error > 0 and worst > self.optimize_max_error:
             return False
         for link in links:
             self._keep(link)
