@@ -1,11 +1,11 @@
 """Racing against `repeats: max_runs` and one run each: the verified improvement each reaches, and its cost.
 
-    python bench/racing.py [--backend mimic|rtabmap] [--study-seeds 0 1] [--size 10x10] [--runs 2:8] [--alpha 0.05]
-                           [--seeds 20] [--space thesis|short-depth] [--objectives truth|proxies] [--jobs 2]
-                           [--cache DIR] [--out racing.json]
+    python bench/racing.py [--backend mimic|rtabmap] [--world roboticslab] [--study-seeds 0 1] [--size 10x10]
+                           [--runs 2:8] [--alpha 0.05] [--seeds 20] [--space thesis|short-depth|loop|loop-modelled]
+                           [--objectives truth|proxies] [--jobs 2] [--cache DIR] [--out racing.json]
 
 Three arms of one study (setup 3, DR, paired seeds, objectives ATE and occupied error — or the thesis's proxies
-n_c, n_e, η —, roboticslab, Kobuki odometry), in-process through `ga`'s ask/tell as the service runs them:
+n_c, n_e, η —, roboticslab or `--world`, Kobuki odometry), in-process through `ga`'s ask/tell as the service runs them:
 `single` (one run per member and generation, the thesis's), `repeats` (`repeats: max_runs`: every member max_runs
 runs, their mean ranked) and `racing` (`racing: {min_runs, max_runs, alpha}`: the same seeds run for run, but only
 the members still in contention run on). Each arm runs on every study seed; its recommendation (the last
@@ -15,6 +15,9 @@ on the same seeds.
 
 `--space short-depth` is the thesis's space with `Kp/MaxDepth` defaulting to 2 m (a launch file with a short depth
 range, worse on both back-ends): a space with something to find, so that "the same improvement" is not two zeros.
+`--space loop` is `rtabmap-loop` (real RTAB-Map only); `loop-modelled` its genes the mimic models (the others keep
+their defaults) — on `--world twin_shelves`, where the defaults take one twin for its sibling, what a race decides
+is whether a member refuses those closures, and that differs from seed to seed.
 
 Every run is cached (bench/verify.py's RunCache), so the bench resumes; it prints its CPU-hours.
 """
@@ -33,6 +36,7 @@ from verify import RunCache
 from api.comparison import PairedComparison, compare_paired
 from ga import Aggregate, Evaluation, Gene, MogaConfig, ParameterSpace, Racing, StudyState, ask, start, tell
 from ga.seeds import held_out_seeds, repeat_seed
+from slam_runner import MIMIC_PARAMETERS
 from slam_runner.backends.rtabmap.locate import mogaslam_home
 
 OBJECTIVES = {"truth": ["ate", "occupied_error"], "proxies": ["n_c", "n_e", "eta"]}
@@ -41,14 +45,19 @@ HELD_OUT_KEY = 0x7261  # the bench's own stream of held-out seeds
 ARMS = ("single", "repeats", "racing")
 
 
-SPACES = ("thesis", "short-depth", "loop")
+SPACES = ("thesis", "short-depth", "loop", "loop-modelled")
 
 
 def space(name: str) -> ParameterSpace:
-    """thesis: the preset `rtabmap`; loop: `rtabmap-loop` (real RTAB-Map only); short-depth: below."""
+    """thesis: the preset `rtabmap`; loop: `rtabmap-loop` (real RTAB-Map only); loop-modelled: its genes the mimic
+    models; short-depth: below."""
     thesis = ParameterSpace.preset("rtabmap")
-    if name in ("thesis", "loop"):
-        return thesis if name == "thesis" else ParameterSpace.preset("rtabmap-loop")
+    if name == "thesis":
+        return thesis
+    if name in ("loop", "loop-modelled"):
+        loop = ParameterSpace.preset("rtabmap-loop")
+        modelled = [g for g in loop.genes if name == "loop" or g.name in MIMIC_PARAMETERS]
+        return ParameterSpace(genes=modelled)
     genes = [g.model_copy(update={"default": 2.0}) if g.name == "Kp/MaxDepth" else g for g in thesis.genes]
     return ParameterSpace(genes=[Gene.model_validate(g.model_dump()) for g in genes])
 
@@ -76,7 +85,7 @@ def run_arm(arm: str, config: MogaConfig, runs: int, ctx: dict, label: str) -> t
     while not state.finished:
         requests = ask(state)
         tasks = [
-            {"backend": ctx["backend"], "params": dict(r.params), "seed": repeat_seed(r.seed, k)}
+            {"backend": ctx["backend"], "params": dict(r.params), "seed": repeat_seed(r.seed, k), "world": ctx["world"]}
             for r in requests
             for k in range(repeats)
         ]
@@ -99,16 +108,17 @@ def _evaluation(request, outs: list[dict]) -> Evaluation:
 
 
 def paired_values(params: dict, seeds: list[int], ctx: dict, label: str) -> dict[str, list[float]]:
-    tasks = [{"backend": ctx["backend"], "params": params, "seed": s} for s in seeds]
+    tasks = [{"backend": ctx["backend"], "params": params, "seed": s, "world": ctx["world"]} for s in seeds]
     runs = ctx["cache"].run(tasks, ctx["pool"], label)
     if any("failed" in r for r in runs):
         raise RuntimeError(f"{label}: a held-out run failed")
-    return {name: [r["measures"][name] for r in runs] for name in (*VERIFIED, "broken_runs")}
+    return {name: [r["measures"][name] for r in runs] for name in (*VERIFIED, "broken_runs", "wrong_closures")}
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--backend", default="mimic", choices=("mimic", "rtabmap"))
+    parser.add_argument("--world", default="roboticslab")
     parser.add_argument("--study-seeds", nargs="+", type=int, default=[0, 1])
     parser.add_argument("--size", default="10x10", help="population x generations (10x10)")
     parser.add_argument("--runs", default="2:8", help="racing's min_runs:max_runs; repeats runs max_runs (2:8)")
@@ -124,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     cache = RunCache(args.cache)
     studies: dict[tuple[str, int], tuple[StudyState, int]] = {}
     with ProcessPoolExecutor(args.jobs) as pool:
-        ctx = {"backend": args.backend, "cache": cache, "pool": pool}
+        ctx = {"backend": args.backend, "world": args.world, "cache": cache, "pool": pool}
         for seed in tqdm(args.study_seeds, desc="study seeds"):
             for arm in ARMS:
                 studies[(arm, seed)] = run_arm(arm, config(arm, args, seed), max_runs, ctx, f"{arm}/seed {seed}")
@@ -170,10 +180,13 @@ def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
     print(f"racing {low}..{high} runs at alpha {args.alpha:g},")
     print(f"repeats {high}; recommendation − defaults on {n} held-out seeds (paired; Wilcoxon p):")
     print("| arm | study seed | runs | Kp/MaxDepth | ATE cm: rec. / defaults | difference (95 % CI) | p | verdict "
-          "| occupied error | p | broken runs | racing − repeats ATE (95 % CI), p |")  # fmt: skip
-    print("|---" * 12 + "|")
+          "| occupied error | p | broken runs | wrong closures a run (p) "
+          "| racing − repeats ATE (95 % CI), p |")  # fmt: skip
+    print("|---" * 13 + "|")
     for row in rows:
-        ate, occ, broken = (PairedComparison.model_validate(row["comparisons"][k]) for k in (*VERIFIED, "broken_runs"))
+        ate, occ, broken, wrong = (
+            PairedComparison.model_validate(row["comparisons"][k]) for k in (*VERIFIED, "broken_runs", "wrong_closures")
+        )
         ci = f"[{ate.ci_low * 100:+.2f}, {ate.ci_high * 100:+.2f}]" if ate.ci_low is not None else ""
         versus = ""
         if "against_repeats" in row:
@@ -183,7 +196,8 @@ def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
             f"| {row['arm']} | {row['study_seed']} | {row['runs']} | {row['params']['Kp/MaxDepth']:.3g} "
             f"| {ate.candidate_mean * 100:.2f} / {ate.default_mean * 100:.2f} | {ate.difference_mean * 100:+.2f} {ci} "
             f"| {ate.p_value:.2g} | {ate.verdict} | {occ.candidate_mean:.3f} / {occ.default_mean:.3f} "
-            f"| {occ.p_value:.2g} | {broken.candidate_mean:.2f} / {broken.default_mean:.2f} | {versus} |"
+            f"| {occ.p_value:.2g} | {broken.candidate_mean:.2f} / {broken.default_mean:.2f} "
+            f"| {wrong.candidate_mean:.2f} / {wrong.default_mean:.2f} ({wrong.p_value:.2g}) | {versus} |"
         )
     by_arm = {arm: sum(r["runs"] for r in rows if r["arm"] == arm) for arm in ARMS}
     print(f"\nruns per arm: {by_arm}; racing / repeats = {by_arm['racing'] / by_arm['repeats']:.2f}")

@@ -159,17 +159,21 @@ def main(argv: list[str] | None = None) -> int:
                     "comparisons": {n: compare_paired(n, values[n], defaults[n]).model_dump() for n in values},
                 }
             )
-        _against_random(rows, {(r["method"], r["study_seed"]): r.pop("_values") for r in rows})
+        values = {(r["method"], r["study_seed"]): r.pop("_values") for r in rows}
+        _against_random(rows, values)
+        pooled = _pooled_against_random(values, args.study_seeds)
         defaults_point = [float(np.mean(defaults[o])) for o in OBJECTIVES]
         reference = [float(v) for v in 1.1 * np.max([defaults_point, *(r["verified"] for r in rows)], axis=0)]
         for row in rows:
             row["hypervolume"] = hypervolume(np.array([row["verified"]]), reference)
     print_table(rows, args, len(seeds))
+    print_pooled(pooled, len(seeds))
     shown = ", ".join(f"{v:.4g}" for v in reference)
     print(f"defaults' hypervolume: {hypervolume(np.array([defaults_point]), reference):.4g} (reference {shown})")
     total, count = sum(cache.cpu_s_by_run.values()), len(cache.cpu_s_by_run)
     print(f"\nCPU-hours: {cache.cpu_s_now / 3600:.3f} this sitting, {total / 3600:.3f} for the {count} runs")
-    args.out.write_text(json.dumps({"held_out_seeds": seeds, "reference": reference, "rows": rows}, indent=1))
+    out = {"held_out_seeds": seeds, "reference": reference, "rows": rows, "pooled_against_random": pooled}
+    args.out.write_text(json.dumps(out, indent=1))
     return 0
 
 
@@ -180,6 +184,33 @@ def _against_random(rows: list[dict], values: dict[tuple[str, int], dict[str, li
         if rival is not None and row["method"] != "random":
             mine = values[(row["method"], row["study_seed"])]["ate"]
             row["against_random"] = compare_paired("ate", mine, rival["ate"]).model_dump()
+
+
+def _pooled_against_random(values: dict[tuple[str, int], dict[str, list[float]]], study_seeds: list[int]) -> dict:
+    """Each method's ATE against random search's over every study seed: the pairs (held-out seed, study seed) of
+    all studies taken together. Which method wins, and by how much, over these studies — not over study seeds in
+    general: with two studies that needs more of them."""
+    if len(study_seeds) < 2 or any(("random", s) not in values for s in study_seeds):
+        return {}
+    pooled = {}
+    for method in sorted({m for m, _ in values} - {"random"}):
+        if all((method, s) in values for s in study_seeds):
+            mine = [a for s in study_seeds for a in values[(method, s)]["ate"]]
+            rival = [a for s in study_seeds for a in values[("random", s)]["ate"]]
+            pooled[method] = compare_paired("ate", mine, rival).model_dump()
+    return pooled
+
+
+def print_pooled(pooled: dict, n: int) -> None:
+    if not pooled:
+        return
+    print(f"\nATE − random search's, the {n} held-out seeds of every study seed together (paired; Wilcoxon p):")
+    for method, raw in pooled.items():
+        c = PairedComparison.model_validate(raw)
+        print(
+            f"  {method}: {c.candidate_mean * 100:.2f} against {c.default_mean * 100:.2f} cm, {_versus(raw)} "
+            f"(n = {c.n})"
+        )
 
 
 def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:

@@ -85,3 +85,28 @@ def test_a_later_verification_draws_seeds_apart_from_the_studies_and_every_earli
     assert len(set(second)) == 60 and not set(second) & (used | set(first))
     assert tuning.verification_seeds(1, 20, used) == first[:20]  # a smaller first verification is a prefix
     assert tuning.verification_seeds(2, 60, used) == second
+
+
+def test_the_racing_benchs_modelled_loop_space_is_rtabmap_loop_without_the_genes_the_mimic_lacks():
+    from ga import ParameterSpace
+    from slam_runner import MIMIC_PARAMETERS
+
+    racing = _bench_module("racing")
+    loop, modelled = ParameterSpace.preset("rtabmap-loop"), racing.space("loop-modelled")
+    assert set(modelled.names) == {n for n in loop.names if n in MIMIC_PARAMETERS}
+    assert "Rtabmap/LoopThr" in modelled.names and "Grid/RangeMax" not in modelled.names
+    assert racing.space("loop").names == loop.names
+    assert modelled.defaults() == {n: v for n, v in loop.defaults().items() if n in MIMIC_PARAMETERS}
+
+
+def test_the_tuning_bench_pools_each_methods_pairs_with_random_search_over_the_study_seeds():
+    tuning = _bench_module("tuning")
+    ate = {0: [0.02, 0.05, 0.03, 0.04, 0.06, 0.01], 1: [0.10, 0.02, 0.07, 0.03, 0.05, 0.08]}
+    values = {("random", s): {"ate": a} for s, a in ate.items()}
+    values |= {("tpe", s): {"ate": [v - 0.01 for v in a]} for s, a in ate.items()}
+    values[("nsga2", 0)] = {"ate": ate[0]}  # a method with one study seed only is not pooled
+    pooled = tuning._pooled_against_random(values, [0, 1])
+    assert set(pooled) == {"tpe"}
+    assert pooled["tpe"]["n"] == 12 and abs(pooled["tpe"]["difference_mean"] + 0.01) < 1e-12
+    assert pooled["tpe"]["verdict"] == "better"
+    assert tuning._pooled_against_random(values, [0]) == {}  # one study: the per-study rows say it all
