@@ -323,8 +323,9 @@ def racing_summary(spec: StudyCreate, generations: list[GenerationRecord]) -> st
     spent, saved = sum(g.runs or 0 for g in raced), sum(g.runs_saved for g in raced)
     eliminated = sum(g.eliminated for g in raced)
     combined = "mean" if spec.aggregate.how == "mean" else spec.aggregate.label()
+    seeds = "the study's shared seeds, keeping its runs" if racing.elitist else "its generation's shared seeds"
     text = (
-        f"Racing: every member ran {racing.min_runs} times on its generation's shared seeds, then only the members no "
+        f"Racing: every member ran {racing.min_runs} times on {seeds}, then only the members no "
         f"incumbent statistically dominated (paired t-tests at α = {racing.alpha:g}) ran on, up to {racing.max_runs}; "
         f"each member is ranked on the {combined} of its runs, the eliminated after the rest."
     )

@@ -6,7 +6,7 @@ from typing import Any, Literal, Self
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationInfo, field_validator, model_validator
 
-from ga import Aggregate, EvaluationPolicy, MogaConfig, ParameterSpace, Racing
+from ga import Aggregate, EvaluationPolicy, MogaConfig, ParameterSpace, Racing, race_policy
 from ga.constraints import Constraint, bounds_problem
 from ga.numbers import JsonFloat, JsonInt, json_float
 from ga.strategies import gp_problem
@@ -188,7 +188,9 @@ class StudyCreate(BaseModel):
     """Setup 3: race each generation's pool instead of one run each (irace, SMAC): every member runs `min_runs`
     times on the generation's shared seeds, then only those no incumbent statistically dominates (paired t-tests
     at `alpha`) get further runs, up to `max_runs`; the eliminated stop early and rank after the rest. The ranking
-    sees each member's runs combined by `aggregate`. None: one run each (or `repeats`)."""
+    sees each member's runs combined by `aggregate`; `elitist: true` keeps each member's runs from generation to
+    generation, every generation racing on the same `max_runs` seeds (parents that ran to `max_runs` run no more).
+    None: one run each (or `repeats`)."""
     aggregate: Aggregate = Aggregate()
     """How a member's several runs (racing, or `repeats` > 1) combine into the value per objective it is ranked on:
     `{how: mean}` (default), `median`, `worst`, or `cvar` with `cvar_level` (the mean of that worst share of its
@@ -299,7 +301,7 @@ class StudyCreate(BaseModel):
             objectives=list(self.objectives),
             ranking=self.ranking,
             strategy=self.strategy,
-            policy=SETUP_POLICY[self.setup],
+            policy=self.policy(),
             population_size=self.population,
             generations=self.generations,
             switch_every=self.switch_every,
@@ -312,6 +314,10 @@ class StudyCreate(BaseModel):
             aggregate=self.aggregate,
         )
 
+    def policy(self) -> EvaluationPolicy:
+        """The setup's evaluation policy; an elitist race keeps each member's runs (once) in setup 3."""
+        return race_policy(self.racing) if self.racing is not None else SETUP_POLICY[self.setup]
+
     def engine_constraints(self) -> list[Constraint]:
         """The constraints known from the spec alone (min_coverage_fraction's bound waits for the baseline:
         api.baseline.bound_by_baseline)."""
@@ -323,9 +329,10 @@ class StudyCreate(BaseModel):
     def expected_evaluations(self) -> int:
         """Successful evaluations a complete study records (failures and retries aside; racing: at most, as if no
         member were eliminated)."""
-        if SETUP_POLICY[self.setup] is EvaluationPolicy.EVERY_GENERATION:
-            return 2 * self.population * self.generations * (self.racing.max_runs if self.racing else 1)
-        return 2 * self.population + self.population * (self.generations - 1)
+        runs = self.racing.max_runs if self.racing else 1
+        if self.policy() is EvaluationPolicy.EVERY_GENERATION:
+            return 2 * self.population * self.generations * runs
+        return (2 * self.population + self.population * (self.generations - 1)) * runs
 
 
 class StudyCreated(BaseModel):

@@ -130,16 +130,18 @@ def _evaluation_behind(
 
 def _evaluation_keys(store: StudyStore, study: str, candidate: Candidate, generation: int | None) -> list[str]:
     """Every key a candidate's evaluations can have: setups 1–2 evaluate it in its birth generation only,
-    setup 3 in every generation it lives (`generation` narrows that to one); attempts up to the retries; racing,
-    runs up to max_runs."""
+    setup 3 in every generation it lives (`generation` narrows that to one; an elitist race's runs of earlier
+    generations count in later ones); attempts up to the retries; racing, runs up to max_runs."""
     spec = store.spec(study)
     runs = range(spec.racing.max_runs if spec.racing else 1)
-    if spec.moga_config().policy is EvaluationPolicy.ONCE:
+    elitist = spec.racing is not None and spec.racing.elitist
+    last = generation if generation is not None else store.state(study).generation
+    if spec.moga_config().policy is EvaluationPolicy.ONCE and not elitist:
         generations = [candidate.born]
-    elif generation is not None:
+    elif generation is not None and not elitist:
         generations = [generation]
     else:
-        generations = list(range(candidate.born, store.state(study).generation + 1))
+        generations = list(range(candidate.born, last + 1))
     return [evaluation_key(g, candidate.id, a, r) for g in generations for r in runs for a in range(spec.retries + 1)]
 
 

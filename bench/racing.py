@@ -2,16 +2,19 @@
 
     python bench/racing.py [--backend mimic|rtabmap] [--world roboticslab] [--study-seeds 0 1] [--size 10x10]
                            [--runs 2:8] [--alpha 0.05] [--seeds 20] [--space thesis|short-depth|loop|loop-modelled]
-                           [--objectives truth|proxies] [--jobs 2] [--cache DIR] [--out racing.json]
+                           [--objectives truth|proxies] [--arms ...] [--jobs 2] [--cache DIR] [--out racing.json]
 
-Three arms of one study (setup 3, DR, paired seeds, objectives ATE and occupied error — or the thesis's proxies
-n_c, n_e, η —, roboticslab or `--world`, Kobuki odometry), in-process through `ga`'s ask/tell as the service runs them:
-`single` (one run per member and generation, the thesis's), `repeats` (`repeats: max_runs`: every member max_runs
-runs, their mean ranked) and `racing` (`racing: {min_runs, max_runs, alpha}`: the same seeds run for run, but only
-the members still in contention run on). Each arm runs on every study seed; its recommendation (the last
-generation's best) and the defaults then run on `--seeds` held-out seeds — apart from every seed any arm ran — and
-api.comparison says better, worse or not distinguishable; racing's recommendation is also compared with repeats'
-on the same seeds.
+Five arms of one study (setup 3, DR, paired seeds, objectives ATE and occupied error — or the thesis's proxies
+n_c, n_e, η —, roboticslab or `--world`, Kobuki odometry), in-process through `ga`'s ask/tell as the service
+runs them: `single` (one run per member and generation, the thesis's), `repeats` (`repeats: max_runs`: every
+member max_runs runs, their mean ranked) and `racing` (`racing: {min_runs, max_runs, alpha}`: the same seeds run
+for run, but only the members still in contention run on); and, with policy `once` (members keep their
+evaluations across generations), `repeats-once` (`repeats: max_runs` for each new member only) and
+`racing-elitist` (`racing: {..., elitist: true}`: every generation races on the same seeds, a member keeps its
+runs). Each arm runs on every study seed; its recommendation (the last generation's best) and the defaults then
+run on `--seeds` held-out seeds — apart from every seed any arm ran — and api.comparison says better, worse or
+not distinguishable; each race's recommendation is also compared with repeats' (and the elitist race's with
+repeats-once's) on the same seeds.
 
 `--space short-depth` is the thesis's space with `Kp/MaxDepth` defaulting to 2 m (a launch file with a short depth
 range, worse on both back-ends): a space with something to find, so that "the same improvement" is not two zeros.
@@ -42,7 +45,9 @@ from slam_runner.backends.rtabmap.locate import mogaslam_home
 OBJECTIVES = {"truth": ["ate", "occupied_error"], "proxies": ["n_c", "n_e", "eta"]}
 VERIFIED = ["ate", "occupied_error"]
 HELD_OUT_KEY = 0x7261  # the bench's own stream of held-out seeds
-ARMS = ("single", "repeats", "racing")
+ARMS = ("single", "repeats", "racing", "repeats-once", "racing-elitist")
+RIVALS = {"racing": ["repeats"], "racing-elitist": ["repeats", "repeats-once"]}
+"""The arms each race's recommendation is compared with, on the same held-out seeds."""
 
 
 SPACES = ("thesis", "short-depth", "loop", "loop-modelled")
@@ -69,19 +74,21 @@ def config(arm: str, args: argparse.Namespace, seed: int) -> MogaConfig:
         space=space(args.space),
         objectives=OBJECTIVES[args.objectives],
         ranking="dr",
-        policy="every_generation",
+        policy="once" if arm.endswith(("-once", "-elitist")) else "every_generation",
         population_size=population,
         generations=generations,
         seed=seed,
         paired=True,
-        racing=Racing(min_runs=low, max_runs=high, alpha=args.alpha) if arm == "racing" else None,
+        racing=Racing(min_runs=low, max_runs=high, alpha=args.alpha, elitist=arm == "racing-elitist")
+        if arm.startswith("racing")
+        else None,
     )
 
 
 def run_arm(arm: str, config: MogaConfig, runs: int, ctx: dict, label: str) -> tuple[StudyState, int]:
     """The study to its end; returns its state and the mapping runs it made (`repeats`: `runs` per request)."""
     state, made = start(config), 0
-    repeats = runs if arm == "repeats" else 1
+    repeats = runs if arm.startswith("repeats") else 1
     while not state.finished:
         requests = ask(state)
         tasks = [
@@ -126,6 +133,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=20, help="held-out seeds per verification (20)")
     parser.add_argument("--space", default="thesis", choices=SPACES)
     parser.add_argument("--objectives", default="truth", choices=tuple(OBJECTIVES), help="what the studies rank on")
+    parser.add_argument("--arms", nargs="+", default=list(ARMS), choices=ARMS)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--cache", type=Path, default=mogaslam_home() / "racing-bench")
     parser.add_argument("--out", type=Path, default=Path("racing.json"))
@@ -136,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
     with ProcessPoolExecutor(args.jobs) as pool:
         ctx = {"backend": args.backend, "world": args.world, "cache": cache, "pool": pool}
         for seed in tqdm(args.study_seeds, desc="study seeds"):
-            for arm in ARMS:
+            for arm in args.arms:
                 studies[(arm, seed)] = run_arm(arm, config(arm, args, seed), max_runs, ctx, f"{arm}/seed {seed}")
         used = {repeat_seed(e.seed, k) for s, _ in studies.values() for es in s.evaluations.values() for e in es
                 for k in range(max_runs)}  # fmt: skip
@@ -148,9 +156,9 @@ def main(argv: list[str] | None = None) -> int:
             params = dict(state.candidates[best].params)
             values = paired_values(params, seeds, ctx, f"verify {arm}/seed {seed}")
             rows.append(_row(arm, seed, made, params, values, defaults))
-            if arm == "racing":
-                rivals = paired_values(dict(_best(studies[("repeats", seed)][0]).params), seeds, ctx, "repeats")
-                rows[-1]["against_repeats"] = compare_paired("ate", values["ate"], rivals["ate"]).model_dump()
+            for rival in (r for r in RIVALS.get(arm, []) if (r, seed) in studies):
+                theirs = paired_values(dict(_best(studies[(rival, seed)][0]).params), seeds, ctx, rival)
+                rows[-1][f"against_{rival}"] = compare_paired("ate", values["ate"], theirs["ate"]).model_dump()
     print_table(rows, args, len(seeds))
     total, count = sum(cache.cpu_s_by_run.values()), len(cache.cpu_s_by_run)
     print(f"\nCPU-hours: {cache.cpu_s_now / 3600:.3f} this sitting, {total / 3600:.3f} for the {count} runs")
@@ -181,17 +189,14 @@ def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
     print(f"repeats {high}; recommendation − defaults on {n} held-out seeds (paired; Wilcoxon p):")
     print("| arm | study seed | runs | Kp/MaxDepth | ATE cm: rec. / defaults | difference (95 % CI) | p | verdict "
           "| occupied error | p | broken runs | wrong closures a run (p) "
-          "| racing − repeats ATE (95 % CI), p |")  # fmt: skip
-    print("|---" * 13 + "|")
+          "| race − repeats ATE (95 % CI), p | race − repeats-once |")  # fmt: skip
+    print("|---" * 14 + "|")
     for row in rows:
         ate, occ, broken, wrong = (
             PairedComparison.model_validate(row["comparisons"][k]) for k in (*VERIFIED, "broken_runs", "wrong_closures")
         )
         ci = f"[{ate.ci_low * 100:+.2f}, {ate.ci_high * 100:+.2f}]" if ate.ci_low is not None else ""
-        versus = ""
-        if "against_repeats" in row:
-            v = PairedComparison.model_validate(row["against_repeats"])
-            versus = f"{v.difference_mean * 100:+.2f} [{v.ci_low * 100:+.2f}, {v.ci_high * 100:+.2f}], {v.p_value:.2g}"
+        versus = " | ".join(_versus(row.get(f"against_{rival}")) for rival in ("repeats", "repeats-once"))
         print(
             f"| {row['arm']} | {row['study_seed']} | {row['runs']} | {row['params']['Kp/MaxDepth']:.3g} "
             f"| {ate.candidate_mean * 100:.2f} / {ate.default_mean * 100:.2f} | {ate.difference_mean * 100:+.2f} {ci} "
@@ -199,8 +204,21 @@ def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
             f"| {occ.p_value:.2g} | {broken.candidate_mean:.2f} / {broken.default_mean:.2f} "
             f"| {wrong.candidate_mean:.2f} / {wrong.default_mean:.2f} ({wrong.p_value:.2g}) | {versus} |"
         )
-    by_arm = {arm: sum(r["runs"] for r in rows if r["arm"] == arm) for arm in ARMS}
-    print(f"\nruns per arm: {by_arm}; racing / repeats = {by_arm['racing'] / by_arm['repeats']:.2f}")
+    by_arm = {arm: sum(r["runs"] for r in rows if r["arm"] == arm) for arm in args.arms}
+    ratios = [
+        f"{race} / {rival} = {by_arm[race] / by_arm[rival]:.2f}"
+        for race, rivals in RIVALS.items()
+        for rival in rivals
+        if race in by_arm and rival in by_arm
+    ]
+    print(f"\nruns per arm: {by_arm}; {'; '.join(ratios)}")
+
+
+def _versus(raw: dict | None) -> str:
+    if raw is None:
+        return ""
+    v = PairedComparison.model_validate(raw)
+    return f"{v.difference_mean * 100:+.2f} [{v.ci_low * 100:+.2f}, {v.ci_high * 100:+.2f}], {v.p_value:.2g}"
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ from ga.state import (
     MogaConfig,
     PoolMember,
     StudyState,
+    race_policy,
 )
 from ga.summary import hypervolume
 from ga.variation import make_children, mutate_one_gene, uniform_crossover
@@ -67,6 +68,7 @@ __all__ = [
     "mutate_one_gene",
     "nondominated",
     "outstanding",
+    "race_policy",
     "race_progress",
     "race_status",
     "run_seed",

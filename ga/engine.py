@@ -59,8 +59,8 @@ def ask(state: StudyState) -> list[EvaluationRequest]:
 
 def _seed(state: StudyState, cid: int, run: int) -> int:
     config = state.config
-    if config.racing is not None:
-        return race_seed(config.seed, state.generation, run)
+    if config.racing is not None:  # an elitist race's seeds are generation 0's, for every generation
+        return race_seed(config.seed, 0 if config.racing.elitist else state.generation, run)
     return run_seed(config.seed, state.generation, cid, config.paired)
 
 
@@ -101,13 +101,17 @@ def race_status(state: StudyState) -> RaceStatus:
 
 def race_progress(state: StudyState) -> tuple[int, int]:
     """(runs of the current generation resolved, the most it can still come to): every contender may run on to
-    max_runs, the eliminated and the failed get no more."""
+    max_runs, the eliminated and the failed get no more; an elitist race's runs kept from earlier generations
+    are not this generation's."""
     assert state.config.racing is not None
+    g = state.generation
     status = race_status(state)
-    resolved = {cid: sum(r is not None for r in state.runs_of(cid, state.generation)) for cid in state.pool}
+    runs = {cid: state.runs_of(cid, g) for cid in state.pool}
+    resolved = {cid: sum(r is not None for r in rs) for cid, rs in runs.items()}
+    kept = sum(1 for rs in runs.values() for r in rs if isinstance(r, Evaluation) and r.generation < g)
     out = status.eliminated.keys() | status.failed
     remaining = sum(state.config.racing.max_runs - resolved[cid] for cid in state.pool if cid not in out)
-    done = sum(resolved.values())
+    done = sum(resolved.values()) - kept
     return done, done + remaining
 
 

@@ -11,6 +11,12 @@ i's mean is no worse, and on at least one a one-sided paired t-test of the diffe
 with no spread at all (deterministic runs) is decided by its sign. An infeasible incumbent never eliminates a
 feasible candidate. The race is a pure function of the runs recorded so far, so `ask` can replay it at any step
 and after any restart.
+
+Elitist (irace's elitist race, SMAC's incumbent that keeps its runs): every generation races on the same
+`max_runs` seeds and a member keeps the runs it made, so a surviving parent needs no new run and each child is
+raced, run for run, against what the parents already have. The saving then comes mostly from not re-running the
+parents, which a non-racing study with policy `once` also gets; the search sees only those `max_runs` seeds, so
+only a verification on held-out seeds says whether its choice holds on others.
 """
 
 from __future__ import annotations
@@ -38,6 +44,9 @@ class Racing(BaseModel):
     """Runs a candidate gets at most: one never eliminated gets exactly this many."""
     alpha: JsonFloat = Field(default=0.05, gt=0.0, lt=1.0)
     """Significance level of each paired test."""
+    elitist: bool = False
+    """Members keep their runs across generations, all raced on the same `max_runs` seeds (policy `once`); False:
+    every generation races its whole pool afresh on seeds of its own (policy `every_generation`, setup 3)."""
 
     @model_validator(mode="after")
     def _ordered(self) -> Self:

@@ -27,6 +27,11 @@ class EvaluationPolicy(StrEnum):
     """Setup 3: noisy runs, so every pool member is evaluated afresh each generation with a new seed."""
 
 
+def race_policy(racing: Racing) -> EvaluationPolicy:
+    """The evaluation policy a race needs: an elitist one keeps runs (once), the other re-runs every generation."""
+    return EvaluationPolicy.ONCE if racing.elitist else EvaluationPolicy.EVERY_GENERATION
+
+
 class MogaConfig(BaseModel):
     """What the engine needs to know about a study; a service's study spec maps onto it."""
 
@@ -54,7 +59,8 @@ class MogaConfig(BaseModel):
     """Bounds on measures each evaluation reports; breaking one makes a candidate infeasible (ga.constraints)."""
     hv_reference: list[float] | None = None
     racing: Racing | None = None
-    """Setup 3 only: each generation races its pool on shared seeds (ga.racing) instead of one run each."""
+    """Setup 3 only: each generation races its pool on shared seeds (ga.racing) instead of one run each; an
+    elitist race keeps each member's runs (policy once)."""
     aggregate: Aggregate = Aggregate()
     """How a raced candidate's runs combine into what the ranking sees (ga.aggregate)."""
 
@@ -62,8 +68,12 @@ class MogaConfig(BaseModel):
     def _check(self) -> Self:
         if len(set(self.objectives)) != len(self.objectives):
             raise ValueError("objectives must not repeat")
-        if self.racing is not None and self.policy is not EvaluationPolicy.EVERY_GENERATION:
-            raise ValueError("racing re-runs the whole pool on each generation's seeds: policy every_generation")
+        if self.racing is not None and self.policy is not race_policy(self.racing):
+            raise ValueError(
+                "an elitist race keeps each member's runs: policy once"
+                if self.racing.elitist
+                else "racing re-runs the whole pool on each generation's seeds: policy every_generation"
+            )
         if self.hv_reference is not None and len(self.hv_reference) != len(self.objectives):
             raise ValueError("hv_reference needs one value per objective")
         return self

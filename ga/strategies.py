@@ -135,9 +135,10 @@ def make_strategy(name: str) -> Strategy:
 
 def trials_of(state: StudyState, F: np.ndarray, violation: np.ndarray) -> list[Trial]:
     """The trials a ranked generation adds: every pool member it evaluated (setups 1–2: the new children; setup 3:
-    the whole pool, each a fresh noisy observation), failed ones as failures."""
+    the whole pool, each a fresh noisy observation; an elitist race: the members new to it), failed ones as
+    failures."""
     g = state.generation
-    fresh = [i for i, cid in enumerate(state.pool) if any(e.generation == g for e in state.evaluations_for(cid, g))]
+    fresh = [i for i, cid in enumerate(state.pool) if _first_evaluated_in(state.evaluations_for(cid, g), g)]
     return [
         Trial(
             params=state.candidates[state.pool[i]].params,
@@ -155,3 +156,10 @@ def gp_problem() -> str | None:
     except ImportError:
         return "strategy gp needs PyTorch (Optuna's GPSampler): pip install 'mogaslam[gp]'"
     return None
+
+
+def _first_evaluated_in(evaluations: list, generation: int) -> bool:
+    """Whether these evaluations (those that decide a member in `generation`) began in it."""
+    return any(e.generation == generation for e in evaluations) and not any(
+        e.generation < generation for e in evaluations
+    )

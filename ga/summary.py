@@ -84,13 +84,16 @@ def summarise(
 
 def _racing_figures(state: StudyState, race: RaceStatus) -> dict[str, int]:
     """Runs spent by the generation (every attempt), members eliminated, and run slots saved against every member
-    making `max_runs` runs (`repeats: max_runs`)."""
+    the generation evaluates making `max_runs` runs (`repeats: max_runs` with the same policy: the whole pool;
+    elitist, the members new to it)."""
     assert state.config.racing is not None
     g = state.generation
-    spent = sum(len(state.evaluations_for(cid, g)) for cid in state.pool)
-    slots = sum(len(state.runs_of(cid, g)) for cid in state.pool)
+    now = [[e for e in state.evaluations.get(cid, []) if e.generation == g] for cid in state.pool]
+    slots = sum(len({e.run for e in evaluations}) for evaluations in now)
+    evaluated = [cid for cid in state.pool if not any(e.generation < g for e in state.evaluations.get(cid, []))]
+    members = len(evaluated) if state.config.racing.elitist else len(state.pool)
     return {
-        "runs": spent,
+        "runs": sum(len(evaluations) for evaluations in now),
         "eliminated": len(race.eliminated),
-        "runs_saved": len(state.pool) * state.config.racing.max_runs - slots,
+        "runs_saved": members * state.config.racing.max_runs - slots,
     }

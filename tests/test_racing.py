@@ -26,6 +26,7 @@ from ga.racing import FAILED, PENDING, RunTable, race
 from ga.seeds import generation_seed, race_seed, repeat_seed
 
 RACING = Racing(min_runs=2, max_runs=6, alpha=0.05)
+ELITIST = Racing(min_runs=2, max_runs=6, alpha=0.05, elitist=True)
 
 
 def table(**rows: list) -> RunTable:
@@ -95,6 +96,8 @@ def test_racing_bounds_are_checked():
         Racing(min_runs=1)  # a paired test needs two runs
     with pytest.raises(ValidationError, match="every_generation"):
         MogaConfig(space=RTABMAP, objectives=["n_c"], racing=RACING)
+    with pytest.raises(ValidationError, match="policy once"):
+        MogaConfig(space=RTABMAP, objectives=["n_c"], policy="every_generation", racing=ELITIST)
 
 
 def test_run_r_of_a_racing_generation_meets_the_noise_of_repeat_r():
@@ -160,6 +163,28 @@ def test_the_eliminated_rank_after_the_rest_and_every_run_of_a_round_shares_its_
         seeds_of_run.setdefault("r1" if "-r1-" in key else "r0", set()).add(seed)
     assert sorted(seeds_of_run) == ["r0", "r1"] and all(len(s) == 1 for s in seeds_of_run.values())
     assert len(asked[0]) == 2 * 2 * state.config.population_size
+
+
+def test_an_elitist_race_keeps_each_members_runs_and_races_the_children_on_the_parents_seeds():
+    config = racing_config(policy=EvaluationPolicy.ONCE, racing=ELITIST, generations=4)
+    state, asked = run(config)
+    assert run(config)[1] == asked  # deterministic
+    seeds = {race_seed(config.seed, 0, r) for r in range(ELITIST.max_runs)}
+    assert {int(entry.rsplit("@", 1)[1]) for generation in asked for entry in generation} <= seeds
+    for record in state.history[1:]:
+        g = record.generation
+        kept = [m for m in record.members if state.candidates[m.candidate].born < g]
+        new = [m for m in record.members if state.candidates[m.candidate].born == g]
+        runs_now = [e for m in record.members for e in state.evaluations[m.candidate] if e.generation == g]
+        assert {e.candidate for e in runs_now} <= {m.candidate for m in new} | {
+            m.candidate for m in kept if m.eliminated_by is not None or m.runs < ELITIST.max_runs
+        }  # a parent that ran to max_runs runs no more
+        assert record.runs == len(runs_now) and record.runs + record.runs_saved == len(new) * ELITIST.max_runs
+        for m in kept:  # ranked on every run it has, from whichever generation
+            assert m.runs == sum(e.ok for e in state.evaluations[m.candidate])
+    spent = sum(r.runs for r in state.history)
+    every = run(racing_config(generations=4))[0]
+    assert spent < sum(r.runs for r in every.history)  # parents are not re-run
 
 
 def test_a_raced_member_is_ranked_on_its_runs_combined():

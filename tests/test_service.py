@@ -339,10 +339,11 @@ def test_repeats_rank_on_the_mean_and_show_the_spread(processes):
     assert "the mean of 2 runs" in report and " ± " in report
 
 
-def test_a_racing_study_matches_the_engine_and_reports_the_runs_it_saved(processes):
+@pytest.mark.parametrize("elitist", [False, True], ids=["every-generation", "elitist"])
+def test_a_racing_study_matches_the_engine_and_reports_the_runs_it_saved(processes, elitist):
     _, url = processes.api()
     processes.workers(2, url)
-    racing = {"min_runs": 2, "max_runs": 4, "alpha": 0.1}
+    racing = {"min_runs": 2, "max_runs": 4, "alpha": 0.1, "elitist": elitist}
     body = spec(setup=3, population=4, generations=2, seed=2, racing=racing, aggregate={"how": "worst"})
     study = submit(url, body)
     status = finish(url, study, timeout_s=240)
@@ -362,11 +363,12 @@ def test_a_racing_study_matches_the_engine_and_reports_the_runs_it_saved(process
         )  # fmt: skip
     raced = next(m for m in record["members"] if m["runs"] == 4)
     evaluations = httpx.get(f"{url}/studies/{study}/candidates/{raced['candidate']}").json()["evaluations"]
-    last = [e for e in evaluations if e["generation"] == record["generation"]]
+    last = [e for e in evaluations if elitist or e["generation"] == record["generation"]]  # elitist: runs kept
     assert [e["run"] for e in last] == [0, 1, 2, 3] and len({e["seed"] for e in last}) == 4
     assert raced["objectives"]["n_c"] == max(e["objectives"]["n_c"] for e in last)  # aggregate: worst
     report = httpx.get(f"{url}/studies/{study}/report?format=md").text
     assert "Racing: every member ran 2 times" in report and "ranked on the worst of its runs" in report
+    assert ("keeping its runs" in report) is elitist
 
 
 def test_a_coverage_share_of_the_default_is_bound_once_the_baseline_is_in(processes, clean_redis):
