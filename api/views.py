@@ -135,12 +135,12 @@ def _evaluation_keys(store: StudyStore, study: str, candidate: Candidate, genera
     spec = store.spec(study)
     runs = range(spec.racing.max_runs if spec.racing else 1)
     elitist = spec.racing is not None and spec.racing.elitist
-    last = generation if generation is not None else store.state(study).generation
     if spec.moga_config().policy is EvaluationPolicy.ONCE and not elitist:
         generations = [candidate.born]
     elif generation is not None and not elitist:
         generations = [generation]
     else:
+        last = generation if generation is not None else store.state(study).generation
         generations = list(range(candidate.born, last + 1))
     return [evaluation_key(g, candidate.id, a, r) for g in generations for r in runs for a in range(spec.retries + 1)]
 

@@ -34,7 +34,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from tqdm import tqdm
-from verify import RunCache
+from verify import RunCache, difference_text
 
 from api.comparison import PairedComparison, compare_paired
 from ga import Aggregate, Evaluation, Gene, MogaConfig, ParameterSpace, Racing, StudyState, ask, start, tell
@@ -196,7 +196,7 @@ def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
             PairedComparison.model_validate(row["comparisons"][k]) for k in (*VERIFIED, "broken_runs", "wrong_closures")
         )
         ci = f"[{ate.ci_low * 100:+.2f}, {ate.ci_high * 100:+.2f}]" if ate.ci_low is not None else ""
-        versus = " | ".join(_versus(row.get(f"against_{rival}")) for rival in ("repeats", "repeats-once"))
+        versus = " | ".join(difference_text(row.get(f"against_{rival}")) for rival in ("repeats", "repeats-once"))
         print(
             f"| {row['arm']} | {row['study_seed']} | {row['runs']} | {row['params']['Kp/MaxDepth']:.3g} "
             f"| {ate.candidate_mean * 100:.2f} / {ate.default_mean * 100:.2f} | {ate.difference_mean * 100:+.2f} {ci} "
@@ -212,13 +212,6 @@ def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
         if race in by_arm and rival in by_arm
     ]
     print(f"\nruns per arm: {by_arm}; {'; '.join(ratios)}")
-
-
-def _versus(raw: dict | None) -> str:
-    if raw is None:
-        return ""
-    v = PairedComparison.model_validate(raw)
-    return f"{v.difference_mean * 100:+.2f} [{v.ci_low * 100:+.2f}, {v.ci_high * 100:+.2f}], {v.p_value:.2g}"
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 from racing import SPACES, space
 from tqdm import tqdm
-from verify import RunCache
+from verify import RunCache, difference_text
 
 from api.comparison import PairedComparison, compare_paired
 from ga import Constraint, Evaluation, MogaConfig, Racing, StudyState, ask, hypervolume, start, tell
@@ -208,7 +208,7 @@ def print_pooled(pooled: dict, n: int) -> None:
     for method, raw in pooled.items():
         c = PairedComparison.model_validate(raw)
         print(
-            f"  {method}: {c.candidate_mean * 100:.2f} against {c.default_mean * 100:.2f} cm, {_versus(raw)} "
+            f"  {method}: {c.candidate_mean * 100:.2f} against {c.default_mean * 100:.2f} cm, {difference_text(raw)} "
             f"(n = {c.n})"
         )
 
@@ -235,15 +235,8 @@ def print_table(rows: list[dict], args: argparse.Namespace, n: int) -> None:
             f"| {ate.p_value:.2g} | {ate.verdict} | {occ.candidate_mean:.3f} / {occ.default_mean:.3f} "
             f"| {occ.p_value:.2g} | {wrong.candidate_mean:.2f} / {wrong.default_mean:.2f} "
             f"| {coverage.candidate_mean:.3f} / {coverage.default_mean:.3f} | {row['hypervolume']:.4g} "
-            f"| {_versus(row.get('against_random'))} |"
+            f"| {difference_text(row.get('against_random'))} |"
         )
-
-
-def _versus(raw: dict | None) -> str:
-    if raw is None:
-        return ""
-    c = PairedComparison.model_validate(raw)
-    return f"{c.difference_mean * 100:+.2f} [{c.ci_low * 100:+.2f}, {c.ci_high * 100:+.2f}], {c.p_value:.2g}"
 
 
 if __name__ == "__main__":

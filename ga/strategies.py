@@ -22,7 +22,7 @@ from typing import ClassVar
 import numpy as np
 
 from ga.space import Gene, Params
-from ga.state import StudyState, Trial
+from ga.state import Evaluation, StudyState, Trial
 from ga.variation import make_children
 
 Offspring = list[tuple[Params, int | None]]
@@ -158,7 +158,7 @@ def gp_problem() -> str | None:
     return None
 
 
-def _first_evaluated_in(evaluations: list, generation: int) -> bool:
+def _first_evaluated_in(evaluations: list[Evaluation], generation: int) -> bool:
     """Whether these evaluations (those that decide a member in `generation`) began in it."""
     return any(e.generation == generation for e in evaluations) and not any(
         e.generation < generation for e in evaluations
