@@ -3,7 +3,7 @@
     python bench/tuning.py [--backend mimic|rtabmap] [--budget 150] [--study-seeds 0 1] [--seeds 20] [--verification 1]
                            [--methods dr-racing nsga2 random tpe gp] [--world roboticslab] [--jobs 2]
                            [--space thesis|short-depth|loop] [--batch P] [--max-coverage-loss 0.5]
-                           [--cache DIR] [--out tuning.json]
+                           [--rival random] [--cache DIR] [--out tuning.json]
 
 Each method is one study spec (setup 3: noisy runs, Kobuki odometry, paired seeds; objectives ATE and occupied
 error, the truth), sized so that its runs come to about `--budget`: DR with racing, NSGA-II, random search, and
@@ -14,7 +14,9 @@ from every seed any study ran (`--verification 2` and on: fresh seeds, apart fro
 world × back-end → runs spent, the verified ATE and occupied-error improvement over the defaults (mean, 95 % CI,
 Wilcoxon p), wrong closures a run, the verdict, and the hypervolume of the recommendation's verified means of the
 truth objectives (one reference point for every row and the defaults: 1.1 × the worst verified mean; a study's
-own last front is one noisy draw of its last seed, comparable with no other study's).
+own last front is one noisy draw of its last seed, comparable with no other study's). With two or more study
+seeds it also pools each method's held-out ATE against `--rival`'s (random search's by default), every study
+seed's pairs together.
 
 Every run is cached (bench/verify.py's RunCache), so the bench resumes; it prints its CPU-hours and the time the
 samplers themselves took (GP's model fitting is not free).
@@ -128,6 +130,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--max-coverage-loss", type=float, help="bound coverage_loss (a map that sees less is infeasible); default none"
     )
+    parser.add_argument(
+        "--rival", default="random", choices=METHODS, help="the method the pooled lines compare with (random)"
+    )
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--cache", type=Path, default=mogaslam_home() / "tuning-bench")
     parser.add_argument("--out", type=Path, default=Path("tuning.json"))
@@ -161,18 +166,18 @@ def main(argv: list[str] | None = None) -> int:
             )
         values = {(r["method"], r["study_seed"]): r.pop("_values") for r in rows}
         _against_random(rows, values)
-        pooled = _pooled_against_random(values, args.study_seeds)
+        pooled = _pooled_against(values, args.study_seeds, args.rival)
         defaults_point = [float(np.mean(defaults[o])) for o in OBJECTIVES]
         reference = [float(v) for v in 1.1 * np.max([defaults_point, *(r["verified"] for r in rows)], axis=0)]
         for row in rows:
             row["hypervolume"] = hypervolume(np.array([row["verified"]]), reference)
     print_table(rows, args, len(seeds))
-    print_pooled(pooled, len(seeds))
+    print_pooled(pooled, len(seeds), args.rival)
     shown = ", ".join(f"{v:.4g}" for v in reference)
     print(f"defaults' hypervolume: {hypervolume(np.array([defaults_point]), reference):.4g} (reference {shown})")
     total, count = sum(cache.cpu_s_by_run.values()), len(cache.cpu_s_by_run)
     print(f"\nCPU-hours: {cache.cpu_s_now / 3600:.3f} this sitting, {total / 3600:.3f} for the {count} runs")
-    out = {"held_out_seeds": seeds, "reference": reference, "rows": rows, "pooled_against_random": pooled}
+    out = {"held_out_seeds": seeds, "reference": reference, "rows": rows, f"pooled_against_{args.rival}": pooled}
     args.out.write_text(json.dumps(out, indent=1))
     return 0
 
@@ -186,25 +191,27 @@ def _against_random(rows: list[dict], values: dict[tuple[str, int], dict[str, li
             row["against_random"] = compare_paired("ate", mine, rival["ate"]).model_dump()
 
 
-def _pooled_against_random(values: dict[tuple[str, int], dict[str, list[float]]], study_seeds: list[int]) -> dict:
-    """Each method's ATE against random search's over every study seed: the pairs (held-out seed, study seed) of
-    all studies taken together. Which method wins, and by how much, over these studies — not over study seeds in
-    general: with two studies that needs more of them."""
-    if len(study_seeds) < 2 or any(("random", s) not in values for s in study_seeds):
+def _pooled_against(
+    values: dict[tuple[str, int], dict[str, list[float]]], study_seeds: list[int], rival: str = "random"
+) -> dict:
+    """Each method's ATE against `rival`'s (random search's by default) over every study seed: the pairs
+    (held-out seed, study seed) of all studies taken together. Which method wins, and by how much, over these
+    studies — not over study seeds in general: with two studies that needs more of them."""
+    if len(study_seeds) < 2 or any((rival, s) not in values for s in study_seeds):
         return {}
     pooled = {}
-    for method in sorted({m for m, _ in values} - {"random"}):
+    for method in sorted({m for m, _ in values} - {rival}):
         if all((method, s) in values for s in study_seeds):
             mine = [a for s in study_seeds for a in values[(method, s)]["ate"]]
-            rival = [a for s in study_seeds for a in values[("random", s)]["ate"]]
-            pooled[method] = compare_paired("ate", mine, rival).model_dump()
+            theirs = [a for s in study_seeds for a in values[(rival, s)]["ate"]]
+            pooled[method] = compare_paired("ate", mine, theirs).model_dump()
     return pooled
 
 
-def print_pooled(pooled: dict, n: int) -> None:
+def print_pooled(pooled: dict, n: int, rival: str = "random") -> None:
     if not pooled:
         return
-    print(f"\nATE − random search's, the {n} held-out seeds of every study seed together (paired; Wilcoxon p):")
+    print(f"\nATE − {rival}'s, the {n} held-out seeds of every study seed together (paired; Wilcoxon p):")
     for method, raw in pooled.items():
         c = PairedComparison.model_validate(raw)
         print(

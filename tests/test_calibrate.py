@@ -99,14 +99,17 @@ def test_the_racing_benchs_modelled_loop_space_is_rtabmap_loop_without_the_genes
     assert modelled.defaults() == {n: v for n, v in loop.defaults().items() if n in MIMIC_PARAMETERS}
 
 
-def test_the_tuning_bench_pools_each_methods_pairs_with_random_search_over_the_study_seeds():
+def test_the_tuning_bench_pools_each_methods_pairs_with_a_rivals_over_the_study_seeds():
     tuning = _bench_module("tuning")
     ate = {0: [0.02, 0.05, 0.03, 0.04, 0.06, 0.01], 1: [0.10, 0.02, 0.07, 0.03, 0.05, 0.08]}
     values = {("random", s): {"ate": a} for s, a in ate.items()}
     values |= {("tpe", s): {"ate": [v - 0.01 for v in a]} for s, a in ate.items()}
     values[("nsga2", 0)] = {"ate": ate[0]}  # a method with one study seed only is not pooled
-    pooled = tuning._pooled_against_random(values, [0, 1])
+    pooled = tuning._pooled_against(values, [0, 1])
     assert set(pooled) == {"tpe"}
     assert pooled["tpe"]["n"] == 12 and abs(pooled["tpe"]["difference_mean"] + 0.01) < 1e-12
     assert pooled["tpe"]["verdict"] == "better"
-    assert tuning._pooled_against_random(values, [0]) == {}  # one study: the per-study rows say it all
+    assert tuning._pooled_against(values, [0]) == {}  # one study: the per-study rows say it all
+    against_tpe = tuning._pooled_against(values, [0, 1], rival="tpe")
+    assert set(against_tpe) == {"random"} and abs(against_tpe["random"]["difference_mean"] - 0.01) < 1e-12
+    assert against_tpe["random"]["verdict"] == "worse"
