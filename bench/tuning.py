@@ -196,7 +196,7 @@ def _pooled_against(
 ) -> dict:
     """Each method's ATE against `rival`'s (random search's by default) over every study seed: the pairs
     (held-out seed, study seed) of all studies taken together. Which method wins, and by how much, over these
-    studies — not over study seeds in general: with two studies that needs more of them."""
+    studies — not over study seeds in general, which needs many of them."""
     if len(study_seeds) < 2 or any((rival, s) not in values for s in study_seeds):
         return {}
     pooled = {}
