@@ -185,10 +185,9 @@ def main(argv: list[str] | None = None) -> int:
 def _against_random(rows: list[dict], values: dict[tuple[str, int], dict[str, list[float]]]) -> None:
     """Each recommendation's ATE against random search's of the same study seed, paired on the held-out seeds."""
     for row in rows:
-        rival = values.get(("random", row["study_seed"]))
-        if rival is not None and row["method"] != "random":
-            mine = values[(row["method"], row["study_seed"])]["ate"]
-            row["against_random"] = compare_paired("ate", mine, rival["ate"]).model_dump()
+        seed = row["study_seed"]
+        if ("random", seed) in values and row["method"] != "random":
+            row["against_random"] = _ate_against(values, row["method"], "random", [seed])
 
 
 def _pooled_against(
@@ -199,13 +198,20 @@ def _pooled_against(
     studies — not over study seeds in general, which needs many of them."""
     if len(study_seeds) < 2 or any((rival, s) not in values for s in study_seeds):
         return {}
-    pooled = {}
-    for method in sorted({m for m, _ in values} - {rival}):
-        if all((method, s) in values for s in study_seeds):
-            mine = [a for s in study_seeds for a in values[(method, s)]["ate"]]
-            theirs = [a for s in study_seeds for a in values[(rival, s)]["ate"]]
-            pooled[method] = compare_paired("ate", mine, theirs).model_dump()
-    return pooled
+    return {
+        method: _ate_against(values, method, rival, study_seeds)
+        for method in sorted({m for m, _ in values} - {rival})
+        if all((method, s) in values for s in study_seeds)
+    }
+
+
+def _ate_against(
+    values: dict[tuple[str, int], dict[str, list[float]]], method: str, rival: str, seeds: list[int]
+) -> dict:
+    """`method`'s held-out ATE against `rival`'s over these study seeds' pairs, as a dumped PairedComparison."""
+    mine = [a for s in seeds for a in values[(method, s)]["ate"]]
+    theirs = [a for s in seeds for a in values[(rival, s)]["ate"]]
+    return compare_paired("ate", mine, theirs).model_dump()
 
 
 def print_pooled(pooled: dict, n: int, rival: str = "random") -> None:

@@ -261,13 +261,13 @@ def print_table(rows: list[dict], n: int) -> None:
         print(line)
 
 
-if __name__ == "__main__":
-    sys.exit(main())
-
-
 def difference_text(raw: dict | None) -> str:
     """A paired comparison (api.comparison, dumped) as "difference [95 % CI], p" in cm; "" for none."""
     if raw is None:
         return ""
     c = PairedComparison.model_validate(raw)
     return f"{c.difference_mean * 100:+.2f} [{c.ci_low * 100:+.2f}, {c.ci_high * 100:+.2f}], {c.p_value:.2g}"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
